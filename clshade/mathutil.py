@@ -1,0 +1,74 @@
+"""Host-side matrix maths (float64), all row-major and acting on column vectors."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def translate(t) -> np.ndarray:
+    m = np.eye(4)
+    m[:3, 3] = t
+    return m
+
+
+def scale(s) -> np.ndarray:
+    return np.diag([s[0], s[1], s[2], 1.0])
+
+
+def rotate_xyz(degrees) -> np.ndarray:
+    """Rotation about X, then Y, then Z (so R = Rz @ Ry @ Rx), angles in degrees."""
+    ax, ay, az = np.radians(np.asarray(degrees, dtype=np.float64))
+    cx, sx, cy, sy, cz, sz = np.cos(ax), np.sin(ax), np.cos(ay), np.sin(ay), np.cos(az), np.sin(az)
+    rx = np.array([[1, 0, 0, 0], [0, cx, -sx, 0], [0, sx, cx, 0], [0, 0, 0, 1]])
+    ry = np.array([[cy, 0, sy, 0], [0, 1, 0, 0], [-sy, 0, cy, 0], [0, 0, 0, 1]])
+    rz = np.array([[cz, -sz, 0, 0], [sz, cz, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+    return rz @ ry @ rx
+
+
+def look_at(eye, target, up) -> np.ndarray:
+    """The view matrix of gluLookAt: eye at the origin looking down -z, ``up`` towards +y."""
+    eye, target, up = (np.asarray(v, dtype=np.float64) for v in (eye, target, up))
+    f = target - eye
+    f /= np.linalg.norm(f)
+    s = np.cross(f, up)
+    s /= np.linalg.norm(s)
+    u = np.cross(s, f)
+    m = np.eye(4)
+    m[0, :3], m[1, :3], m[2, :3] = s, u, -f
+    m[:3, 3] = -m[:3, :3] @ eye
+    return m
+
+
+def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.ndarray:
+    """Reversed-Z perspective projection: z_ndc = 1 at ``near``, 0 at ``far``.
+
+    x and y map as in gluPerspective; depth is D3D's [0, 1] range, reversed, which keeps
+    float32 depth precise at large far/near ratios.
+    """
+    f = 1.0 / np.tan(np.radians(fov_y_deg) / 2.0)
+    m = np.zeros((4, 4))
+    m[0, 0] = f / aspect
+    m[1, 1] = f
+    m[2, 2] = near / (far - near)
+    m[2, 3] = near * far / (far - near)
+    m[3, 2] = -1.0
+    return m
+
+
+def orthographic(left, right, bottom, top, near, far) -> np.ndarray:
+    """Reversed-Z orthographic projection (z_ndc = 1 at ``near``, 0 at ``far``)."""
+    m = np.eye(4)
+    m[0, 0] = 2.0 / (right - left)
+    m[0, 3] = -(right + left) / (right - left)
+    m[1, 1] = 2.0 / (top - bottom)
+    m[1, 3] = -(top + bottom) / (top - bottom)
+    m[2, 2] = 1.0 / (far - near)
+    m[2, 3] = far / (far - near)
+    return m
+
+
+def normal_matrix(modelview: np.ndarray) -> np.ndarray:
+    """4x4 whose upper 3x3 is the inverse-transpose of the modelview's (gl_NormalMatrix)."""
+    m = np.eye(4)
+    m[:3, :3] = np.linalg.inv(modelview[:3, :3]).T
+    return m

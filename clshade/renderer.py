@@ -1,0 +1,346 @@
+"""The Renderer: one OpenCL context, its programs and buffers, rendering scenes frame by frame.
+
+Device state lives here and only here.  Buffers are named, kept between frames and grown only
+when a frame needs more, so a renderer renders any number of frames without growing memory.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import mathutil as mu
+from . import structs
+from .device import pick_device
+from .errors import DeviceError
+from .programs import ProgramCache
+from .scene import RenderSettings, Scene
+from .stages import Stage, active_lights, plan
+
+CULL = {"none": 0, "back": 1, "front": 2}
+
+
+@dataclass
+class GBuffer:
+    """Per-sample surface data (supersampled size), float32 unless said otherwise.
+
+    depth     (H, W)     z_ndc, reversed (1 on the near plane, 0 on the far plane); 0 if empty
+    normal    (H, W, 3)  unit eye-space normal, facing the viewer; 0 where empty
+    position  (H, W, 3)  eye-space position; 0 where empty
+    object    (H, W)     int32 object index into scene.objects, -1 where empty
+    triangle  (H, W)     int32 index of the visible triangle in the scene's concatenated
+                         meshes (objects in order, each mesh's faces in order), -1 where empty
+    """
+
+    depth: np.ndarray
+    normal: np.ndarray
+    position: np.ndarray
+    object: np.ndarray
+    triangle: np.ndarray
+
+
+@dataclass
+class Frame:
+    image: np.ndarray          # (H, W, 3) uint8
+    linear: np.ndarray         # (H, W, 3) float32, the values image was rounded from
+    stages: list[Stage]
+    gbuffer: GBuffer | None = None
+
+
+def _f4(v) -> np.ndarray:
+    import pyopencl.cltypes as ct
+
+    a = np.zeros(4, np.float32)
+    a[: len(v)] = v
+    return a.view(ct.float4)[0]
+
+
+def _f16(m: np.ndarray):
+    import pyopencl.cltypes as ct
+
+    return np.ascontiguousarray(m, np.float32).reshape(16).view(ct.float16)[0]
+
+
+class Renderer:
+    """Renders scenes on one OpenCL device.
+
+    width, height   output size; None follows each scene's [render] settings
+    device          index, 'platform:device' or part of a name (see clshade.device)
+    """
+
+    def __init__(self, width: int | None = None, height: int | None = None,
+                 device: str | int | None = None) -> None:
+        import pyopencl as cl
+
+        self._cl = cl
+        self.device_entry = pick_device(device)
+        self.device = self.device_entry.device
+        try:
+            self.ctx = cl.Context([self.device])
+            self.queue = cl.CommandQueue(
+                self.ctx, properties=cl.command_queue_properties.PROFILING_ENABLE)
+        except cl.Error as exc:
+            raise DeviceError(f"cannot open {self.device_entry.label}: {exc}") from None
+        self.width, self.height = width, height
+        if width is not None or height is not None:
+            RenderSettings(width=width or 1, height=height or 1)  # validate early
+        self.programs = ProgramCache(self.ctx)
+        self._kernels: dict = {}
+        self._buffers: dict = {}
+        self._geometry_key = None
+        self.stages: list[Stage] = []
+
+    # ------------------------------------------------------------------ settings and plan
+
+    def settings(self, scene: Scene, **overrides) -> RenderSettings:
+        """The scene's [render] settings with this renderer's size and ``overrides`` applied."""
+        changes = {k: v for k, v in overrides.items() if v is not None}
+        if self.width is not None and "width" not in changes:
+            changes["width"] = self.width
+        if self.height is not None and "height" not in changes:
+            changes["height"] = self.height
+        return dataclasses.replace(scene.render, **changes)
+
+    def plan(self, scene: Scene, **overrides) -> list[Stage]:
+        """The stages render() would run for ``scene``, without running them."""
+        return plan(scene, self.settings(scene, **overrides))
+
+    # ------------------------------------------------------------------ public rendering
+
+    def render(self, scene: Scene, **overrides) -> np.ndarray:
+        """The image as (H, W, 3) uint8.  Overrides: width, height, shading, supersample,
+        srgb, background, cull."""
+        return self.render_frame(scene, **overrides).image
+
+    def render_float(self, scene: Scene, **overrides) -> np.ndarray:
+        """The image as (H, W, 3) float32 in [0, 1], before rounding to 8 bits."""
+        return self.render_frame(scene, **overrides).linear
+
+    def gbuffer(self, scene: Scene, **overrides) -> GBuffer:
+        """Depth, normal, eye position and object index of every sample."""
+        return self.render_frame(scene, want_gbuffer=True, **overrides).gbuffer
+
+    def render_frame(self, scene: Scene, want_gbuffer: bool = False, **overrides) -> Frame:
+        st = self.settings(scene, **overrides)
+        stages = plan(scene, st)
+        frame = self._run(scene, st, stages, want_gbuffer)
+        self.stages = stages
+        return frame
+
+    # ------------------------------------------------------------------ device plumbing
+
+    def _kernel(self, name: str, entry: str, defines: dict | None = None):
+        key = (name, entry, tuple(sorted((defines or {}).items())))
+        if key not in self._kernels:
+            self._kernels[key] = self._cl.Kernel(self.programs.get(name, defines), entry)
+        return self._kernels[key]
+
+    def _buffer(self, name: str, nbytes: int):
+        """A named device buffer of at least ``nbytes``, reused across frames."""
+        nbytes = max(int(nbytes), 16)
+        buf = self._buffers.get(name)
+        if buf is not None and buf.size >= nbytes:
+            return buf
+        if nbytes > self.device.max_mem_alloc_size:
+            raise DeviceError(f"buffer '{name}' needs {nbytes / 2**20:.0f} MiB, more than the "
+                              f"device's largest allocation ({self.device.max_mem_alloc_size / 2**20:.0f} MiB); "
+                              "render smaller or with less supersampling")
+        if buf is not None:
+            buf.release()
+        try:
+            buf = self._cl.Buffer(self.ctx, self._cl.mem_flags.READ_WRITE, nbytes)
+        except self._cl.Error as exc:
+            raise DeviceError(f"cannot allocate {nbytes / 2**20:.0f} MiB for '{name}': {exc}") from None
+        self._buffers[name] = buf
+        return buf
+
+    def _upload(self, name: str, array: np.ndarray):
+        a = np.ascontiguousarray(array)
+        buf = self._buffer(name, a.nbytes)
+        if a.nbytes:
+            self._cl.enqueue_copy(self.queue, buf, a)
+        return buf
+
+    def _read(self, buf, dtype, count: int) -> np.ndarray:
+        out = np.empty(count, dtype)
+        if count:
+            self._cl.enqueue_copy(self.queue, out, buf)
+        return out
+
+    def _geometry(self, scene: Scene) -> tuple[int, int]:
+        """Upload the concatenated meshes once per distinct set of meshes."""
+        key = tuple(id(o.mesh) for o in scene.objects)
+        meshes = [o.mesh for o in scene.objects]
+        nv = sum(len(m.positions) for m in meshes)
+        nt = sum(m.triangle_count for m in meshes)
+        if key != self._geometry_key:
+            pos = np.zeros((max(nv, 1), 4), np.float32)
+            nrm = np.zeros((max(nv, 1), 4), np.float32)
+            vobj = np.zeros(max(nv, 1), np.uint32)
+            tris = np.zeros((max(nt, 1), 4), np.uint32)
+            v0 = t0 = 0
+            for i, m in enumerate(meshes):
+                n, t = len(m.positions), m.triangle_count
+                pos[v0:v0 + n, :3], nrm[v0:v0 + n, :3] = m.positions, m.normals
+                vobj[v0:v0 + n] = i
+                tris[t0:t0 + t, :3] = m.faces + v0
+                tris[t0:t0 + t, 3] = i
+                v0, t0 = v0 + n, t0 + t
+            for name, a in (("positions", pos), ("normals", nrm), ("vertex_obj", vobj),
+                            ("tris", tris)):
+                self._upload(name, a)
+            self._geometry_key = key
+        return nv, nt
+
+    def _check_capacity(self, samples: int) -> None:
+        per_sample = 4 + 4 + 4 + 16 + 16 + 4 + 16  # vis depth/id, depth, normal, pos, obj, colour
+        need = samples * per_sample
+        if need > self.device.global_mem_size:
+            raise DeviceError(f"{samples} samples need {need / 2**30:.1f} GiB of buffers, more "
+                              f"than the device has ({self.device.global_mem_size / 2**30:.1f} GiB)")
+
+    # ------------------------------------------------------------------ the frame
+
+    def _run(self, scene: Scene, st: RenderSettings, stages: list[Stage],
+             want_gbuffer: bool) -> Frame:
+        cl, q = self._cl, self.queue
+        ss = st.supersample
+        w, h = st.width * ss, st.height * ss
+        n = w * h
+        self._check_capacity(n)
+        by_name = {s.name: s for s in stages}
+        events: dict[str, list] = {s.name: [] for s in stages}
+        host_ms: dict[str, float] = {s.name: 0.0 for s in stages}
+
+        nv, nt = self._geometry(scene)
+        view = scene.camera.view()
+        proj = scene.camera.projection(st.width / st.height)
+        xf = np.zeros(max(1, len(scene.objects)), structs.OBJECT_XFORM)
+        for i, o in enumerate(scene.objects):
+            mv = view @ o.model_matrix()  # composed in float64: camera-relative, precise
+            xf[i]["modelview"] = mv.reshape(16)
+            xf[i]["normal"] = mu.normal_matrix(mv).reshape(16)
+        self._upload("xforms", xf)
+        self._upload("lights", structs.pack_lights(active_lights(scene), view))
+        self._upload("materials", structs.pack_materials([o.material for o in scene.objects]))
+        amb = _f4(scene.ambient)
+
+        b = self._buffer
+        eye_pos, eye_nrm, clip = b("eye_pos", 16 * nv), b("eye_nrm", 16 * nv), b("clip", 16 * nv)
+        if nv:
+            k = self._kernel("vertex.cl", "transform_vertices")
+            events["vertex"].append(k(q, (nv,), None, b("positions", 0), b("normals", 0),
+                                      b("vertex_obj", 0), b("xforms", 0), _f16(proj), eye_pos,
+                                      eye_nrm, clip, np.uint32(nv)))
+
+        color_mode, vcolor = 0, b("vcolor", 16)
+        if "light" in by_name:
+            s = by_name["light"]
+            if st.shading == "gouraud" and nv:
+                vcolor = b("vcolor", 16 * nv)
+                k = self._kernel("shade.cl", "light_vertices", s.defines)
+                events["light"].append(k(q, (nv,), None, eye_pos, eye_nrm, b("vertex_obj", 0),
+                                         b("materials", 0), b("lights", 0), amb,
+                                         np.uint32(nv), vcolor))
+            elif nt:
+                vcolor = b("vcolor", 16 * nt)
+                k = self._kernel("shade.cl", "light_faces", s.defines)
+                events["light"].append(k(q, (nt,), None, b("tris", 0), eye_pos,
+                                         b("materials", 0), b("lights", 0), amb,
+                                         np.uint32(nt), vcolor))
+            color_mode = 1 if st.shading == "gouraud" else 2
+
+        # clipping and setup: count, scan, write
+        nsetup = 0
+        cull = np.int32(CULL[st.cull])
+        if nt:
+            counts = b("tri_counts", 4 * nt)
+            k = self._kernel("setup.cl", "count_triangles")
+            events["setup"].append(k(q, (nt,), None, clip, b("tris", 0), np.uint32(nt),
+                                     np.int32(w), np.int32(h), cull, counts))
+            t0 = time.perf_counter()
+            c = self._read(counts, np.uint32, nt)
+            offsets = np.zeros(nt, np.uint32)
+            np.cumsum(c[:-1], out=offsets[1:])
+            nsetup = int(c.sum(dtype=np.uint64))
+            self._upload("tri_offsets", offsets)
+            host_ms["setup"] += (time.perf_counter() - t0) * 1e3
+        setup = b("setup", structs.TRI_SETUP.itemsize * nsetup)
+        if nsetup:
+            k = self._kernel("setup.cl", "setup_triangles")
+            events["setup"].append(k(q, (nt,), None, clip, b("tris", 0), np.uint32(nt),
+                                     np.int32(w), np.int32(h), cull, b("tri_offsets", 0), setup))
+
+        # binning: count, scan, write
+        tiles_x, tiles_y = -(-w // 8), -(-h // 8)
+        ntiles = tiles_x * tiles_y
+        tile_counts = b("tile_counts", 4 * ntiles)
+        tile_offsets = b("tile_offsets", 4 * ntiles)
+        tile_tris = b("tile_tris", 4)
+        if nsetup:
+            events["bin"].append(cl.enqueue_fill_buffer(q, tile_counts, np.uint32(0), 0,
+                                                        4 * ntiles))
+            k = self._kernel("raster.cl", "bin_count")
+            events["bin"].append(k(q, (nsetup,), None, setup, np.uint32(nsetup),
+                                   np.int32(tiles_x), tile_counts))
+            t0 = time.perf_counter()
+            tc = self._read(tile_counts, np.uint32, ntiles)
+            toff = np.zeros(ntiles, np.uint32)
+            np.cumsum(tc[:-1], out=toff[1:])
+            total = int(tc.sum(dtype=np.uint64))
+            if total >= 2**32:
+                raise DeviceError(f"{total} triangle-tile pairs overflow the bin lists; "
+                                  "render smaller or with fewer triangles")
+            self._upload("tile_offsets", toff)
+            cursor = self._upload("tile_cursor", toff)
+            host_ms["bin"] += (time.perf_counter() - t0) * 1e3
+            tile_tris = b("tile_tris", 4 * total)
+            k = self._kernel("raster.cl", "bin_write")
+            events["bin"].append(k(q, (nsetup,), None, setup, np.uint32(nsetup),
+                                   np.int32(tiles_x), cursor, tile_tris))
+        else:
+            events["bin"].append(cl.enqueue_fill_buffer(q, tile_counts, np.uint32(0), 0,
+                                                        4 * ntiles))
+
+        vis_depth, vis_id = b("vis_depth", 4 * n), b("vis_id", 4 * n)
+        k = self._kernel("raster.cl", "fine_raster")
+        events["raster"].append(k(q, (ntiles,), None, setup, tile_offsets, tile_counts,
+                                  tile_tris, np.int32(tiles_x), np.int32(w), np.int32(h),
+                                  vis_depth, vis_id))
+
+        gb_depth, gb_normal = b("gb_depth", 4 * n), b("gb_normal", 16 * n)
+        gb_pos, gb_obj, color = b("gb_pos", 16 * n), b("gb_obj", 4 * n), b("color", 16 * n)
+        gb_tri = b("gb_tri", 4 * n)
+        k = self._kernel("gbuffer.cl", "build_gbuffer")
+        events["gbuffer"].append(k(q, (n,), None, vis_id, setup, b("tris", 0), eye_pos, eye_nrm,
+                                   vcolor, np.int32(color_mode), np.int32(w), gb_depth,
+                                   gb_normal, gb_pos, gb_obj, gb_tri, color))
+        if "shade" in by_name:
+            k = self._kernel("shade.cl", "shade_pixels", by_name["shade"].defines)
+            events["shade"].append(k(q, (n,), None, gb_normal, gb_pos, gb_obj,
+                                     b("materials", 0), b("lights", 0), amb, color))
+
+        no = st.width * st.height
+        out_f, out_u8 = b("out_f", 16 * no), b("out_u8", 4 * no)
+        k = self._kernel("resolve.cl", "resolve")
+        events["resolve"].append(k(q, (no,), None, color, gb_obj, _f4(st.background),
+                                   np.int32(ss), np.int32(1 if st.srgb else 0),
+                                   np.int32(st.width), out_f, out_u8))
+        img = self._read(out_u8, np.uint8, 4 * no).reshape(st.height, st.width, 4)[..., :3]
+        lin = self._read(out_f, np.float32, 4 * no).reshape(st.height, st.width, 4)[..., :3]
+        gbuf = None
+        if want_gbuffer:
+            gbuf = GBuffer(
+                depth=self._read(gb_depth, np.float32, n).reshape(h, w),
+                normal=self._read(gb_normal, np.float32, 4 * n).reshape(h, w, 4)[..., :3].copy(),
+                position=self._read(gb_pos, np.float32, 4 * n).reshape(h, w, 4)[..., :3].copy(),
+                object=self._read(gb_obj, np.int32, n).reshape(h, w),
+                triangle=self._read(gb_tri, np.int32, n).reshape(h, w))
+        q.finish()
+        for s in stages:
+            s.ms = host_ms[s.name] + sum(
+                (e.profile.end - e.profile.start) * 1e-6 for e in events[s.name])
+        return Frame(np.ascontiguousarray(img), np.ascontiguousarray(lin), stages, gbuf)

@@ -1,0 +1,217 @@
+"""The scene as plain data: render settings, camera, lights, materials, objects.
+
+Nothing here touches OpenCL.  Every dataclass validates and normalises its fields when it is
+made, raising SceneError naming the field, so a Scene that exists can be rendered.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+
+import numpy as np
+
+from . import mathutil as mu
+from . import validate as v
+from .errors import SceneError
+from .meshes import Mesh
+
+SHADING_MODES = ("phong", "blinn", "gouraud", "flat", "ambient", "diffuse", "specular")
+LIGHT_TYPES = ("directional", "point", "spot")
+CULL_MODES = ("none", "back", "front")
+MAX_SIZE = 16384  # pixels along either axis, samples included (the fixed-point range)
+MAX_LIGHTS = 32
+MAX_SUPERSAMPLE = 8
+
+
+def _check(obj, checks: dict) -> None:
+    """Run ``checks[name](value, name)`` for each field and store the normalised value."""
+    for f in fields(obj):
+        if f.name in checks:
+            object.__setattr__(obj, f.name, checks[f.name](getattr(obj, f.name), f.name))
+
+
+@dataclass(frozen=True)
+class RenderSettings:
+    """How to render: image size, background, shading mode, supersampling, output encoding.
+
+    width, height   output size in pixels (1 .. 16384 including supersampling)
+    background      linear RGB of pixels no surface covers
+    shading         phong | blinn | gouraud | flat | ambient | diffuse | specular
+    supersample     S: S x S samples per pixel, box-filtered (1 = off)
+    srgb            encode the output with the sRGB transfer function (default: linear values)
+    cull            none | back | front; faces are two-sided (lit on the side seen) when none
+    """
+
+    width: int = 640
+    height: int = 360
+    background: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    shading: str = "phong"
+    supersample: int = 1
+    srgb: bool = False
+    cull: str = "none"
+
+    def __post_init__(self) -> None:
+        _check(self, {
+            "width": lambda x, k: v.integer(x, k, lo=1, hi=MAX_SIZE),
+            "height": lambda x, k: v.integer(x, k, lo=1, hi=MAX_SIZE),
+            "background": v.color,
+            "shading": lambda x, k: v.choice(x, k, SHADING_MODES),
+            "supersample": lambda x, k: v.integer(x, k, lo=1, hi=MAX_SUPERSAMPLE),
+            "srgb": v.boolean,
+            "cull": lambda x, k: v.choice(x, k, CULL_MODES),
+        })
+        for name, n in (("width", self.width), ("height", self.height)):
+            if n * self.supersample > MAX_SIZE:
+                raise SceneError(f"{n} x supersample {self.supersample} exceeds the largest "
+                                 f"sample grid, {MAX_SIZE}", name)
+
+
+@dataclass(frozen=True)
+class Camera:
+    """A perspective camera (gluLookAt + gluPerspective), positions in world units.
+
+    fov is the vertical field of view in degrees; near and far bound the visible depth
+    (0 < near < far).
+    """
+
+    position: tuple[float, float, float] = (0.0, 2.0, 6.0)
+    target: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    up: tuple[float, float, float] = (0.0, 1.0, 0.0)
+    fov: float = 45.0
+    near: float = 0.1
+    far: float = 100.0
+
+    def __post_init__(self) -> None:
+        _check(self, {
+            "position": v.vec, "target": v.vec, "up": v.unit_direction,
+            "fov": lambda x, k: v.number(x, k, lo=0.0, hi=180.0, lo_open=True, hi_open=True),
+            "near": lambda x, k: v.number(x, k, lo=0.0, lo_open=True),
+            "far": lambda x, k: v.number(x, k, lo=0.0, lo_open=True),
+        })
+        if self.far <= self.near:
+            raise SceneError(f"must be greater than near ({self.near:g}), got {self.far:g}",
+                             "far")
+        d = np.subtract(self.target, self.position)
+        n = np.linalg.norm(d)
+        if n < 1e-12 * max(1.0, float(np.abs(self.position).max())):
+            raise SceneError("target equals position: the camera looks nowhere", "target")
+        if np.linalg.norm(np.cross(d / n, self.up)) < 1e-6:
+            raise SceneError("up is parallel to the view direction", "up")
+
+    def view(self) -> np.ndarray:
+        return mu.look_at(self.position, self.target, self.up)
+
+    def projection(self, aspect: float) -> np.ndarray:
+        return mu.perspective(self.fov, aspect, self.near, self.far)
+
+
+@dataclass(frozen=True)
+class Light:
+    """A light (OpenGL's model): directional, point or spot.
+
+    position      world position (point, spot)
+    direction     the way the light travels (directional) or the spot's axis; normalised
+    ambient, diffuse, specular   RGB intensities (l_a, l_d, l_s)
+    attenuation   (k_c, k_l, k_q): att = 1/(k_c + k_l d + k_q d^2) for point and spot
+    inner_cone, outer_cone       spot half-angles in degrees; full intensity inside inner,
+                                 none outside outer, linear in the cosine between
+    """
+
+    type: str = "point"
+    position: tuple[float, float, float] = (0.0, 4.0, 0.0)
+    direction: tuple[float, float, float] = (0.0, -1.0, 0.0)
+    ambient: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    diffuse: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    specular: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    attenuation: tuple[float, float, float] = (1.0, 0.0, 0.0)
+    inner_cone: float = 20.0
+    outer_cone: float = 30.0
+
+    def __post_init__(self) -> None:
+        _check(self, {
+            "type": lambda x, k: v.choice(x, k, LIGHT_TYPES),
+            "position": v.vec, "direction": v.unit_direction,
+            "ambient": v.color, "diffuse": v.color, "specular": v.color,
+            "attenuation": lambda x, k: v.vec(x, k, lo=0.0),
+            "inner_cone": lambda x, k: v.number(x, k, lo=0.0, hi=90.0),
+            "outer_cone": lambda x, k: v.number(x, k, lo=0.0, hi=90.0),
+        })
+        if sum(self.attenuation) <= 0.0:
+            raise SceneError("at least one coefficient must be positive (1/0 is not a light)",
+                             "attenuation")
+        if self.inner_cone > self.outer_cone:
+            raise SceneError(f"inner_cone ({self.inner_cone:g}) is wider than outer_cone "
+                             f"({self.outer_cone:g})", "inner_cone")
+
+
+@dataclass(frozen=True)
+class Material:
+    """OpenGL's material: m_a, m_d, m_s, m_e (RGB) and the Phong exponent s (shininess)."""
+
+    ambient: tuple[float, float, float] = (0.2, 0.2, 0.2)
+    diffuse: tuple[float, float, float] = (0.8, 0.8, 0.8)
+    specular: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    emission: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    shininess: float = 32.0
+
+    def __post_init__(self) -> None:
+        _check(self, {
+            "ambient": v.color, "diffuse": v.color, "specular": v.color, "emission": v.color,
+            "shininess": lambda x, k: v.number(x, k, lo=0.0, hi=10000.0),
+        })
+
+
+def _scale3(x, key: str) -> tuple[float, float, float]:
+    s = (v.number(x, key),) * 3 if not isinstance(x, (list, tuple, np.ndarray)) else v.vec(x, key)
+    if any(c == 0.0 for c in s):
+        raise SceneError(f"scale must not be zero, got {x!r}", key)
+    return s  # type: ignore[return-value]
+
+
+@dataclass(frozen=True)
+class Object:
+    """A mesh placed in the world: scale, then rotate (X, Y, Z degrees), then translate."""
+
+    mesh: Mesh
+    material: Material = field(default_factory=Material)
+    translate: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    rotate: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    scale: tuple[float, float, float] | float = 1.0
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.mesh, Mesh):
+            raise SceneError(f"expected a Mesh, got {type(self.mesh).__name__}", "mesh")
+        if not isinstance(self.material, Material):
+            raise SceneError(f"expected a Material, got {type(self.material).__name__}",
+                             "material")
+        _check(self, {"translate": v.vec, "rotate": v.vec, "scale": _scale3})
+
+    def model_matrix(self) -> np.ndarray:
+        return mu.translate(self.translate) @ mu.rotate_xyz(self.rotate) @ mu.scale(self.scale)
+
+
+@dataclass(frozen=True)
+class Scene:
+    """Everything one frame needs.  ``path`` is the file it came from, if any."""
+
+    render: RenderSettings = field(default_factory=RenderSettings)
+    camera: Camera = field(default_factory=Camera)
+    ambient: tuple[float, float, float] = (0.2, 0.2, 0.2)
+    lights: tuple[Light, ...] = ()
+    objects: tuple[Object, ...] = ()
+    path: Path | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "lights", tuple(self.lights))
+        object.__setattr__(self, "objects", tuple(self.objects))
+        _check(self, {"ambient": v.color})
+        if len(self.lights) > MAX_LIGHTS:
+            raise SceneError(f"at most {MAX_LIGHTS} lights, got {len(self.lights)}", "lights")
+        for i, light in enumerate(self.lights):
+            if not isinstance(light, Light):
+                raise SceneError(f"expected a Light, got {type(light).__name__}", f"lights[{i}]")
+        for i, o in enumerate(self.objects):
+            if not isinstance(o, Object):
+                raise SceneError(f"expected an Object, got {type(o).__name__}", f"objects[{i}]")

@@ -1,0 +1,110 @@
+"""Loading scenes from TOML files (the format is documented in docs/scene-format.md)."""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import fields
+from pathlib import Path
+
+from .errors import SceneError
+from .meshes import Mesh, load_mesh, primitive, PRIMITIVES
+from .scene import Camera, Light, Material, Object, RenderSettings, Scene
+
+TOP_LEVEL = ("render", "camera", "ambient", "lights", "objects")
+OBJECT_KEYS = ("mesh", "material", "translate", "rotate", "scale", "name")
+
+
+def _table(value, key: str) -> dict:
+    if not isinstance(value, dict):
+        raise SceneError(f"expected a table, got {type(value).__name__}", key)
+    return value
+
+
+def _build(cls, table: dict, key: str, allowed: tuple[str, ...] | None = None):
+    """cls(**table) with unknown keys refused and errors prefixed by ``key``."""
+    names = allowed or tuple(f.name for f in fields(cls))
+    for k in table:
+        if k not in names:
+            raise SceneError(f"unknown key (expected {', '.join(names)})", f"{key}.{k}")
+    try:
+        return cls(**table)
+    except SceneError as exc:
+        raise exc.within(key) from None
+
+
+def _mesh(value, key: str, base: Path, cache: dict) -> Mesh:
+    if isinstance(value, str):
+        spec = {"type": value} if value in PRIMITIVES else {"file": value}
+    else:
+        spec = dict(_table(value, key))
+    if ("type" in spec) == ("file" in spec):
+        raise SceneError("give a primitive name (type = ...) or a mesh file (file = ...)", key)
+    try:
+        if "file" in spec:
+            f = spec.pop("file")
+            if not isinstance(f, str):
+                raise SceneError(f"expected a path string, got {f!r}", "file")
+            if spec:
+                raise SceneError("a mesh file takes no parameters", next(iter(spec)))
+            path = (base / f).resolve()
+            if path not in cache:
+                cache[path] = load_mesh(path)
+            return cache[path]
+        return primitive(spec.pop("type"), **spec)
+    except SceneError as exc:
+        raise exc.within(key) from None
+
+
+def scene_from_dict(data: dict, base: Path = Path("."), source: str = "<scene>") -> Scene:
+    """Build a Scene from the parsed TOML tables; mesh paths are relative to ``base``."""
+    try:
+        for k in data:
+            if k not in TOP_LEVEL:
+                raise SceneError(f"unknown table (expected {', '.join(TOP_LEVEL)})", k)
+        render = _build(RenderSettings, _table(data.get("render", {}), "render"), "render")
+        camera = _build(Camera, _table(data.get("camera", {}), "camera"), "camera")
+        amb = _table(data.get("ambient", {}), "ambient")
+        for k in amb:
+            if k != "color":
+                raise SceneError("unknown key (expected color)", f"ambient.{k}")
+        lights_in = data.get("lights", [])
+        if not isinstance(lights_in, list):
+            raise SceneError("expected an array of tables ([[lights]])", "lights")
+        lights = [_build(Light, _table(t, f"lights[{i}]"), f"lights[{i}]")
+                  for i, t in enumerate(lights_in)]
+        objects_in = data.get("objects", [])
+        if not isinstance(objects_in, list):
+            raise SceneError("expected an array of tables ([[objects]])", "objects")
+        objects, cache = [], {}
+        for i, t in enumerate(objects_in):
+            key = f"objects[{i}]"
+            t = dict(_table(t, key))
+            if "mesh" not in t:
+                raise SceneError("missing key", f"{key}.mesh")
+            t["mesh"] = _mesh(t["mesh"], f"{key}.mesh", base, cache)
+            if "material" in t:
+                t["material"] = _build(Material, _table(t["material"], f"{key}.material"),
+                                       f"{key}.material")
+            objects.append(_build(Object, t, key, OBJECT_KEYS))
+        kwargs = {"ambient": amb["color"]} if "color" in amb else {}
+        try:
+            return Scene(render=render, camera=camera, lights=lights, objects=objects,
+                         path=Path(source) if source != "<scene>" else None, **kwargs)
+        except SceneError as exc:
+            if exc.key and exc.key.startswith("ambient"):
+                raise SceneError(exc.message, "ambient.color") from None
+            raise
+    except SceneError as exc:
+        raise SceneError(exc.message, f"{source}: {exc.key}" if exc.key else source) from None
+
+
+def load_scene(path: str | Path) -> Scene:
+    """Read a scene file (TOML).  Raises SceneError naming the file and key on bad input."""
+    path = Path(path)
+    if not path.is_file():
+        raise SceneError(f"no such scene file: {path}")
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise SceneError(f"{path}: not valid TOML: {exc}") from None
+    return scene_from_dict(data, path.parent, str(path))

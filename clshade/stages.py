@@ -1,0 +1,104 @@
+"""The frame as a list of stages, built from what the scene calls for.
+
+A stage names the kernel it launches and, for specialised kernels, the compile-time defines
+the scene chose.  ``plan()`` decides the list without touching a device, so tests and
+``clshade render --explain`` can say what will run and why.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from .scene import RenderSettings, Scene
+
+TERM_AMBIENT, TERM_DIFFUSE, TERM_SPECULAR = 1, 2, 4
+MODE_TERMS = {"phong": 7, "blinn": 7, "gouraud": 7, "flat": 7,
+              "ambient": TERM_AMBIENT, "diffuse": TERM_DIFFUSE, "specular": TERM_SPECULAR}
+KIND_CODE = {"directional": 0, "point": 1, "spot": 2}
+
+
+@dataclass
+class Stage:
+    """One step of a frame: its name, the kernel file and entry points, and what it did."""
+
+    name: str
+    kernel: str
+    entry: tuple[str, ...]
+    detail: str = ""
+    defines: dict = field(default_factory=dict)
+    ms: float = 0.0
+
+    def __str__(self) -> str:
+        d = f"  [{self.detail}]" if self.detail else ""
+        return f"{self.name:<10} {self.ms:9.3f} ms  {self.kernel}:{'+'.join(self.entry)}{d}"
+
+
+def _nonzero(c) -> bool:
+    return any(x > 0.0 for x in c)
+
+
+def active_lights(scene: Scene) -> list:
+    """Lights that can contribute anything (a light with all-zero colours is skipped)."""
+    return [lt for lt in scene.lights
+            if _nonzero(lt.ambient) or _nonzero(lt.diffuse) or _nonzero(lt.specular)]
+
+
+def lighting_defines(scene: Scene, shading: str) -> tuple[dict, list]:
+    """Compile-time specialisation of lighting.h for this scene and mode."""
+    lights = active_lights(scene)
+    mats = [o.material for o in scene.objects]
+    terms = MODE_TERMS[shading]
+    if not (any(_nonzero(m.emission) for m in mats)
+            or (any(_nonzero(m.ambient) for m in mats)
+                and (_nonzero(scene.ambient) or any(_nonzero(lt.ambient) for lt in lights)))):
+        terms &= ~TERM_AMBIENT
+    if not (any(_nonzero(m.diffuse) for m in mats) and any(_nonzero(lt.diffuse) for lt in lights)):
+        terms &= ~TERM_DIFFUSE
+    if not (any(_nonzero(m.specular) for m in mats)
+            and any(_nonzero(lt.specular) for lt in lights)):
+        terms &= ~TERM_SPECULAR
+    kinds = 0
+    for i, lt in enumerate(lights):
+        kinds |= KIND_CODE[lt.type] << (2 * i)
+    defines = {"NUM_LIGHTS": len(lights), "LIGHT_KINDS": f"{kinds:#x}UL", "TERMS": terms,
+               "SPECULAR_MODEL": 1 if shading == "blinn" else 0}
+    return defines, lights
+
+
+def _describe_lighting(defines: dict, lights: list, shading: str) -> str:
+    names = [n for bit, n in ((1, "ambient"), (2, "diffuse"), (4, "specular"))
+             if defines["TERMS"] & bit]
+    kinds = ", ".join(lt.type for lt in lights) or "none"
+    return (f"{shading}; {defines['NUM_LIGHTS']} light(s): {kinds}; "
+            f"terms: {'+'.join(names) or 'none'}")
+
+
+def plan(scene: Scene, settings: RenderSettings) -> list[Stage]:
+    """The stages a frame of ``scene`` runs with ``settings``."""
+    ss = settings.supersample
+    w, h = settings.width * ss, settings.height * ss
+    tris = sum(o.mesh.triangle_count for o in scene.objects)
+    verts = sum(len(o.mesh.positions) for o in scene.objects)
+    stages = [Stage("vertex", "vertex.cl", ("transform_vertices",), f"{verts} vertices")]
+    shading = settings.shading
+    defines, lights = lighting_defines(scene, shading)
+    lit = _describe_lighting(defines, lights, shading)
+    if shading == "gouraud":
+        stages.append(Stage("light", "shade.cl", ("light_vertices",), "per vertex; " + lit,
+                            defines))
+    elif shading == "flat":
+        stages.append(Stage("light", "shade.cl", ("light_faces",), "per face; " + lit, defines))
+    stages += [
+        Stage("setup", "setup.cl", ("count_triangles", "scan", "setup_triangles"),
+              f"{tris} triangles, cull {settings.cull}"),
+        Stage("bin", "raster.cl", ("bin_count", "scan", "bin_write"),
+              f"{-(-w // 8)}x{-(-h // 8)} tiles of 8x8"),
+        Stage("raster", "raster.cl", ("fine_raster",), f"{w}x{h} samples"),
+        Stage("gbuffer", "gbuffer.cl", ("build_gbuffer",), "depth, normal, eye position"),
+    ]
+    if shading not in ("gouraud", "flat"):
+        stages.append(Stage("shade", "shade.cl", ("shade_pixels",), "per pixel; " + lit,
+                            defines))
+    stages.append(Stage("resolve", "resolve.cl", ("resolve",),
+                        f"{ss}x{ss} supersampling, {'sRGB' if settings.srgb else 'linear'}"))
+    return stages

@@ -1,0 +1,49 @@
+"""numpy structured dtypes mirroring the structs of kernels/clshade.h, and packers.
+
+Sizes and offsets are checked against the OpenCL compiler's by tests/test_structs.py.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+ABI_VERSION = 1
+
+_v4 = (np.float32, 4)
+LIGHT = np.dtype([("position", *_v4), ("direction", *_v4), ("ambient", *_v4),
+                  ("diffuse", *_v4), ("specular", *_v4), ("attenuation", *_v4),
+                  ("spot", *_v4), ("kind", np.int32, 4)])
+MATERIAL = np.dtype([("ambient", *_v4), ("diffuse", *_v4), ("specular", *_v4),
+                     ("emission", *_v4), ("params", *_v4)])
+OBJECT_XFORM = np.dtype([("modelview", np.float32, 16), ("normal", np.float32, 16)])
+TRI_SETUP = np.dtype([("xy01", np.int32, 4), ("xy2f", np.int32, 4), ("bbox", np.int32, 4),
+                      ("depth", *_v4), ("invw", *_v4), ("bary0", *_v4), ("bary1", *_v4),
+                      ("bary2", *_v4)])
+
+LIGHT_KIND = {"directional": 0, "point": 1, "spot": 2}
+
+
+def pack_lights(lights, view: np.ndarray) -> np.ndarray:
+    """Light[] in eye space: positions and directions transformed by the view matrix."""
+    out = np.zeros(max(1, len(lights)), LIGHT)
+    for i, light in enumerate(lights):
+        r = out[i]
+        r["position"] = [*(view @ [*light.position, 1.0])[:3], 1.0]
+        d = view[:3, :3] @ np.asarray(light.direction)
+        r["direction"] = [*(d / np.linalg.norm(d)), 0.0]
+        r["ambient"][:3], r["diffuse"][:3], r["specular"][:3] = (
+            light.ambient, light.diffuse, light.specular)
+        r["attenuation"][:3] = light.attenuation
+        r["spot"][:2] = np.cos(np.radians([light.inner_cone, light.outer_cone]))
+        r["kind"][0] = LIGHT_KIND[light.type]
+    return out
+
+
+def pack_materials(materials) -> np.ndarray:
+    out = np.zeros(max(1, len(materials)), MATERIAL)
+    for i, m in enumerate(materials):
+        r = out[i]
+        r["ambient"][:3], r["diffuse"][:3] = m.ambient, m.diffuse
+        r["specular"][:3], r["emission"][:3] = m.specular, m.emission
+        r["params"][0] = m.shininess
+    return out

@@ -1,0 +1,89 @@
+/* clshade.h — the structs and constants every clshade kernel exchanges.
+ *
+ * Kernel ABI version 1.  Every struct is built from 16-byte vectors only, so its size and
+ * member offsets are the same on every OpenCL device and in the numpy structured dtypes that
+ * mirror it (clshade/structs.py; tests/test_structs.py checks both against the device).
+ *
+ * Coordinate conventions
+ *   eye space     right-handed, camera at the origin looking down -z, +y up (as OpenGL).
+ *   clip space    reversed-Z: z_ndc = z/w is 1 on the near plane and 0 on the far plane
+ *                 (perspective and orthographic alike).  Reversed float depth keeps precision
+ *                 at far/near ratios of 10^6 (Reed 2015, "Depth Precision Visualized").
+ *   screen space  pixel (0,0) is the top-left pixel; y grows downwards; pixel centres are
+ *                 at (x + 0.5, y + 0.5).  Vertex positions are snapped to 1/256 pixel
+ *                 (SUBPIXEL_BITS) and edge functions are evaluated exactly in 64-bit integers.
+ */
+#ifndef CLSHADE_H
+#define CLSHADE_H
+
+#define CLSHADE_ABI_VERSION 1
+
+#define SUBPIXEL_BITS 8
+#define SUBPIXEL_ONE (1 << SUBPIXEL_BITS)
+#define SUBPIXEL_HALF (1 << (SUBPIXEL_BITS - 1))
+
+/* The rasteriser's screen tiles are TILE_SIZE x TILE_SIZE pixels; the fine-raster kernel
+ * is written for 8 (one row of a tile is one int8/float8 vector). */
+#define TILE_SIZE 8
+#define TILE_SHIFT 3
+
+/* No triangle at this pixel (visibility buffer) / no object (G-buffer). */
+#define NO_TRIANGLE 0xffffffffu
+#define NO_OBJECT (-1)
+
+/* Light kinds (Light.kind.x). */
+#define LIGHT_DIRECTIONAL 0
+#define LIGHT_POINT 1
+#define LIGHT_SPOT 2
+
+/* TriSetup.xy2f.w flag bits. */
+#define TRI_BACKFACING 1
+
+/* A light, in eye space.  128 bytes. */
+typedef struct {
+    float4 position;    /* xyz: eye-space position (point, spot); w = 1 */
+    float4 direction;   /* xyz: unit vector, the way the light travels (directional) or the
+                           spot axis (spot), eye space; w = 0 */
+    float4 ambient;     /* rgb; a unused */
+    float4 diffuse;     /* rgb */
+    float4 specular;    /* rgb */
+    float4 attenuation; /* x, y, z: constant, linear, quadratic coefficients; w unused */
+    float4 spot;        /* x: cos(inner cone), y: cos(outer cone); zw unused */
+    int4 kind;          /* x: LIGHT_*; yzw reserved (0) */
+} Light;
+
+/* A material (per object).  80 bytes. */
+typedef struct {
+    float4 ambient;   /* rgb */
+    float4 diffuse;   /* rgb */
+    float4 specular;  /* rgb */
+    float4 emission;  /* rgb */
+    float4 params;    /* x: shininess (Phong exponent, >= 0); yzw reserved */
+} Material;
+
+/* Per-object transforms for the vertex stage.  128 bytes. */
+typedef struct {
+    float16 modelview;  /* row-major 4x4: model -> eye */
+    float16 normal;     /* row-major 4x4: upper 3x3 is inverse-transpose of modelview's */
+} ObjectXform;
+
+/* One rasterisable triangle after clipping and setup.  128 bytes.
+ * Vertices are ordered so that the signed area in screen space is positive. */
+typedef struct {
+    int4 xy01;     /* x0, y0, x1, y1: snapped screen positions, 1/256 pixel units */
+    int4 xy2f;     /* x2, y2, index of the source triangle, flags (TRI_*) */
+    int4 bbox;     /* covered pixel range: xmin, ymin, xmax, ymax (inclusive, on screen) */
+    float4 depth;  /* x, y, z: z_ndc of the three vertices (reversed, 1 = near); w: 1/area */
+    float4 invw;   /* x, y, z: 1/w_clip of the three vertices; w unused */
+    float4 bary0;  /* xyz: barycentric coordinates of vertex 0 in the source triangle */
+    float4 bary1;  /* ... of vertex 1 */
+    float4 bary2;  /* ... of vertex 2 */
+} TriSetup;
+
+/* Row-major 4x4 matrix times column vector. */
+inline float4 mat4_mul(const float16 m, const float4 v)
+{
+    return (float4)(dot(m.s0123, v), dot(m.s4567, v), dot(m.s89ab, v), dot(m.scdef, v));
+}
+
+#endif

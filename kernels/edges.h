@@ -1,0 +1,42 @@
+/* edges.h — exact edge functions of a TriSetup, shared by binning, fine raster and G-buffer.
+ *
+ * For the edge from vertex a to vertex b (dx = xb - xa, dy = yb - ya, 1/256 pixel units) and a
+ * sample p, E(p) = dx*(py - ya) - dy*(px - xa), in 64-bit integers: exact, so two triangles
+ * sharing an edge see the same values with opposite signs and never crack.  With the vertices
+ * ordered for positive area, p is inside when all three E are >= 0, except that E == 0 counts
+ * only on a top or left edge (the top-left rule of Direct3D and OpenGL): a pixel centre on a
+ * shared edge belongs to exactly one of its triangles.  In y-down screen space with positive
+ * area, a top edge has dy == 0 and dx > 0, a left edge has dy < 0.
+ *
+ * Edge k runs from vertex k to vertex k+1 (mod 3); the barycentric weight of vertex k is the
+ * edge function of the opposite edge, E[(k+1)%3] / area.
+ */
+#ifndef CLSHADE_EDGES_H
+#define CLSHADE_EDGES_H
+#include "clshade.h"
+
+typedef struct {
+    long dx[3], dy[3];  /* edge deltas */
+    long e[3];          /* E at the centre of pixel (ox, oy) */
+    long min[3];        /* coverage needs E >= min: 0 on a top-left edge, 1 otherwise */
+} Edges;
+
+inline Edges edges_at(const TriSetup t, const int ox, const int oy)
+{
+    const long x[3] = { t.xy01.x, t.xy01.z, t.xy2f.x };
+    const long y[3] = { t.xy01.y, t.xy01.w, t.xy2f.y };
+    const long px = (long)ox * SUBPIXEL_ONE + SUBPIXEL_HALF;
+    const long py = (long)oy * SUBPIXEL_ONE + SUBPIXEL_HALF;
+    Edges g;
+    for (int k = 0; k < 3; ++k) {
+        const int j = (k + 1) % 3;
+        g.dx[k] = x[j] - x[k];
+        g.dy[k] = y[j] - y[k];
+        g.e[k] = g.dx[k] * (py - y[k]) - g.dy[k] * (px - x[k]);
+        const bool top_left = g.dy[k] < 0 || (g.dy[k] == 0 && g.dx[k] > 0);
+        g.min[k] = top_left ? 0 : 1;
+    }
+    return g;
+}
+
+#endif

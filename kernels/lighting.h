@@ -1,0 +1,100 @@
+/* lighting.h — the Phong reflection model of the thesis (eq. 2.0-2.4), as one function.
+ *
+ * With N the unit normal, L the unit vector to the light, V the unit vector to the eye and
+ * R = reflect(-L, N), all in eye space (the eye is at the origin):
+ *
+ *   colour = m_e + m_a*A + sum_lights att*spot*( m_a*l_a + max(N.L, 0)*m_d*l_d
+ *                                               + [N.L > 0]*max(R.V, 0)^s*m_s*l_s )
+ *
+ * att = 1/(k_c + k_l*d + k_q*d^2) for point and spot lights (1 for directional ones), and
+ * spot = clamp((cos(alpha) - cos(outer))/(cos(inner) - cos(outer)), 0, 1), alpha the angle
+ * between the spot axis and the direction from the light to the point ("as in DirectX",
+ * linear in the cosine; a step when inner == outer).  SPECULAR_MODEL 1 (Blinn-Phong) uses
+ * max(N.H, 0)^s with H = normalize(L + V) instead of R.V.  The result is clamped to [0, 1].
+ *
+ * Defines (the scene specialises the kernels; clshade/stages.py sets them)
+ *   NUM_LIGHTS      number of lights (0..32)
+ *   LIGHT_KINDS     2 bits per light, light i in bits 2i..2i+1: LIGHT_DIRECTIONAL/POINT/SPOT
+ *   TERMS           bit 0: emission and ambient terms, bit 1: diffuse, bit 2: specular
+ *   SPECULAR_MODEL  0: Phong (R.V), 1: Blinn-Phong (N.H)
+ */
+#ifndef CLSHADE_LIGHTING_H
+#define CLSHADE_LIGHTING_H
+#include "clshade.h"
+
+#ifndef NUM_LIGHTS
+#define NUM_LIGHTS 0
+#endif
+#ifndef LIGHT_KINDS
+#define LIGHT_KINDS 0UL
+#endif
+#ifndef TERMS
+#define TERMS 7
+#endif
+#ifndef SPECULAR_MODEL
+#define SPECULAR_MODEL 0
+#endif
+
+#define TERM_AMBIENT 1
+#define TERM_DIFFUSE 2
+#define TERM_SPECULAR 4
+#define LIGHT_KIND(i) ((int)(((ulong)(LIGHT_KINDS) >> (2 * (i))) & 3UL))
+
+inline float3 shade_point(const float3 P, const float3 N, const Material m,
+                          __global const Light *lights, const float3 global_ambient)
+{
+    float3 c = (float3)(0.0f);
+#if TERMS & TERM_AMBIENT
+    c += m.emission.xyz + m.ambient.xyz * global_ambient;
+#endif
+    const float3 V = normalize(-P);
+    const float s = m.params.x;
+#pragma unroll
+    for (int i = 0; i < NUM_LIGHTS; ++i) {
+        const int kind = LIGHT_KIND(i);
+        const Light l = lights[i];
+        float3 L;
+        float factor = 1.0f;
+        if (kind == LIGHT_DIRECTIONAL) {
+            L = -l.direction.xyz;
+        } else {
+            const float3 to = l.position.xyz - P;
+            const float d = length(to);
+            /* a light exactly at the surface lights it head-on */
+            L = (d > 0.0f) ? to / d : N;
+            const float den = l.attenuation.x + (l.attenuation.y + l.attenuation.z * d) * d;
+            factor = 1.0f / fmax(den, 1e-30f);
+            if (kind == LIGHT_SPOT) {
+                const float cos_a = dot(-L, l.direction.xyz);
+                const float ci = l.spot.x, co = l.spot.y;
+                factor *= (ci > co) ? clamp((cos_a - co) / (ci - co), 0.0f, 1.0f)
+                                    : (cos_a >= co ? 1.0f : 0.0f);
+            }
+        }
+        if (factor <= 0.0f)
+            continue;
+        const float ndl = dot(N, L);
+        float3 t = (float3)(0.0f);
+#if TERMS & TERM_AMBIENT
+        t += m.ambient.xyz * l.ambient.xyz;
+#endif
+#if TERMS & TERM_DIFFUSE
+        t += fmax(ndl, 0.0f) * m.diffuse.xyz * l.diffuse.xyz;
+#endif
+#if TERMS & TERM_SPECULAR
+        if (ndl > 0.0f) {
+#if SPECULAR_MODEL == 1
+            const float rv = dot(N, normalize(L + V));
+#else
+            const float3 R = 2.0f * ndl * N - L; /* reflect(-L, N) */
+            const float rv = dot(R, V);
+#endif
+            t += pow(fmax(rv, 0.0f), s) * m.specular.xyz * l.specular.xyz;
+        }
+#endif
+        c += factor * t;
+    }
+    return clamp(c, 0.0f, 1.0f);
+}
+
+#endif

@@ -1,0 +1,133 @@
+/* raster.cl — binning into 8x8-pixel tiles and the fine raster with its depth test.
+ *
+ * The stages of cudaraster (Laine & Karras, HPG 2011), reduced: TriSetup records are binned
+ * into the screen tiles their edges touch (bin_count, then an exclusive scan of the counts on
+ * the host or device, then bin_write); then one work-item per tile walks its list and keeps,
+ * per pixel, the nearest triangle.  One work-item per 8x8 tile with each row as an 8-wide
+ * vector is the kernel style that beats native C on PoCL (RASTER-NOTES.md).
+ *
+ * Determinism without ordered lists: the atomics of the binning make the order of a tile's
+ * list vary from run to run, so the depth test is a total order, not "first wins": a sample
+ * keeps the largest z_ndc (reversed-Z: nearest), and on equal depth the lowest TriSetup
+ * index.  The result is the same bytes whatever order the list is in.
+ *
+ * Kernels
+ *   bin_count(tris, ntris, tiles_x, tile_counts)        atomic count per tile
+ *   bin_write(tris, ntris, tiles_x, tile_cursor, tile_tris)
+ *   fine_raster(tris, tile_offsets, tile_counts, tile_tris, tiles_x, width, height,
+ *               vis_depth, vis_id)
+ * Buffers
+ *   tris          TriSetup[ntris]    setup.cl
+ *   tile_counts   uint[tiles]        number of triangles binned into each tile
+ *   tile_cursor   uint[tiles]        starts as the exclusive scan of tile_counts
+ *   tile_offsets  uint[tiles]        exclusive scan of tile_counts
+ *   tile_tris     uint[sum]          TriSetup indices, grouped by tile
+ *   vis_depth     float[height*width]  out: z_ndc of the visible surface, -1 where none
+ *   vis_id        uint[height*width]   out: TriSetup index, NO_TRIANGLE where none
+ * Tiles are numbered row-major, tiles_x = ceil(width / 8).
+ * Defines: none.
+ */
+#include "edges.h"
+
+/* Does the triangle reach any pixel centre of tile (tx, ty)?  Per edge, test the tile's
+ * sample that maximises E; if even that one fails, the whole tile is outside. */
+inline bool touches_tile(const TriSetup t, const int tx, const int ty)
+{
+    const int ox = tx * TILE_SIZE, oy = ty * TILE_SIZE;
+    const Edges g = edges_at(t, ox, oy);
+    const long span = (TILE_SIZE - 1) * SUBPIXEL_ONE;
+    for (int k = 0; k < 3; ++k) {
+        long best = g.e[k];
+        if (-g.dy[k] > 0) best += -g.dy[k] * span;  /* dE/dx = -dy */
+        if (g.dx[k] > 0) best += g.dx[k] * span;    /* dE/dy = dx */
+        if (best < g.min[k])
+            return false;
+    }
+    return true;
+}
+
+__kernel void bin_count(__global const TriSetup *tris, const uint ntris, const int tiles_x,
+                        volatile __global uint *tile_counts)
+{
+    const uint i = get_global_id(0);
+    if (i >= ntris)
+        return;
+    const TriSetup t = tris[i];
+    for (int ty = t.bbox.y >> TILE_SHIFT; ty <= (t.bbox.w >> TILE_SHIFT); ++ty)
+        for (int tx = t.bbox.x >> TILE_SHIFT; tx <= (t.bbox.z >> TILE_SHIFT); ++tx)
+            if (touches_tile(t, tx, ty))
+                atomic_inc(&tile_counts[ty * tiles_x + tx]);
+}
+
+__kernel void bin_write(__global const TriSetup *tris, const uint ntris, const int tiles_x,
+                        volatile __global uint *tile_cursor, __global uint *tile_tris)
+{
+    const uint i = get_global_id(0);
+    if (i >= ntris)
+        return;
+    const TriSetup t = tris[i];
+    for (int ty = t.bbox.y >> TILE_SHIFT; ty <= (t.bbox.w >> TILE_SHIFT); ++ty)
+        for (int tx = t.bbox.x >> TILE_SHIFT; tx <= (t.bbox.z >> TILE_SHIFT); ++tx)
+            if (touches_tile(t, tx, ty))
+                tile_tris[atomic_inc(&tile_cursor[ty * tiles_x + tx])] = i;
+}
+
+__kernel void fine_raster(__global const TriSetup *tris, __global const uint *tile_offsets,
+                          __global const uint *tile_counts, __global const uint *tile_tris,
+                          const int tiles_x, const int width, const int height,
+                          __global float *vis_depth, __global uint *vis_id)
+{
+    const int tile = get_global_id(0);
+    const int tx = tile % tiles_x, ty = tile / tiles_x;
+    const int ox = tx * TILE_SIZE, oy = ty * TILE_SIZE;
+    if (oy >= height)
+        return;
+
+    float8 best_d[TILE_SIZE];
+    uint8 best_i[TILE_SIZE];
+    for (int r = 0; r < TILE_SIZE; ++r) {
+        best_d[r] = (float8)(-1.0f);
+        best_i[r] = (uint8)(NO_TRIANGLE);
+    }
+    const long8 col = (long8)(0, 1, 2, 3, 4, 5, 6, 7) * SUBPIXEL_ONE;
+
+    const uint first = tile_offsets[tile], n = tile_counts[tile];
+    for (uint k = 0; k < n; ++k) {
+        const uint id = tile_tris[first + k];
+        const TriSetup t = tris[id];
+        const Edges g = edges_at(t, ox, oy);
+        const int r0 = max(0, t.bbox.y - oy), r1 = min(TILE_SIZE - 1, t.bbox.w - oy);
+        const float inv_area = t.depth.w;
+        for (int r = r0; r <= r1; ++r) {
+            const long rowy = (long)r * SUBPIXEL_ONE;
+            const long8 e0 = g.e[0] + g.dx[0] * rowy - g.dy[0] * col;
+            const long8 e1 = g.e[1] + g.dx[1] * rowy - g.dy[1] * col;
+            const long8 e2 = g.e[2] + g.dx[2] * rowy - g.dy[2] * col;
+            const int8 in = convert_int8((e0 >= g.min[0]) & (e1 >= g.min[1]) & (e2 >= g.min[2]));
+            if (!any(in))
+                continue;
+            /* weight of vertex k is the edge opposite it */
+            const float8 d = (convert_float8(e1) * t.depth.x + convert_float8(e2) * t.depth.y
+                              + convert_float8(e0) * t.depth.z) * inv_area;
+            const int8 nearer = isgreater(d, best_d[r])
+                                | (isequal(d, best_d[r]) & convert_int8(best_i[r] > id));
+            const int8 take = in & isgreaterequal(d, (float8)(0.0f)) & nearer;
+            best_d[r] = select(best_d[r], d, take);
+            best_i[r] = select(best_i[r], (uint8)(id), as_uint8(take));
+        }
+    }
+
+    for (int r = 0; r < TILE_SIZE; ++r) {
+        const int y = oy + r;
+        if (y >= height)
+            break;
+        const float bd[8] = { best_d[r].s0, best_d[r].s1, best_d[r].s2, best_d[r].s3,
+                              best_d[r].s4, best_d[r].s5, best_d[r].s6, best_d[r].s7 };
+        const uint bi[8] = { best_i[r].s0, best_i[r].s1, best_i[r].s2, best_i[r].s3,
+                             best_i[r].s4, best_i[r].s5, best_i[r].s6, best_i[r].s7 };
+        for (int c = 0; c < TILE_SIZE && ox + c < width; ++c) {
+            vis_depth[y * width + ox + c] = bd[c];
+            vis_id[y * width + ox + c] = bi[c];
+        }
+    }
+}

@@ -1,0 +1,42 @@
+/* resolve.cl — supersample resolve and output encoding, one work-item per output pixel.
+ *
+ * Kernel resolve
+ *   color       float4[H*S x W*S]  lit samples, rgb in [0, 1] (shade.cl / gbuffer.cl)
+ *   gb_obj      int[H*S x W*S]     NO_OBJECT marks samples with no surface: background
+ *   background  float4             rgb of empty samples
+ *   ss          int                S, samples per pixel along each axis (box filter)
+ *   srgb        int                1: encode with the sRGB transfer function (IEC 61966-2-1)
+ *   width       int                output width W
+ *   out_f       float4[H x W]      out: colour after averaging and encoding, in [0, 1]
+ *   out_u8      uchar4[H x W]      out: round(255 * out_f), a = 255
+ * Samples are averaged in linear light, after each was clamped (as a UNORM target would).
+ * Defines: none.
+ */
+#include "clshade.h"
+
+inline float srgb_encode(const float c)
+{
+    return (c <= 0.0031308f) ? 12.92f * c : 1.055f * pow(c, 1.0f / 2.4f) - 0.055f;
+}
+
+__kernel void resolve(__global const float4 *color, __global const int *gb_obj,
+                      const float4 background, const int ss, const int srgb, const int width,
+                      __global float4 *out_f, __global uchar4 *out_u8)
+{
+    const int i = get_global_id(0);
+    const int x = i % width, y = i / width;
+    const int sw = width * ss;
+    float3 acc = (float3)(0.0f);
+    for (int j = 0; j < ss; ++j)
+        for (int k = 0; k < ss; ++k) {
+            const int s = (y * ss + j) * sw + x * ss + k;
+            acc += (gb_obj[s] == NO_OBJECT) ? background.xyz : clamp(color[s].xyz, 0.0f, 1.0f);
+        }
+    float3 c = acc / (float)(ss * ss);
+    if (srgb)
+        c = (float3)(srgb_encode(c.x), srgb_encode(c.y), srgb_encode(c.z));
+    c = clamp(c, 0.0f, 1.0f);
+    out_f[i] = (float4)(c, 1.0f);
+    const int3 q = convert_int3_rte(c * 255.0f);
+    out_u8[i] = (uchar4)((uchar)q.x, (uchar)q.y, (uchar)q.z, (uchar)255);
+}

@@ -1,0 +1,193 @@
+/* setup.cl — clipping and triangle setup, one work-item per source triangle.
+ *
+ * Each source triangle is clipped in homogeneous clip space against the near plane
+ * (z <= w, reversed-Z) and a guard band (|x|, |y| <= GUARD_BAND * w), fanned back into
+ * triangles, snapped to 1/256 pixel, culled (zero area, back faces if asked, no pixel centre
+ * inside the bounding box, wholly beyond the far plane) and written as TriSetup records.
+ * Run count_triangles first; an exclusive scan of its counts gives each source triangle the
+ * first slot of its outputs, so the records stay in source order with no atomics.
+ *
+ * Why clip x/y only outside a guard band: vertices inside it snap to fixed point without
+ * overflow, and clipping only the rare huge triangles keeps shared edges identical.  Every
+ * new vertex is interpolated from the inside end of its edge towards the outside end, so two
+ * triangles that share an edge compute bit-identical clipped vertices and never crack
+ * (nvdiffrast issue #225 is the failure this avoids).
+ *
+ * Kernels
+ *   count_triangles(clip, tris, ntris, width, height, cull, counts)
+ *   setup_triangles(clip, tris, ntris, width, height, cull, offsets, out)
+ * Buffers
+ *   clip     float4[V]     clip-space vertex positions (vertex.cl)
+ *   tris     uint4[T]      vertex indices i0, i1, i2 and the object index
+ *   counts   uint[T]       out: number of TriSetup records triangle t produces (0..6)
+ *   offsets  uint[T]       exclusive scan of counts
+ *   out      TriSetup[]    out: records (clshade.h)
+ *   cull     int           0: none, 1: back faces, 2: front faces (front = counter-clockwise
+ *                          in normalised device coordinates, as OpenGL's default)
+ * Defines: GUARD_BAND (default 4.0, in units of w).
+ */
+#include "clshade.h"
+
+#ifndef GUARD_BAND
+#define GUARD_BAND 4.0f
+#endif
+
+#define MAX_POLY 9
+
+typedef struct {
+    float4 c;  /* clip position */
+    float4 b;  /* barycentric coordinates in the source triangle (xyz) */
+} ClipVert;
+
+/* Signed distance to clip plane k; inside when >= 0. */
+inline float plane_dist(const float4 c, const int k)
+{
+    switch (k) {
+    case 0: return c.w - c.z;               /* near: z_ndc <= 1 */
+    case 1: return GUARD_BAND * c.w - c.x;
+    case 2: return GUARD_BAND * c.w + c.x;
+    case 3: return GUARD_BAND * c.w - c.y;
+    default: return GUARD_BAND * c.w + c.y;
+    }
+}
+
+/* Sutherland-Hodgman against one plane; returns the new vertex count. */
+inline int clip_plane(ClipVert *in, const int n, ClipVert *out, const int k)
+{
+    int m = 0;
+    for (int i = 0; i < n; ++i) {
+        const ClipVert a = in[i];
+        const ClipVert b = in[(i + 1) % n];
+        const float da = plane_dist(a.c, k);
+        const float db = plane_dist(b.c, k);
+        const bool ia = da >= 0.0f, ib = db >= 0.0f;
+        if (ia)
+            out[m++] = a;
+        if (ia != ib) {
+            /* interpolate from the inside vertex: symmetric for both owners of the edge */
+            const ClipVert s = ia ? a : b;
+            const ClipVert o = ia ? b : a;
+            const float ds = ia ? da : db;
+            const float dout = ia ? db : da;
+            const float t = ds / (ds - dout);
+            ClipVert v;
+            v.c = s.c + t * (o.c - s.c);
+            v.b = s.b + t * (o.b - s.b);
+            out[m++] = v;
+        }
+    }
+    return m;
+}
+
+inline long floor_div(const long a, const long b)
+{
+    return (a >= 0) ? a / b : -((-a + b - 1) / b);
+}
+
+/* Clip, fan and set up one source triangle.  Writes records to out[first..] when out is not
+ * null; returns how many it produces.  count_triangles and setup_triangles share this code
+ * so their counts always agree. */
+inline uint process_triangle(__global const float4 *clip, const uint4 tri, const uint src,
+                             const int width, const int height, const int cull,
+                             __global TriSetup *out, const uint first)
+{
+    ClipVert pa[MAX_POLY], pb[MAX_POLY];
+    pa[0].c = clip[tri.x]; pa[0].b = (float4)(1.0f, 0.0f, 0.0f, 0.0f);
+    pa[1].c = clip[tri.y]; pa[1].b = (float4)(0.0f, 1.0f, 0.0f, 0.0f);
+    pa[2].c = clip[tri.z]; pa[2].b = (float4)(0.0f, 0.0f, 1.0f, 0.0f);
+
+    /* wholly beyond the far plane (z_ndc < 0 at every vertex) */
+    if (pa[0].c.z < 0.0f && pa[1].c.z < 0.0f && pa[2].c.z < 0.0f)
+        return 0;
+
+    int n = 3;
+    for (int k = 0; k < 5 && n >= 3; ++k) {
+        bool need = false;
+        for (int i = 0; i < n; ++i)
+            need |= plane_dist(pa[i].c, k) < 0.0f;
+        if (!need)
+            continue;
+        n = clip_plane(pa, n, pb, k);
+        for (int i = 0; i < n; ++i)
+            pa[i] = pb[i];
+    }
+    if (n < 3)
+        return 0;
+
+    /* snap every polygon vertex once */
+    int2 s[MAX_POLY];
+    float zn[MAX_POLY], iw[MAX_POLY];
+    const float sxs = (float)(width * SUBPIXEL_ONE);
+    const float sys = (float)(height * SUBPIXEL_ONE);
+    for (int i = 0; i < n; ++i) {
+        const float4 c = pa[i].c;
+        const float rw = 1.0f / c.w;
+        const float nx = c.x * rw, ny = c.y * rw;
+        s[i] = (int2)(convert_int_rte((nx * 0.5f + 0.5f) * sxs),
+                      convert_int_rte((0.5f - ny * 0.5f) * sys));
+        zn[i] = c.z * rw;
+        iw[i] = rw;
+    }
+
+    uint produced = 0;
+    for (int i = 1; i + 1 < n; ++i) {
+        int a = 0, b = i, c = i + 1;
+        const long area = (long)(s[b].x - s[a].x) * (long)(s[c].y - s[a].y)
+                          - (long)(s[b].y - s[a].y) * (long)(s[c].x - s[a].x);
+        if (area == 0)
+            continue;
+        /* y points down on screen: counter-clockwise in NDC has negative area here */
+        const bool back = area > 0;
+        if ((cull == 1 && back) || (cull == 2 && !back))
+            continue;
+        if (!back) {  /* order the vertices so the area is positive */
+            const int t = b; b = c; c = t;
+        }
+        const int xmin = min(s[a].x, min(s[b].x, s[c].x));
+        const int xmax = max(s[a].x, max(s[b].x, s[c].x));
+        const int ymin = min(s[a].y, min(s[b].y, s[c].y));
+        const int ymax = max(s[a].y, max(s[b].y, s[c].y));
+        /* pixel i's centre is at i*256 + 128 */
+        const int px0 = max(0, (int)-floor_div(-(long)(xmin - SUBPIXEL_HALF), SUBPIXEL_ONE));
+        const int px1 = min(width - 1, (int)floor_div((long)(xmax - SUBPIXEL_HALF), SUBPIXEL_ONE));
+        const int py0 = max(0, (int)-floor_div(-(long)(ymin - SUBPIXEL_HALF), SUBPIXEL_ONE));
+        const int py1 = min(height - 1, (int)floor_div((long)(ymax - SUBPIXEL_HALF), SUBPIXEL_ONE));
+        if (px0 > px1 || py0 > py1)
+            continue;
+        if (out) {
+            TriSetup r;
+            r.xy01 = (int4)(s[a].x, s[a].y, s[b].x, s[b].y);
+            r.xy2f = (int4)(s[c].x, s[c].y, (int)src, back ? TRI_BACKFACING : 0);
+            r.bbox = (int4)(px0, py0, px1, py1);
+            r.depth = (float4)(zn[a], zn[b], zn[c], 1.0f / (float)(area > 0 ? area : -area));
+            r.invw = (float4)(iw[a], iw[b], iw[c], 0.0f);
+            r.bary0 = pa[a].b;
+            r.bary1 = pa[b].b;
+            r.bary2 = pa[c].b;
+            out[first + produced] = r;
+        }
+        ++produced;
+    }
+    return produced;
+}
+
+__kernel void count_triangles(__global const float4 *clip, __global const uint4 *tris,
+                              const uint ntris, const int width, const int height,
+                              const int cull, __global uint *counts)
+{
+    const uint t = get_global_id(0);
+    if (t >= ntris)
+        return;
+    counts[t] = process_triangle(clip, tris[t], t, width, height, cull, 0, 0);
+}
+
+__kernel void setup_triangles(__global const float4 *clip, __global const uint4 *tris,
+                              const uint ntris, const int width, const int height,
+                              const int cull, __global const uint *offsets,
+                              __global TriSetup *out)
+{
+    const uint t = get_global_id(0);
+    if (t >= ntris)
+        return;
+    process_triangle(clip, tris[t], t, width, height, cull, out, offsets[t]);
+}

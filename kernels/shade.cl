@@ -1,0 +1,69 @@
+/* shade.cl — lighting kernels: per pixel (Phong, Blinn-Phong, single terms), per vertex
+ * (Gouraud) and per face (flat).  All evaluate shade_point() of lighting.h.
+ *
+ * Kernels
+ *   shade_pixels(gb_normal, gb_pos, gb_obj, materials, lights, ambient, out)
+ *       one work-item per sample; out[i] = lit colour, untouched where gb_obj is NO_OBJECT.
+ *   light_vertices(eye_pos, eye_nrm, vertex_obj, materials, lights, ambient, count, out)
+ *       one work-item per vertex; out = colour per vertex, for Gouraud interpolation.
+ *   light_faces(tris, eye_pos, materials, lights, ambient, count, out)
+ *       one work-item per source triangle; the equation at the face's centroid with its
+ *       geometric normal, so each face has one colour (flat shading).
+ * Buffers
+ *   gb_normal, gb_pos, gb_obj   the G-buffer (gbuffer.cl)
+ *   materials   Material[objects]   lights   Light[NUM_LIGHTS], eye space (clshade.h)
+ *   ambient     float4              global ambient light A (rgb)
+ *   out         float4[]            colour, rgb in [0, 1], a = 1
+ * Defines: NUM_LIGHTS, LIGHT_KINDS, TERMS, SPECULAR_MODEL (lighting.h).
+ */
+#include "lighting.h"
+
+__kernel void shade_pixels(__global const float4 *gb_normal, __global const float4 *gb_pos,
+                           __global const int *gb_obj, __global const Material *materials,
+                           __global const Light *lights, const float4 ambient,
+                           __global float4 *out)
+{
+    const int i = get_global_id(0);
+    const int obj = gb_obj[i];
+    if (obj == NO_OBJECT)
+        return;
+    const float3 c = shade_point(gb_pos[i].xyz, gb_normal[i].xyz, materials[obj], lights,
+                                 ambient.xyz);
+    out[i] = (float4)(c, 1.0f);
+}
+
+__kernel void light_vertices(__global const float4 *eye_pos, __global const float4 *eye_nrm,
+                             __global const uint *vertex_obj,
+                             __global const Material *materials, __global const Light *lights,
+                             const float4 ambient, const uint count, __global float4 *out)
+{
+    const uint i = get_global_id(0);
+    if (i >= count)
+        return;
+    float3 n = eye_nrm[i].xyz;
+    const float nl = length(n);
+    n = (nl > 1e-20f && isfinite(nl)) ? n / nl : (float3)(0.0f, 0.0f, 1.0f);
+    const float3 c = shade_point(eye_pos[i].xyz, n, materials[vertex_obj[i]], lights,
+                                 ambient.xyz);
+    out[i] = (float4)(c, 1.0f);
+}
+
+__kernel void light_faces(__global const uint4 *tris, __global const float4 *eye_pos,
+                          __global const Material *materials, __global const Light *lights,
+                          const float4 ambient, const uint count, __global float4 *out)
+{
+    const uint i = get_global_id(0);
+    if (i >= count)
+        return;
+    const uint4 t = tris[i];
+    const float3 a = eye_pos[t.x].xyz, b = eye_pos[t.y].xyz, c = eye_pos[t.z].xyz;
+    const float3 centroid = (a + b + c) / 3.0f;
+    float3 n = cross(b - a, c - a);
+    const float nl = length(n);
+    n = (nl > 0.0f) ? n / nl : (float3)(0.0f, 0.0f, 1.0f);
+    /* two-sided, as per-pixel shading is: light the side the eye sees */
+    if (dot(n, -centroid) < 0.0f)
+        n = -n;
+    const float3 col = shade_point(centroid, n, materials[t.w], lights, ambient.xyz);
+    out[i] = (float4)(col, 1.0f);
+}

@@ -1,0 +1,42 @@
+/* vertex.cl — the vertex stage: model -> eye -> clip, one work-item per vertex.
+ *
+ * Kernel transform_vertices
+ *   positions   float4[V]     model-space positions (w ignored, taken as 1)
+ *   normals     float4[V]     model-space normals (w ignored); need not be unit length
+ *   vertex_obj  uint[V]       index of the object (into xforms) each vertex belongs to
+ *   xforms      ObjectXform[] per-object modelview and normal matrices (clshade.h)
+ *   projection  float16       row-major 4x4 projection, reversed-Z (clshade.h)
+ *   eye_pos     float4[V]     out: eye-space position, w = 1
+ *   eye_nrm     float4[V]     out: eye-space normal, not normalised (interpolation normalises
+ *                             per pixel, as GLSL's varyings are), w = 0
+ *   clip        float4[V]     out: clip-space position
+ *   count       uint          V
+ * Defines: none.
+ * Follows the fixed pipeline of OpenGL 2.1 (the thesis, part 1): gl_ModelViewMatrix,
+ * gl_NormalMatrix, gl_ProjectionMatrix.  Eye-space positions are camera-relative, so world
+ * coordinates far from the origin lose no precision here (the modelview is composed in
+ * float64 on the host).
+ */
+#include "clshade.h"
+
+__kernel void transform_vertices(__global const float4 *positions,
+                                 __global const float4 *normals,
+                                 __global const uint *vertex_obj,
+                                 __global const ObjectXform *xforms,
+                                 const float16 projection,
+                                 __global float4 *eye_pos,
+                                 __global float4 *eye_nrm,
+                                 __global float4 *clip,
+                                 const uint count)
+{
+    const uint i = get_global_id(0);
+    if (i >= count)
+        return;
+    const ObjectXform x = xforms[vertex_obj[i]];
+    const float4 p = (float4)(positions[i].xyz, 1.0f);
+    const float4 n = (float4)(normals[i].xyz, 0.0f);
+    const float4 e = mat4_mul(x.modelview, p);
+    eye_pos[i] = (float4)(e.xyz, 1.0f);
+    eye_nrm[i] = (float4)(mat4_mul(x.normal, n).xyz, 0.0f);
+    clip[i] = mat4_mul(projection, (float4)(e.xyz, 1.0f));
+}
