@@ -13,17 +13,9 @@ import warnings
 from pathlib import Path
 
 from .errors import KernelBuildError
+from .paths import kernel_dir
 
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
-
-
-def kernel_dir() -> Path:
-    """The kernels/ folder: beside the package in a checkout, inside it when installed."""
-    here = Path(__file__).resolve().parent
-    for d in (here.parent / "kernels", here / "kernels_src"):
-        if (d / "clshade.h").is_file():
-            return d
-    raise KernelBuildError(f"cannot find clshade's kernels (looked in {here.parent / 'kernels'})")
 
 
 def assemble(name: str, extra: str = "") -> str:

@@ -40,6 +40,13 @@
 #define TERM_SPECULAR 4
 #define LIGHT_KIND(i) ((int)(((ulong)(LIGHT_KINDS) >> (2 * (i))) & 3UL))
 
+/* max(x, 0)^s.  exp2(s*log2(x)) rather than pow(): pow's special cases made the whole shading
+ * kernel 5x slower on PoCL, and for x in (0, 1] the two agree to a few ulp.  0^0 = 1 as pow. */
+inline float spec_pow(const float x, const float s)
+{
+    return (x > 0.0f) ? exp2(s * log2(x)) : (s == 0.0f ? 1.0f : 0.0f);
+}
+
 inline float3 shade_point(const float3 P, const float3 N, const Material m,
                           __global const Light *lights, const float3 global_ambient)
 {
@@ -89,7 +96,7 @@ inline float3 shade_point(const float3 P, const float3 N, const Material m,
             const float3 R = 2.0f * ndl * N - L; /* reflect(-L, N) */
             const float rv = dot(R, V);
 #endif
-            t += pow(fmax(rv, 0.0f), s) * m.specular.xyz * l.specular.xyz;
+            t += spec_pow(rv, s) * m.specular.xyz * l.specular.xyz;
         }
 #endif
         c += factor * t;

@@ -1,0 +1,120 @@
+"""The command line: ``clshade render`` and ``clshade info``.
+
+Expected failures (bad scene, bad option, no device) print one line on stderr and exit 2;
+an image is written to a temporary file beside the output and renamed into place, so a
+failed render never leaves a partial file and never touches an existing one.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+from .errors import ClshadeError, SceneError
+
+EXIT_BAD_INPUT = 2
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm")
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str):  # one line, not usage + error
+        sys.stderr.write(f"clshade: {message}\n")
+        raise SystemExit(EXIT_BAD_INPUT)
+
+
+def _parser() -> argparse.ArgumentParser:
+    from .scene import CULL_MODES, SHADING_MODES
+
+    p = _Parser(prog="clshade", description="A renderer written as OpenCL kernels.")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    r = sub.add_parser("render", help="render a scene file to an image")
+    r.add_argument("scene", nargs="?", help="scene file (TOML); default: the demo scene")
+    r.add_argument("-o", "--output", default="render.png", help="output image (default render.png)")
+    r.add_argument("--size", help="WIDTHxHEIGHT, e.g. 1280x720 (default: the scene's)")
+    r.add_argument("--shading", choices=SHADING_MODES, help="shading mode")
+    r.add_argument("--supersample", type=int, metavar="S", help="S x S samples per pixel")
+    r.add_argument("--srgb", action="store_true", default=None, help="sRGB-encode the output")
+    r.add_argument("--cull", choices=CULL_MODES, help="face culling")
+    r.add_argument("--device", help="OpenCL device: index, P:D, or part of a name "
+                   "(default: $CLSHADE_DEVICE, else PoCL's CPU device)")
+    r.add_argument("--explain", action="store_true",
+                   help="print the stages that ran, their kernels, specialisation and times")
+
+    i = sub.add_parser("info", help="list OpenCL platforms and devices")
+    i.add_argument("--device", help="show which device this choice picks")
+    return p
+
+
+def _save_atomic(image, output: Path) -> None:
+    from PIL import Image
+
+    fd, tmp = tempfile.mkstemp(prefix=f".{output.name}.", suffix=output.suffix,
+                               dir=output.parent)
+    os.close(fd)
+    try:
+        Image.fromarray(image).save(tmp)
+        os.replace(tmp, output)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _render(args) -> int:
+    from . import validate
+    from .paths import scene_dir
+    from .renderer import Renderer
+    from .scene_io import load_scene
+
+    output = Path(args.output)
+    if output.suffix.lower() not in IMAGE_SUFFIXES:
+        raise SceneError(f"unsupported image type {output.suffix!r} "
+                         f"(expected {', '.join(IMAGE_SUFFIXES)})", f"-o {output}")
+    if not output.parent.is_dir():
+        raise SceneError(f"folder {output.parent} does not exist", f"-o {output}")
+    if output.is_dir():
+        raise SceneError("is a folder", f"-o {output}")
+    width = height = None
+    if args.size is not None:
+        width, height = validate.size(args.size)
+    scene = load_scene(args.scene if args.scene else scene_dir() / "demo.toml")
+    renderer = Renderer(device=args.device)
+    try:
+        frame = renderer.render_frame(scene, width=width, height=height, shading=args.shading,
+                                      supersample=args.supersample, srgb=args.srgb,
+                                      cull=args.cull)
+    except SceneError as exc:  # an override was out of range
+        flag = {"width": "--size", "height": "--size"}.get(exc.key or "", f"--{exc.key}")
+        raise SceneError(exc.message, flag) from None
+    _save_atomic(frame.image, output)
+    if args.explain:
+        print(f"device: {renderer.device_entry.label}")
+        for s in frame.stages:
+            print(s)
+        print(f"{'total':<10} {sum(s.ms for s in frame.stages):9.3f} ms")
+    print(f"wrote {output} ({frame.image.shape[1]}x{frame.image.shape[0]})")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "info":
+            from .device import describe
+
+            print(describe(args.device))
+            return 0
+        return _render(args)
+    except ClshadeError as exc:
+        sys.stderr.write(f"clshade: {exc}\n")
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        sys.stderr.write("clshade: interrupted\n")
+        return 130
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
