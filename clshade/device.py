@@ -36,8 +36,7 @@ def enumerate_devices() -> list[DeviceEntry]:
     try:
         platforms = cl.get_platforms()
     except cl.Error as exc:
-        raise DeviceError(f"no OpenCL platform found ({exc.what if hasattr(exc, 'what') else exc})"
-                          f"; {INSTALL_HINT}") from None
+        raise DeviceError(f"no OpenCL platform found ({exc}); {INSTALL_HINT}") from None
     out = []
     for pi, p in enumerate(platforms):
         try:

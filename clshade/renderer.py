@@ -15,7 +15,7 @@ import numpy as np
 from . import mathutil as mu
 from . import structs
 from .device import pick_device
-from .errors import DeviceError
+from .errors import DeviceError, SceneError
 from .programs import ProgramCache
 from .scene import RenderSettings, Scene
 from .stages import Stage, active_lights, plan
@@ -204,58 +204,14 @@ class Renderer:
 
     # ------------------------------------------------------------------ the frame
 
-    def _run(self, scene: Scene, st: RenderSettings, stages: list[Stage],
-             want_gbuffer: bool) -> Frame:
-        cl, q = self._cl, self.queue
-        ss = st.supersample
-        w, h = st.width * ss, st.height * ss
+    def _rasterize(self, clip, nt: int, w: int, h: int, cull_mode: str, events: dict,
+                   host_ms: dict):
+        """setup -> bin -> raster over clip-space vertices and the 'tris' buffer."""
+        cl, q, b = self._cl, self.queue, self._buffer
         n = w * h
-        self._check_capacity(n)
-        by_name = {s.name: s for s in stages}
-        events: dict[str, list] = {s.name: [] for s in stages}
-        host_ms: dict[str, float] = {s.name: 0.0 for s in stages}
-
-        nv, nt = self._geometry(scene)
-        view = scene.camera.view()
-        proj = scene.camera.projection(st.width / st.height)
-        xf = np.zeros(max(1, len(scene.objects)), structs.OBJECT_XFORM)
-        for i, o in enumerate(scene.objects):
-            mv = view @ o.model_matrix()  # composed in float64: camera-relative, precise
-            xf[i]["modelview"] = mv.reshape(16)
-            xf[i]["normal"] = mu.normal_matrix(mv).reshape(16)
-        self._upload("xforms", xf)
-        self._upload("lights", structs.pack_lights(active_lights(scene), view))
-        self._upload("materials", structs.pack_materials([o.material for o in scene.objects]))
-        amb = _f4(scene.ambient)
-
-        b = self._buffer
-        eye_pos, eye_nrm, clip = b("eye_pos", 16 * nv), b("eye_nrm", 16 * nv), b("clip", 16 * nv)
-        if nv:
-            k = self._kernel("vertex.cl", "transform_vertices")
-            events["vertex"].append(k(q, (nv,), None, b("positions", 0), b("normals", 0),
-                                      b("vertex_obj", 0), b("xforms", 0), _f16(proj), eye_pos,
-                                      eye_nrm, clip, np.uint32(nv)))
-
-        color_mode, vcolor = 0, b("vcolor", 16)
-        if "light" in by_name:
-            s = by_name["light"]
-            if st.shading == "gouraud" and nv:
-                vcolor = b("vcolor", 16 * nv)
-                k = self._kernel("shade.cl", "light_vertices", s.defines)
-                events["light"].append(k(q, (nv,), None, eye_pos, eye_nrm, b("vertex_obj", 0),
-                                         b("materials", 0), b("lights", 0), amb,
-                                         np.uint32(nv), vcolor))
-            elif nt:
-                vcolor = b("vcolor", 16 * nt)
-                k = self._kernel("shade.cl", "light_faces", s.defines)
-                events["light"].append(k(q, (nt,), None, b("tris", 0), eye_pos,
-                                         b("materials", 0), b("lights", 0), amb,
-                                         np.uint32(nt), vcolor))
-            color_mode = 1 if st.shading == "gouraud" else 2
-
         # clipping and setup: count, scan, write
         nsetup = 0
-        cull = np.int32(CULL[st.cull])
+        cull = np.int32(CULL[cull_mode])
         if nt:
             counts = b("tri_counts", 4 * nt)
             k = self._kernel("setup.cl", "count_triangles")
@@ -310,6 +266,95 @@ class Renderer:
         events["raster"].append(k(q, (ntiles,), None, setup, tile_offsets, tile_counts,
                                   tile_tris, np.int32(tiles_x), np.int32(w), np.int32(h),
                                   vis_depth, vis_id))
+        return setup, vis_id, nsetup
+
+    def rasterize(self, clip: np.ndarray, triangles: np.ndarray, width: int, height: int,
+                  cull: str = "none") -> tuple[np.ndarray, np.ndarray]:
+        """Rasterise clip-space triangles alone: the setup, bin and raster stages.
+
+        clip       (V, 4) float32 clip-space positions (reversed-Z, see kernels/clshade.h)
+        triangles  (T, 3) vertex indices
+        Returns (triangle, depth): per pixel the index of the visible triangle (-1 where none)
+        and its z_ndc (-1 where none), both (height, width).
+        """
+        from .scene import RenderSettings
+
+        RenderSettings(width=width, height=height, cull=cull)  # validates
+        clip = np.ascontiguousarray(clip, np.float32).reshape(-1, 4)
+        tri = np.asarray(triangles, np.int64).reshape(-1, 3)
+        if len(tri) and (tri.min() < 0 or tri.max() >= len(clip)):
+            raise SceneError("a triangle refers to a vertex that does not exist", "triangles")
+        if not np.isfinite(clip).all():
+            raise SceneError("clip positions contain NaN or infinity", "clip")
+        t4 = np.zeros((max(len(tri), 1), 4), np.uint32)
+        t4[: len(tri), :3] = tri
+        self._geometry_key = None  # the 'tris' buffer no longer holds a scene's meshes
+        self._upload("tris", t4)
+        cbuf = self._upload("clip", clip)
+        events = {"setup": [], "bin": [], "raster": []}
+        host = {"setup": 0.0, "bin": 0.0, "raster": 0.0}
+        setup, vis_id, nsetup = self._rasterize(cbuf, len(tri), width, height, cull, events, host)
+        n = width * height
+        ids = self._read(vis_id, np.uint32, n)
+        depth = self._read(self._buffers["vis_depth"], np.float32, n)
+        src = self._read(setup, structs.TRI_SETUP, nsetup)["xy2f"][:, 2] if nsetup else None
+        out = np.full(n, -1, np.int64)
+        hit = ids != 0xFFFFFFFF
+        if src is not None:
+            out[hit] = src[ids[hit]]
+        return out.reshape(height, width), depth.reshape(height, width)
+
+
+    def _run(self, scene: Scene, st: RenderSettings, stages: list[Stage],
+             want_gbuffer: bool) -> Frame:
+        cl, q = self._cl, self.queue
+        ss = st.supersample
+        w, h = st.width * ss, st.height * ss
+        n = w * h
+        self._check_capacity(n)
+        by_name = {s.name: s for s in stages}
+        events: dict[str, list] = {s.name: [] for s in stages}
+        host_ms: dict[str, float] = {s.name: 0.0 for s in stages}
+
+        nv, nt = self._geometry(scene)
+        view = scene.camera.view()
+        proj = scene.camera.projection(st.width / st.height)
+        xf = np.zeros(max(1, len(scene.objects)), structs.OBJECT_XFORM)
+        for i, o in enumerate(scene.objects):
+            mv = view @ o.model_matrix()  # composed in float64: camera-relative, precise
+            xf[i]["modelview"] = mv.reshape(16)
+            xf[i]["normal"] = mu.normal_matrix(mv).reshape(16)
+        self._upload("xforms", xf)
+        self._upload("lights", structs.pack_lights(active_lights(scene), view))
+        self._upload("materials", structs.pack_materials([o.material for o in scene.objects]))
+        amb = _f4(scene.ambient)
+
+        b = self._buffer
+        eye_pos, eye_nrm, clip = b("eye_pos", 16 * nv), b("eye_nrm", 16 * nv), b("clip", 16 * nv)
+        if nv:
+            k = self._kernel("vertex.cl", "transform_vertices")
+            events["vertex"].append(k(q, (nv,), None, b("positions", 0), b("normals", 0),
+                                      b("vertex_obj", 0), b("xforms", 0), _f16(proj), eye_pos,
+                                      eye_nrm, clip, np.uint32(nv)))
+
+        color_mode, vcolor = 0, b("vcolor", 16)
+        if "light" in by_name:
+            s = by_name["light"]
+            if st.shading == "gouraud" and nv:
+                vcolor = b("vcolor", 16 * nv)
+                k = self._kernel("shade.cl", "light_vertices", s.defines)
+                events["light"].append(k(q, (nv,), None, eye_pos, eye_nrm, b("vertex_obj", 0),
+                                         b("materials", 0), b("lights", 0), amb,
+                                         np.uint32(nv), vcolor))
+            elif nt:
+                vcolor = b("vcolor", 16 * nt)
+                k = self._kernel("shade.cl", "light_faces", s.defines)
+                events["light"].append(k(q, (nt,), None, b("tris", 0), eye_pos,
+                                         b("materials", 0), b("lights", 0), amb,
+                                         np.uint32(nt), vcolor))
+            color_mode = 1 if st.shading == "gouraud" else 2
+
+        setup, vis_id, nsetup = self._rasterize(clip, nt, w, h, st.cull, events, host_ms)
 
         gb_depth, gb_normal = b("gb_depth", 4 * n), b("gb_normal", 16 * n)
         gb_pos, gb_obj, color = b("gb_pos", 16 * n), b("gb_obj", 4 * n), b("color", 16 * n)

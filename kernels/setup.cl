@@ -24,9 +24,13 @@
  *   out      TriSetup[]    out: records (clshade.h)
  *   cull     int           0: none, 1: back faces, 2: front faces (front = counter-clockwise
  *                          in normalised device coordinates, as OpenGL's default)
- * Defines: GUARD_BAND (default 4.0, in units of w).
+ * Defines: GUARD_BAND (default 4.0f, in units of w).
  */
 #include "clshade.h"
+
+/* Snapping must give the same integers on every run and in the numpy reference of the tests:
+ * no fused multiply-adds. */
+#pragma OPENCL FP_CONTRACT OFF
 
 #ifndef GUARD_BAND
 #define GUARD_BAND 4.0f

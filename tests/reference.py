@@ -1,0 +1,131 @@
+"""Independent numpy references: the rasteriser's fixed-point rules, and ray-cast lighting.
+
+Nothing here imports clshade's kernels or renderer; the lighting reference intersects rays
+with the analytic surfaces, not the tessellated meshes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+SUB = 256  # 1/256 pixel
+
+
+def snap(clip: np.ndarray, width: int, height: int) -> np.ndarray:
+    """Screen positions in 1/256 pixel, as setup.cl snaps them (float32, no FMA, rint)."""
+    c = clip.astype(np.float32)
+    rw = np.float32(1.0) / c[:, 3]
+    nx, ny = c[:, 0] * rw, c[:, 1] * rw
+    sx = (nx * np.float32(0.5) + np.float32(0.5)) * np.float32(width * SUB)
+    sy = (np.float32(0.5) - ny * np.float32(0.5)) * np.float32(height * SUB)
+    return np.stack([np.rint(sx), np.rint(sy)], 1).astype(np.int64)
+
+
+def coverage(s: np.ndarray, width: int, height: int) -> np.ndarray:
+    """(height, width) bool: pixel centres inside triangle s (3x2 int, 1/256 px), top-left rule."""
+    area = (s[1, 0] - s[0, 0]) * (s[2, 1] - s[0, 1]) - (s[1, 1] - s[0, 1]) * (s[2, 0] - s[0, 0])
+    if area == 0:
+        return np.zeros((height, width), bool)
+    if area < 0:
+        s = s[[0, 2, 1]]
+    py, px = np.mgrid[0:height, 0:width].astype(np.int64)
+    px, py = px * SUB + SUB // 2, py * SUB + SUB // 2
+    inside = np.ones((height, width), bool)
+    for k in range(3):
+        a, b = s[k], s[(k + 1) % 3]
+        dx, dy = b[0] - a[0], b[1] - a[1]
+        e = dx * (py - a[1]) - dy * (px - a[0])
+        top_left = dy < 0 or (dy == 0 and dx > 0)
+        inside &= (e >= 0) if top_left else (e > 0)
+    return inside
+
+
+def coverage_counts(clip, tris, width, height):
+    """Per pixel, how many of the triangles cover it; and the lowest-index owner."""
+    s = snap(np.asarray(clip), width, height)
+    count = np.zeros((height, width), np.int64)
+    owner = np.full((height, width), -1, np.int64)
+    for i, t in enumerate(tris):
+        c = coverage(s[list(t)], width, height)
+        count += c
+        owner[c & (owner < 0)] = i
+    return count, owner
+
+
+# ---------------------------------------------------------------------------- lighting
+
+def look_at(eye, target, up):
+    eye, target, up = (np.asarray(v, float) for v in (eye, target, up))
+    f = (target - eye) / np.linalg.norm(target - eye)
+    s = np.cross(f, up)
+    s /= np.linalg.norm(s)
+    u = np.cross(s, f)
+    return s, u, -f  # camera axes in world space
+
+
+def camera_rays(eye, target, up, fov, width, height):
+    """World-space unit directions through every pixel centre, (H, W, 3)."""
+    s, u, back = look_at(eye, target, up)
+    t = np.tan(np.radians(fov) / 2)
+    aspect = width / height
+    x = ((np.arange(width) + 0.5) / width * 2 - 1) * t * aspect
+    y = (1 - (np.arange(height) + 0.5) / height * 2) * t
+    d = x[None, :, None] * s + y[:, None, None] * u - back
+    return d / np.linalg.norm(d, axis=-1, keepdims=True)
+
+
+def hit_sphere(eye, dirs, centre, radius):
+    """Distance along each ray to the sphere (inf if missed) and the ray's closest-approach
+    distance from the centre (for a silhouette margin)."""
+    oc = np.asarray(eye, float) - centre
+    b = (dirs * oc).sum(-1)
+    c = (oc * oc).sum() - radius * radius
+    disc = b * b - c
+    t = np.where(disc >= 0, -b - np.sqrt(np.maximum(disc, 0)), np.inf)
+    t = np.where(t > 0, t, np.inf)
+    closest = np.sqrt(np.maximum((oc * oc).sum() - b * b, 0))
+    return t, closest
+
+
+def hit_plane_y(eye, dirs, y0):
+    t = (y0 - eye[1]) / np.where(np.abs(dirs[..., 1]) > 1e-12, dirs[..., 1], 1e-12)
+    return np.where(t > 0, t, np.inf)
+
+
+def phong(P, N, eye, mat, lights, ambient, model="phong"):
+    """The lighting equation of the issue at world points P with unit normals N, (..., 3)."""
+    V = np.asarray(eye, float) - P
+    V /= np.linalg.norm(V, axis=-1, keepdims=True)
+    c = np.asarray(mat["emission"], float) + np.asarray(mat["ambient"]) * np.asarray(ambient)
+    c = np.broadcast_to(c, P.shape).copy()
+    for lt in lights:
+        if lt["type"] == "directional":
+            d = np.asarray(lt["direction"], float)
+            L = np.broadcast_to(-d / np.linalg.norm(d), P.shape)
+            f = np.ones(P.shape[:-1])
+        else:
+            to = np.asarray(lt["position"], float) - P
+            dist = np.linalg.norm(to, axis=-1)
+            L = to / dist[..., None]
+            k = lt.get("attenuation", (1, 0, 0))
+            f = 1.0 / (k[0] + k[1] * dist + k[2] * dist**2)
+            if lt["type"] == "spot":
+                axis = np.asarray(lt["direction"], float)
+                axis /= np.linalg.norm(axis)
+                cos_a = (-L * axis).sum(-1)
+                ci, co = np.cos(np.radians(lt["inner_cone"])), np.cos(np.radians(lt["outer_cone"]))
+                f = f * np.clip((cos_a - co) / (ci - co), 0, 1)
+        ndl = (N * L).sum(-1)
+        if model == "blinn":
+            H = L + V
+            H /= np.linalg.norm(H, axis=-1, keepdims=True)
+            rv = (N * H).sum(-1)
+        else:
+            R = 2 * ndl[..., None] * N - L
+            rv = (R * V).sum(-1)
+        spec = np.where(ndl > 0, np.maximum(rv, 0) ** mat["shininess"], 0.0)
+        term = (np.asarray(mat["ambient"]) * lt.get("ambient", (0, 0, 0))
+                + np.maximum(ndl, 0)[..., None] * np.asarray(mat["diffuse"]) * lt["diffuse"]
+                + spec[..., None] * np.asarray(mat["specular"]) * lt["specular"])
+        c += f[..., None] * term
+    return np.clip(c, 0, 1)
