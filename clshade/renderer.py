@@ -85,6 +85,8 @@ class Renderer:
         except cl.Error as exc:
             raise DeviceError(f"cannot open {self.device_entry.label}: {exc}") from None
         self.width, self.height = width, height
+        #: bytes of device memory frame buffers may take (default: 3/4 of the device's)
+        self.memory_budget = int(self.device.global_mem_size * 0.75)
         if width is not None or height is not None:
             RenderSettings(width=width or 1, height=height or 1)  # validate early
         self.programs = ProgramCache(self.ctx)
@@ -195,12 +197,15 @@ class Renderer:
             self._geometry_key = key
         return nv, nt
 
-    def _check_capacity(self, samples: int) -> None:
-        per_sample = 4 + 4 + 4 + 16 + 16 + 4 + 16  # vis depth/id, depth, normal, pos, obj, colour
-        need = samples * per_sample
-        if need > self.device.global_mem_size:
-            raise DeviceError(f"{samples} samples need {need / 2**30:.1f} GiB of buffers, more "
-                              f"than the device has ({self.device.global_mem_size / 2**30:.1f} GiB)")
+    def _check_capacity(self, w: int, h: int, ss: int) -> None:
+        # per sample: visibility depth + id, G-buffer depth, normal, position, object,
+        # triangle, colour; per output pixel: float and 8-bit results
+        need = w * h * (8 + 4 + 16 + 16 + 4 + 4 + 16) + (w // ss) * (h // ss) * 20
+        if need > self.memory_budget:
+            raise DeviceError(
+                f"a {w // ss}x{h // ss} image with {ss}x{ss} supersampling needs "
+                f"{need / 2**20:.0f} MiB of frame buffers, more than this device's budget of "
+                f"{self.memory_budget / 2**20:.0f} MiB; render smaller or with less supersampling")
 
     # ------------------------------------------------------------------ the frame
 
@@ -311,7 +316,7 @@ class Renderer:
         ss = st.supersample
         w, h = st.width * ss, st.height * ss
         n = w * h
-        self._check_capacity(n)
+        self._check_capacity(w, h, ss)
         by_name = {s.name: s for s in stages}
         events: dict[str, list] = {s.name: [] for s in stages}
         host_ms: dict[str, float] = {s.name: 0.0 for s in stages}
