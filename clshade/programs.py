@@ -8,7 +8,10 @@ per context by (file, defines); PoCL also keeps its own on-disk cache of compile
 
 from __future__ import annotations
 
+import contextlib
+import os
 import re
+import sys
 import warnings
 from pathlib import Path
 
@@ -18,8 +21,11 @@ from .paths import kernel_dir
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
 
 
-def assemble(name: str, extra: str = "") -> str:
-    """The source of kernels/``name`` with its includes inlined."""
+def assemble(name: str | Path, extra: str = "") -> str:
+    """The source of kernels/``name`` (or of the file at path ``name``), includes inlined.
+
+    An include is looked up beside the including file, then in kernels/.
+    """
     root = kernel_dir()
     seen: set[Path] = set()
 
@@ -33,22 +39,28 @@ def assemble(name: str, extra: str = "") -> str:
         for n, line in enumerate(path.read_text().splitlines(), 1):
             m = _INCLUDE.match(line)
             if m:
-                out += expand(path.parent / m.group(1))
+                inc = path.parent / m.group(1)
+                out += expand(inc if inc.is_file() else root / m.group(1))
                 out.append(f'#line {n + 1} "{path}"')
             else:
                 out.append(line)
         return out
 
-    return extra + "\n".join(expand(root / name)) + "\n"
+    path = Path(name)
+    return extra + "\n".join(expand(path if path.is_absolute() else root / path)) + "\n"
 
 
-_ERROR = re.compile(r"^(?P<file>[^\s:][^:]*):(?P<line>\d+):(?:\d+:)?\s*error:\s*(?P<msg>.*)$",
-                    re.M)
+# clang writes "file:line:col: error: msg"; PoCL's log "error: file:line:col: msg"
+_ERRORS = (
+    re.compile(r"^(?P<file>[^\s:][^:]*):(?P<line>\d+):(?:\d+:)?\s*error:\s*(?P<msg>.*)$", re.M),
+    re.compile(r"^error:\s*(?P<file>[^\s:][^:]*):(?P<line>\d+):(?:\d+:)?\s*(?P<msg>.*)$", re.M),
+)
 
 
 def _first_error(log: str) -> str:
-    m = _ERROR.search(log)
-    if m:
+    hits = [m for rx in _ERRORS for m in [rx.search(log)] if m]
+    if hits:
+        m = min(hits, key=lambda h: h.start())
         return f"{m.group('file')}:{m.group('line')}: error: {m.group('msg').strip()}"
     lines = [ln for ln in log.splitlines() if ln.strip()]
     return lines[0] if lines else "unknown build error"
@@ -58,18 +70,39 @@ def define_flags(defines: dict | None) -> list[str]:
     return [f"-D{k}={v}" for k, v in sorted((defines or {}).items())]
 
 
-def build(ctx, name: str, defines: dict | None = None, extra_source: str = ""):
+def build(ctx, name: str | Path, defines: dict | None = None, extra_source: str = ""):
     """Build kernels/``name`` for every device of ``ctx`` with ``-D`` ``defines``."""
     import pyopencl as cl
 
     src = assemble(name, extra_source)
+    program = cl.Program(ctx, src)
     try:
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), _quiet_stderr():
             warnings.simplefilter("ignore")
-            return cl.Program(ctx, src).build(options=define_flags(defines))
+            return program.build(options=define_flags(defines))
     except cl.RuntimeError as exc:
         log = str(exc)
         raise KernelBuildError(f"building {name} failed: {_first_error(log)}") from None
+
+
+@contextlib.contextmanager
+def _quiet_stderr():
+    """Keep the OpenCL compiler's own diagnostics (written straight to file descriptor 2)
+    off the terminal: the build error is reported once, as an exception."""
+    try:
+        fd = sys.stderr.fileno()
+    except (AttributeError, OSError, ValueError):
+        yield
+        return
+    sys.stderr.flush()
+    saved = os.dup(fd)
+    with open(os.devnull, "w") as null:
+        os.dup2(null.fileno(), fd)
+        try:
+            yield
+        finally:
+            os.dup2(saved, fd)
+            os.close(saved)
 
 
 class ProgramCache:

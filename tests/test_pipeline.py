@@ -1,0 +1,130 @@
+"""Invariants of the pipeline: determinism, memory, specialisation, the stage list."""
+
+import resource
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import clshade
+from clshade.cli import main
+
+SCENE = Path(__file__).resolve().parent.parent / "scenes" / "demo.toml"
+
+
+def test_render_twice_gives_identical_bytes(renderer):
+    scene = clshade.load_scene(SCENE)
+    a = renderer.render(scene, width=200, height=120)
+    b = renderer.render(scene, width=200, height=120)
+    assert a.tobytes() == b.tobytes()
+    fresh = clshade.Renderer().render(scene, width=200, height=120)
+    assert fresh.tobytes() == a.tobytes()
+
+
+def _rss_kib() -> int:
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * resource.getpagesize() // 1024
+
+
+def test_500_frames_do_not_grow_memory(renderer):
+    scene = clshade.load_scene(SCENE)
+    other = clshade.Scene(camera=scene.camera, lights=scene.lights[:1],
+                          objects=scene.objects[:2])
+    for _ in range(20):  # warm up: programs built, buffers at their size
+        renderer.render(scene, width=64, height=36, supersample=1)
+        renderer.render(other, width=64, height=36, supersample=1)
+    before = _rss_kib()
+    for _ in range(250):
+        renderer.render(scene, width=64, height=36, supersample=1)
+        renderer.render(other, width=64, height=36, supersample=1)
+    grown = _rss_kib() - before
+    assert grown < 4 * 1024, f"grew {grown} KiB"
+
+
+def test_one_light_scene_builds_a_one_light_kernel(renderer):
+    scene = clshade.Scene(
+        render=clshade.RenderSettings(width=32, height=32),
+        lights=[clshade.Light(type="spot", position=(0, 3, 0), direction=(0, -1, 0))],
+        objects=[clshade.Object(mesh=clshade.sphere())])
+    renderer.render(scene)
+    shade = next(s for s in renderer.stages if s.name == "shade")
+    assert shade.defines["NUM_LIGHTS"] == 1
+    assert shade.defines["LIGHT_KINDS"] == "0x2UL"  # one spot light
+    assert "1 light(s): spot" in shade.detail
+
+
+def test_zero_terms_are_compiled_out(renderer):
+    mat = clshade.Material(specular=(0, 0, 0))
+    scene = clshade.Scene(
+        render=clshade.RenderSettings(width=16, height=16), ambient=(0, 0, 0),
+        lights=[clshade.Light(type="directional")],
+        objects=[clshade.Object(mesh=clshade.sphere(), material=mat)])
+    stages = renderer.plan(scene)
+    shade = next(s for s in stages if s.name == "shade")
+    assert shade.defines["TERMS"] == 2  # diffuse only: no ambient light, no specular
+    # a light with no colour at all is not compiled in
+    dark = clshade.Scene(lights=[clshade.Light(diffuse=(0, 0, 0), specular=(0, 0, 0))],
+                         objects=scene.objects)
+    assert next(s for s in renderer.plan(dark) if s.name == "shade").defines["NUM_LIGHTS"] == 0
+
+
+def test_gouraud_and_flat_light_before_the_raster_and_skip_the_pixel_stage(renderer):
+    scene = clshade.load_scene(SCENE)
+    for mode, entry in (("gouraud", "light_vertices"), ("flat", "light_faces")):
+        names = [s.name for s in renderer.plan(scene, shading=mode)]
+        assert "shade" not in names and names[1] == "light"
+        assert renderer.plan(scene, shading=mode)[1].entry == (entry,)
+
+
+def test_eight_lights_and_more(renderer):
+    lights = [clshade.Light(type=("point", "spot", "directional")[i % 3],
+                            position=(np.cos(i), 3.0, np.sin(i)), direction=(0, -1, 0.1 * i),
+                            diffuse=(0.1, 0.1, 0.1), specular=(0.05, 0.05, 0.05))
+              for i in range(12)]
+    scene = clshade.Scene(render=clshade.RenderSettings(width=48, height=32), lights=lights,
+                          objects=[clshade.Object(mesh=clshade.sphere())])
+    img = renderer.render(scene)
+    assert img.max() > 0 and renderer.stages[-2].defines["NUM_LIGHTS"] == 12
+    with pytest.raises(clshade.SceneError, match="at most 32 lights"):
+        clshade.Scene(lights=[clshade.Light()] * 33)
+
+
+def test_gbuffer_is_consistent_with_the_camera(renderer):
+    scene = clshade.load_scene(SCENE)
+    g = renderer.gbuffer(scene, width=160, height=90, supersample=1)
+    hit = g.object >= 0
+    assert hit.mean() > 0.5
+    # depth is the reversed-Z projection of the eye position
+    cam = scene.camera
+    z = -g.position[hit][:, 2].astype(float)
+    want = (cam.near * cam.far / z - cam.near) / (cam.far - cam.near)
+    np.testing.assert_allclose(g.depth[hit], want, rtol=1e-4, atol=1e-7)
+    np.testing.assert_allclose(np.linalg.norm(g.normal[hit], axis=-1), 1, atol=1e-5)
+    assert (g.depth[~hit] == 0).all() and (g.triangle[~hit] == -1).all()
+
+
+def test_cli_renders_the_demo_and_explains(tmp_path, capsys):
+    out = tmp_path / "demo.png"
+    assert main(["render", "-o", str(out), "--size", "96x54", "--explain"]) == 0
+    text = capsys.readouterr().out
+    from PIL import Image
+
+    img = np.asarray(Image.open(out))
+    assert img.shape == (54, 96, 3) and img.std() > 10
+    for name in ("vertex", "setup", "bin", "raster", "gbuffer", "shade", "resolve", "total"):
+        assert name in text
+    assert "2 light(s): spot, directional" in text
+
+
+def test_info_lists_the_device_it_picks(capsys):
+    assert main(["info"]) == 0
+    out = capsys.readouterr().out
+    assert "clshade uses device" in out and "compute units" in out and "fp64" in out
+
+
+def test_device_selection_by_index_and_name():
+    from clshade.device import pick_device
+
+    first = pick_device("0")
+    assert pick_device(first.device.name.split()[0]).index == first.index
+    assert pick_device("0:0").index == first.index
