@@ -1,0 +1,8 @@
+import pytest
+
+import clshade
+
+
+@pytest.fixture(scope="session")
+def renderer():
+    return clshade.Renderer()

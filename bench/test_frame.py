@@ -1,0 +1,48 @@
+"""Whole frames and stages of the demo scene, and the shading modes side by side.
+
+Run:  pytest bench                      (pytest-benchmark; add --benchmark-json=FILE to keep)
+Ratios between rows of one run are what these numbers are for: on a CPU device absolute times
+depend on the machine.
+"""
+
+from pathlib import Path
+
+import pytest
+
+import clshade
+
+DEMO = Path(__file__).resolve().parent.parent / "scenes" / "demo.toml"
+
+
+@pytest.fixture(scope="module")
+def demo():
+    return clshade.load_scene(DEMO)
+
+
+@pytest.mark.parametrize("size", [(320, 180), (640, 360), (1280, 720)],
+                         ids=lambda s: f"{s[0]}x{s[1]}")
+def test_frame_resolution(benchmark, renderer, demo, size):
+    w, h = size
+    renderer.render(demo, width=w, height=h, supersample=1)
+    benchmark(renderer.render, demo, width=w, height=h, supersample=1)
+    benchmark.extra_info["stages_ms"] = {s.name: round(s.ms, 3) for s in renderer.stages}
+
+
+@pytest.mark.parametrize("shading", ["phong", "blinn", "gouraud", "flat"])
+def test_frame_shading(benchmark, renderer, demo, shading):
+    renderer.render(demo, width=640, height=360, supersample=1, shading=shading)
+    benchmark(renderer.render, demo, width=640, height=360, supersample=1, shading=shading)
+    benchmark.extra_info["stages_ms"] = {s.name: round(s.ms, 3) for s in renderer.stages}
+
+
+@pytest.mark.parametrize("segments", [32, 256, 1024], ids=lambda s: f"sphere{s}")
+def test_frame_triangles(benchmark, renderer, segments):
+    scene = clshade.Scene(
+        render=clshade.RenderSettings(width=640, height=360),
+        lights=[clshade.Light(type="directional", direction=(0, -1, -1))],
+        objects=[clshade.Object(mesh=clshade.sphere(1.0, segments, segments // 2))])
+    renderer.render(scene)
+    benchmark(renderer.render, scene)
+    tris = scene.objects[0].mesh.triangle_count
+    benchmark.extra_info["triangles"] = tris
+    benchmark.extra_info["stages_ms"] = {s.name: round(s.ms, 3) for s in renderer.stages}
