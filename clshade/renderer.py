@@ -147,15 +147,17 @@ class Renderer:
         if buf is not None and buf.size >= nbytes:
             return buf
         if nbytes > self.device.max_mem_alloc_size:
+            limit = self.device.max_mem_alloc_size / 2**20
             raise DeviceError(f"buffer '{name}' needs {nbytes / 2**20:.0f} MiB, more than the "
-                              f"device's largest allocation ({self.device.max_mem_alloc_size / 2**20:.0f} MiB); "
+                              f"device's largest allocation ({limit:.0f} MiB); "
                               "render smaller or with less supersampling")
         if buf is not None:
             buf.release()
         try:
             buf = self._cl.Buffer(self.ctx, self._cl.mem_flags.READ_WRITE, nbytes)
         except self._cl.Error as exc:
-            raise DeviceError(f"cannot allocate {nbytes / 2**20:.0f} MiB for '{name}': {exc}") from None
+            raise DeviceError(f"cannot allocate {nbytes / 2**20:.0f} MiB for '{name}': "
+                              f"{exc}") from None
         self._buffers[name] = buf
         return buf
 
@@ -312,7 +314,7 @@ class Renderer:
 
     def _run(self, scene: Scene, st: RenderSettings, stages: list[Stage],
              want_gbuffer: bool) -> Frame:
-        cl, q = self._cl, self.queue
+        q = self.queue
         ss = st.supersample
         w, h = st.width * ss, st.height * ss
         n = w * h

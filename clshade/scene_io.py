@@ -7,7 +7,7 @@ from dataclasses import fields
 from pathlib import Path
 
 from .errors import SceneError
-from .meshes import Mesh, load_mesh, primitive, PRIMITIVES
+from .meshes import PRIMITIVES, Mesh, load_mesh, primitive
 from .scene import Camera, Light, Material, Object, RenderSettings, Scene
 
 TOP_LEVEL = ("render", "camera", "ambient", "lights", "objects")

@@ -116,7 +116,8 @@ def test_obj_keeps_its_normals(tmp_path):
 def test_mesh_files_without_normals_get_smooth_ones(tmp_path, suffix):
     ico = trimesh.creation.icosphere(subdivisions=2)
     p = tmp_path / f"ico{suffix}"
-    data = ico.export(file_type=suffix[1:], **({"include_normals": False} if suffix == ".obj" else {}))
+    kw = {"include_normals": False} if suffix == ".obj" else {}
+    data = ico.export(file_type=suffix[1:], **kw)
     p.write_bytes(data if isinstance(data, bytes) else data.encode())
     m = clshade.load_mesh(p)
     assert m.triangle_count == len(ico.faces)
