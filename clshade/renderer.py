@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -18,6 +18,7 @@ from .device import pick_device
 from .errors import DeviceError, SceneError
 from .programs import ProgramCache
 from .scene import RenderSettings, Scene
+from .shadows import filter_of, light_faces
 from .stages import Stage, active_lights, plan
 
 CULL = {"none": 0, "back": 1, "front": 2}
@@ -43,11 +44,28 @@ class GBuffer:
 
 
 @dataclass
+class ShadowMap:
+    """One light's shadow map (the thesis's Fig. 11 shows one).
+
+    light    index of the light among the scene's lights that emit anything
+    depth    (faces, H, W) float32 z_ndc as stored: reversed (1 near, 0 far), -1 where empty
+    linear   (faces, H, W) float32 distance along the light's axis, inf where empty
+    faces    the ShadowFace frusta (view and projection matrices, near, far)
+    """
+
+    light: int
+    depth: np.ndarray
+    linear: np.ndarray
+    faces: list
+
+
+@dataclass
 class Frame:
     image: np.ndarray          # (H, W, 3) uint8
     linear: np.ndarray         # (H, W, 3) float32, the values image was rounded from
     stages: list[Stage]
     gbuffer: GBuffer | None = None
+    shadow_maps: list[ShadowMap] = field(default_factory=list)
 
 
 def _f4(v) -> np.ndarray:
@@ -93,6 +111,7 @@ class Renderer:
         self._kernels: dict = {}
         self._buffers: dict = {}
         self._geometry_key = None
+        self._ncasters = 0
         self.stages: list[Stage] = []
 
     # ------------------------------------------------------------------ settings and plan
@@ -125,10 +144,15 @@ class Renderer:
         """Depth, normal, eye position and object index of every sample."""
         return self.render_frame(scene, want_gbuffer=True, **overrides).gbuffer
 
-    def render_frame(self, scene: Scene, want_gbuffer: bool = False, **overrides) -> Frame:
+    def shadow_maps(self, scene: Scene, **overrides) -> list[ShadowMap]:
+        """The shadow maps a frame of ``scene`` renders, one per shadow-casting light."""
+        return self.render_frame(scene, want_shadow_maps=True, **overrides).shadow_maps
+
+    def render_frame(self, scene: Scene, want_gbuffer: bool = False,
+                     want_shadow_maps: bool = False, **overrides) -> Frame:
         st = self.settings(scene, **overrides)
         stages = plan(scene, st)
-        frame = self._run(scene, st, stages, want_gbuffer)
+        frame = self._run(scene, st, stages, want_gbuffer, want_shadow_maps)
         self.stages = stages
         return frame
 
@@ -176,7 +200,7 @@ class Renderer:
 
     def _geometry(self, scene: Scene) -> tuple[int, int]:
         """Upload the concatenated meshes once per distinct set of meshes."""
-        key = tuple(id(o.mesh) for o in scene.objects)
+        key = tuple((id(o.mesh), o.cast_shadows) for o in scene.objects)
         meshes = [o.mesh for o in scene.objects]
         nv = sum(len(m.positions) for m in meshes)
         nt = sum(m.triangle_count for m in meshes)
@@ -193,8 +217,13 @@ class Renderer:
                 tris[t0:t0 + t, :3] = m.faces + v0
                 tris[t0:t0 + t, 3] = i
                 v0, t0 = v0 + n, t0 + t
+            casters = np.concatenate(
+                [np.full(m.triangle_count, o.cast_shadows) for o, m in zip(scene.objects, meshes)]
+                or [np.zeros(0, bool)])
+            ctris = tris[: len(casters)][casters] if nt else tris[:0]
+            self._ncasters = len(ctris)
             for name, a in (("positions", pos), ("normals", nrm), ("vertex_obj", vobj),
-                            ("tris", tris)):
+                            ("tris", tris), ("caster_tris", ctris)):
                 self._upload(name, a)
             self._geometry_key = key
         return nv, nt
@@ -212,8 +241,13 @@ class Renderer:
     # ------------------------------------------------------------------ the frame
 
     def _rasterize(self, clip, nt: int, w: int, h: int, cull_mode: str, events: dict,
-                   host_ms: dict):
-        """setup -> bin -> raster over clip-space vertices and the 'tris' buffer."""
+                   host_ms: dict, tris_name: str = "tris", stage: str = ""):
+        """setup -> bin -> raster over clip-space vertices and a triangle buffer.
+
+        Events and host time go to ``stage`` if given, else to setup, bin and raster."""
+        ev = {k: events[stage or k] for k in ("setup", "bin", "raster")}
+        hm = {k: stage or k for k in ("setup", "bin", "raster")}
+        tris = self._buffer(tris_name, 0)
         cl, q, b = self._cl, self.queue, self._buffer
         n = w * h
         # clipping and setup: count, scan, write
@@ -222,7 +256,7 @@ class Renderer:
         if nt:
             counts = b("tri_counts", 4 * nt)
             k = self._kernel("setup.cl", "count_triangles")
-            events["setup"].append(k(q, (nt,), None, clip, b("tris", 0), np.uint32(nt),
+            ev["setup"].append(k(q, (nt,), None, clip, tris, np.uint32(nt),
                                      np.int32(w), np.int32(h), cull, counts))
             t0 = time.perf_counter()
             c = self._read(counts, np.uint32, nt)
@@ -230,11 +264,11 @@ class Renderer:
             np.cumsum(c[:-1], out=offsets[1:])
             nsetup = int(c.sum(dtype=np.uint64))
             self._upload("tri_offsets", offsets)
-            host_ms["setup"] += (time.perf_counter() - t0) * 1e3
+            host_ms[hm["setup"]] += (time.perf_counter() - t0) * 1e3
         setup = b("setup", structs.TRI_SETUP.itemsize * nsetup)
         if nsetup:
             k = self._kernel("setup.cl", "setup_triangles")
-            events["setup"].append(k(q, (nt,), None, clip, b("tris", 0), np.uint32(nt),
+            ev["setup"].append(k(q, (nt,), None, clip, tris, np.uint32(nt),
                                      np.int32(w), np.int32(h), cull, b("tri_offsets", 0), setup))
 
         # binning: count, scan, write
@@ -244,10 +278,10 @@ class Renderer:
         tile_offsets = b("tile_offsets", 4 * ntiles)
         tile_tris = b("tile_tris", 4)
         if nsetup:
-            events["bin"].append(cl.enqueue_fill_buffer(q, tile_counts, np.uint32(0), 0,
+            ev["bin"].append(cl.enqueue_fill_buffer(q, tile_counts, np.uint32(0), 0,
                                                         4 * ntiles))
             k = self._kernel("raster.cl", "bin_count")
-            events["bin"].append(k(q, (nsetup,), None, setup, np.uint32(nsetup),
+            ev["bin"].append(k(q, (nsetup,), None, setup, np.uint32(nsetup),
                                    np.int32(tiles_x), tile_counts))
             t0 = time.perf_counter()
             tc = self._read(tile_counts, np.uint32, ntiles)
@@ -259,18 +293,18 @@ class Renderer:
                                   "render smaller or with fewer triangles")
             self._upload("tile_offsets", toff)
             cursor = self._upload("tile_cursor", toff)
-            host_ms["bin"] += (time.perf_counter() - t0) * 1e3
+            host_ms[hm["bin"]] += (time.perf_counter() - t0) * 1e3
             tile_tris = b("tile_tris", 4 * total)
             k = self._kernel("raster.cl", "bin_write")
-            events["bin"].append(k(q, (nsetup,), None, setup, np.uint32(nsetup),
+            ev["bin"].append(k(q, (nsetup,), None, setup, np.uint32(nsetup),
                                    np.int32(tiles_x), cursor, tile_tris))
         else:
-            events["bin"].append(cl.enqueue_fill_buffer(q, tile_counts, np.uint32(0), 0,
+            ev["bin"].append(cl.enqueue_fill_buffer(q, tile_counts, np.uint32(0), 0,
                                                         4 * ntiles))
 
         vis_depth, vis_id = b("vis_depth", 4 * n), b("vis_id", 4 * n)
         k = self._kernel("raster.cl", "fine_raster")
-        events["raster"].append(k(q, (ntiles,), None, setup, tile_offsets, tile_counts,
+        ev["raster"].append(k(q, (ntiles,), None, setup, tile_offsets, tile_counts,
                                   tile_tris, np.int32(tiles_x), np.int32(w), np.int32(h),
                                   vis_depth, vis_id))
         return setup, vis_id, nsetup
@@ -313,7 +347,7 @@ class Renderer:
 
 
     def _run(self, scene: Scene, st: RenderSettings, stages: list[Stage],
-             want_gbuffer: bool) -> Frame:
+             want_gbuffer: bool, want_shadow_maps: bool = False) -> Frame:
         q = self.queue
         ss = st.supersample
         w, h = st.width * ss, st.height * ss
@@ -326,14 +360,14 @@ class Renderer:
         nv, nt = self._geometry(scene)
         view = scene.camera.view()
         proj = scene.camera.projection(st.width / st.height)
-        xf = np.zeros(max(1, len(scene.objects)), structs.OBJECT_XFORM)
-        for i, o in enumerate(scene.objects):
-            mv = view @ o.model_matrix()  # composed in float64: camera-relative, precise
-            xf[i]["modelview"] = mv.reshape(16)
-            xf[i]["normal"] = mu.normal_matrix(mv).reshape(16)
-        self._upload("xforms", xf)
-        self._upload("lights", structs.pack_lights(active_lights(scene), view))
-        self._upload("materials", structs.pack_materials([o.material for o in scene.objects]))
+        self._upload("xforms", self._xforms(scene, view))
+        lights = active_lights(scene)
+        face_info, shadow_maps = self._shadow_passes(scene, st, stages, view, nv, events,
+                                                     host_ms)
+        self._upload("lights", structs.pack_lights(lights, view, face_info))
+        mats = structs.pack_materials([o.material for o in scene.objects])
+        self._upload("materials", structs.pack_receive(mats, [o.receive_shadows
+                                                              for o in scene.objects]))
         amb = _f4(scene.ambient)
 
         b = self._buffer
@@ -352,12 +386,14 @@ class Renderer:
                 k = self._kernel("shade.cl", "light_vertices", s.defines)
                 events["light"].append(k(q, (nv,), None, eye_pos, eye_nrm, b("vertex_obj", 0),
                                          b("materials", 0), b("lights", 0), amb,
+                                         b("shadow_faces", 0), b("shadow_atlas", 0),
                                          np.uint32(nv), vcolor))
             elif nt:
                 vcolor = b("vcolor", 16 * nt)
                 k = self._kernel("shade.cl", "light_faces", s.defines)
                 events["light"].append(k(q, (nt,), None, b("tris", 0), eye_pos,
                                          b("materials", 0), b("lights", 0), amb,
+                                         b("shadow_faces", 0), b("shadow_atlas", 0),
                                          np.uint32(nt), vcolor))
             color_mode = 1 if st.shading == "gouraud" else 2
 
@@ -373,7 +409,9 @@ class Renderer:
         if "shade" in by_name:
             k = self._kernel("shade.cl", "shade_pixels", by_name["shade"].defines)
             events["shade"].append(k(q, (n,), None, gb_normal, gb_pos, gb_obj,
-                                     b("materials", 0), b("lights", 0), amb, color))
+                                     b("materials", 0), b("lights", 0), amb,
+                                     b("shadow_faces", 0), b("shadow_atlas", 0), np.int32(w),
+                                     color))
 
         no = st.width * st.height
         out_f, out_u8 = b("out_f", 16 * no), b("out_u8", 4 * no)
@@ -395,4 +433,82 @@ class Renderer:
         for s in stages:
             s.ms = host_ms[s.name] + sum(
                 (e.profile.end - e.profile.start) * 1e-6 for e in events[s.name])
-        return Frame(np.ascontiguousarray(img), np.ascontiguousarray(lin), stages, gbuf)
+        maps = self._read_shadow_maps(shadow_maps) if want_shadow_maps else []
+        return Frame(np.ascontiguousarray(img), np.ascontiguousarray(lin), stages, gbuf, maps)
+
+    def _xforms(self, scene: Scene, view: np.ndarray) -> np.ndarray:
+        xf = np.zeros(max(1, len(scene.objects)), structs.OBJECT_XFORM)
+        for i, o in enumerate(scene.objects):
+            mv = view @ o.model_matrix()  # composed in float64: camera-relative, precise
+            xf[i]["modelview"] = mv.reshape(16)
+            xf[i]["normal"] = mu.normal_matrix(mv).reshape(16)
+        return xf
+
+    def _shadow_passes(self, scene, st, stages, view, nv, events, host_ms):
+        """Render every shadow stage's depth maps into the atlas; return the lights' face
+        ranges for pack_lights and the faces (for reading maps back)."""
+        b, q = self._buffer, self.queue
+        shadow_stages = [s for s in stages if s.name.startswith("shadow[")]
+        if not shadow_stages:
+            b("shadow_faces", 16), b("shadow_atlas", 16)
+            return {}, []
+        lights = active_lights(scene)
+        filt = filter_of(st.shadow_filter)
+        reach = filt.reach(st.shadow_radius)
+        aspect = st.width / st.height
+        inv_view = np.linalg.inv(view)
+        plan_faces, info, offset = [], {}, 0
+        for s in shadow_stages:
+            lt = lights[s.light]
+            faces = light_faces(scene, lt, lt.shadow_map_size or st.shadow_map_size, reach,
+                                aspect)
+            size_term = (np.tan(np.radians(lt.light_size)) if lt.type == "directional"
+                         else lt.light_size)
+            info[s.light] = (len(plan_faces), len(faces), size_term)
+            for f in faces:
+                plan_faces.append((s, f, offset))
+                offset += f.width * f.height
+        rec = np.zeros(max(1, len(plan_faces)), structs.SHADOW_FACE)
+        for i, (_, f, off) in enumerate(plan_faces):
+            rec[i]["eye_to_clip"] = (f.proj @ f.view @ inv_view).reshape(16)
+            rec[i]["map"] = [off, f.width, f.height, 1 if f.ortho else 0]
+            rec[i]["range"] = [f.near, f.far, f.texel_scale(), 0.0]
+        self._upload("shadow_faces", rec)
+        if offset * 4 > self.memory_budget:
+            raise DeviceError(f"shadow maps need {offset * 4 / 2**20:.0f} MiB, more than this "
+                              f"device's budget of {self.memory_budget / 2**20:.0f} MiB")
+        atlas = b("shadow_atlas", 4 * offset)
+        sm_pos, sm_nrm, sm_clip = (b(f"sm_{k}", 16 * nv) for k in ("eye_pos", "eye_nrm", "clip"))
+        for s, f, off in plan_faces:
+            ev = events[s.name]
+            if nv and self._ncasters:
+                self._upload("sm_xforms", self._xforms(scene, f.view))
+                k = self._kernel("vertex.cl", "transform_vertices")
+                ev.append(k(q, (nv,), None, b("positions", 0), b("normals", 0),
+                            b("vertex_obj", 0), b("sm_xforms", 0), _f16(f.proj), sm_pos,
+                            sm_nrm, sm_clip, np.uint32(nv)))
+            self._rasterize(sm_clip, self._ncasters if nv else 0, f.width, f.height, "none",
+                            events, host_ms, "caster_tris", s.name)
+            ev.append(self._cl.enqueue_copy(q, atlas, self._buffers["vis_depth"],
+                                            byte_count=4 * f.width * f.height,
+                                            dst_offset=4 * off))
+        return info, plan_faces
+
+    def _read_shadow_maps(self, plan_faces) -> list[ShadowMap]:
+        out: dict[int, list] = {}
+        atlas = self._buffers["shadow_atlas"]
+        for s, f, off in plan_faces:
+            depth = np.empty(f.width * f.height, np.float32)
+            self._cl.enqueue_copy(self.queue, depth, atlas, src_offset=4 * off)
+            out.setdefault(s.light, []).append((f, depth.reshape(f.height, f.width)))
+        maps = []
+        for light, faces in out.items():
+            depth = np.stack([d for _, d in faces])
+            linear = np.full(depth.shape, np.inf, np.float32)
+            for k, (f, d) in enumerate(faces):
+                hit = d >= 0
+                z = d[hit].astype(np.float64)
+                linear[k][hit] = (f.far - z * (f.far - f.near) if f.ortho
+                                  else f.near * f.far / (z * (f.far - f.near) + f.near))
+            maps.append(ShadowMap(light, depth, linear, [f for f, _ in faces]))
+        return maps

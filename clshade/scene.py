@@ -16,7 +16,8 @@ from . import validate as v
 from .errors import SceneError
 from .meshes import Mesh
 
-SHADING_MODES = ("phong", "blinn", "gouraud", "flat", "ambient", "diffuse", "specular")
+SHADING_MODES = ("phong", "blinn", "gouraud", "flat", "ambient", "diffuse", "specular",
+                 "shadow")
 LIGHT_TYPES = ("directional", "point", "spot")
 CULL_MODES = ("none", "back", "front")
 MAX_SIZE = 16384  # pixels along either axis, samples included (the fixed-point range)
@@ -41,6 +42,11 @@ class RenderSettings:
     supersample     S: S x S samples per pixel, box-filtered (1 = off)
     srgb            encode the output with the sRGB transfer function (default: linear values)
     cull            none | back | front; faces are two-sided (lit on the side seen) when none
+    shadow_filter   hard | pcf4 | pcf16 | pcf64 | pcf:K | bilinear | bilinear:K | disk:N |
+                    pcss | pcss:N  (see clshade.shadows.ShadowFilter)
+    shadow_map_size default shadow-map resolution of every shadow-casting light: an
+                    integer (square) or "WxH"; 4 .. 8192 per axis
+    shadow_radius   radius of the disk filter, in shadow-map texels
     """
 
     width: int = 640
@@ -50,8 +56,13 @@ class RenderSettings:
     supersample: int = 1
     srgb: bool = False
     cull: str = "none"
+    shadow_filter: str = "pcf16"
+    shadow_map_size: tuple[int, int] | int | str = 1024
+    shadow_radius: float = 2.0
 
     def __post_init__(self) -> None:
+        from .shadows import parse_filter, parse_map_size
+
         _check(self, {
             "width": lambda x, k: v.integer(x, k, lo=1, hi=MAX_SIZE),
             "height": lambda x, k: v.integer(x, k, lo=1, hi=MAX_SIZE),
@@ -60,6 +71,9 @@ class RenderSettings:
             "supersample": lambda x, k: v.integer(x, k, lo=1, hi=MAX_SUPERSAMPLE),
             "srgb": v.boolean,
             "cull": lambda x, k: v.choice(x, k, CULL_MODES),
+            "shadow_filter": parse_filter,
+            "shadow_map_size": parse_map_size,
+            "shadow_radius": lambda x, k: v.number(x, k, lo=0.0, hi=64.0, lo_open=True),
         })
         for name, n in (("width", self.width), ("height", self.height)):
             if n * self.supersample > MAX_SIZE:
@@ -116,6 +130,13 @@ class Light:
     attenuation   (k_c, k_l, k_q): att = 1/(k_c + k_l d + k_q d^2) for point and spot
     inner_cone, outer_cone       spot half-angles in degrees; full intensity inside inner,
                                  none outside outer, linear in the cosine between
+    shadows         cast shadows (shadow mapping); off by default
+    shadow_map_size this light's shadow-map resolution (default: the render setting)
+    shadow_bias     constant depth bias, in shadow-map texels (scale-free)
+    shadow_slope_bias   depth bias per unit of tan(angle between normal and light), texels
+    shadow_normal_offset  receiver offset along its normal before the lookup, in texels
+    light_size      for PCSS soft shadows: the light's diameter in world units (point, spot)
+                    or its angular diameter in degrees (directional; the sun is about 0.53)
     """
 
     type: str = "point"
@@ -127,8 +148,16 @@ class Light:
     attenuation: tuple[float, float, float] = (1.0, 0.0, 0.0)
     inner_cone: float = 20.0
     outer_cone: float = 30.0
+    shadows: bool = False
+    shadow_map_size: tuple[int, int] | int | str | None = None
+    shadow_bias: float = 0.6
+    shadow_slope_bias: float = 1.0
+    shadow_normal_offset: float = 1.0
+    light_size: float = 0.2
 
     def __post_init__(self) -> None:
+        from .shadows import parse_map_size
+
         _check(self, {
             "type": lambda x, k: v.choice(x, k, LIGHT_TYPES),
             "position": v.vec, "direction": v.unit_direction,
@@ -136,7 +165,16 @@ class Light:
             "attenuation": lambda x, k: v.vec(x, k, lo=0.0),
             "inner_cone": lambda x, k: v.number(x, k, lo=0.0, hi=90.0),
             "outer_cone": lambda x, k: v.number(x, k, lo=0.0, hi=90.0),
+            "shadows": v.boolean,
+            "shadow_map_size": lambda x, k: None if x is None else parse_map_size(x, k),
+            "shadow_bias": lambda x, k: v.number(x, k, lo=0.0, hi=100.0),
+            "shadow_slope_bias": lambda x, k: v.number(x, k, lo=0.0, hi=100.0),
+            "shadow_normal_offset": lambda x, k: v.number(x, k, lo=0.0, hi=100.0),
+            "light_size": lambda x, k: v.number(x, k, lo=0.0, hi=1e6),
         })
+        if self.type == "directional" and self.light_size > 20.0:
+            raise SceneError(f"a directional light's size is an angle in degrees, at most 20, "
+                             f"got {self.light_size:g}", "light_size")
         if sum(self.attenuation) <= 0.0:
             raise SceneError("at least one coefficient must be positive (1/0 is not a light)",
                              "attenuation")
@@ -171,7 +209,10 @@ def _scale3(x, key: str) -> tuple[float, float, float]:
 
 @dataclass(frozen=True)
 class Object:
-    """A mesh placed in the world: scale, then rotate (X, Y, Z degrees), then translate."""
+    """A mesh placed in the world: scale, then rotate (X, Y, Z degrees), then translate.
+
+    cast_shadows, receive_shadows   take part in shadow mapping (both on by default)
+    """
 
     mesh: Mesh
     material: Material = field(default_factory=Material)
@@ -179,6 +220,8 @@ class Object:
     rotate: tuple[float, float, float] = (0.0, 0.0, 0.0)
     scale: tuple[float, float, float] | float = 1.0
     name: str = ""
+    cast_shadows: bool = True
+    receive_shadows: bool = True
 
     def __post_init__(self) -> None:
         if not isinstance(self.mesh, Mesh):
@@ -186,7 +229,19 @@ class Object:
         if not isinstance(self.material, Material):
             raise SceneError(f"expected a Material, got {type(self.material).__name__}",
                              "material")
-        _check(self, {"translate": v.vec, "rotate": v.vec, "scale": _scale3})
+        _check(self, {"translate": v.vec, "rotate": v.vec, "scale": _scale3,
+                      "cast_shadows": v.boolean, "receive_shadows": v.boolean})
+
+    def world_bounds(self) -> np.ndarray:
+        """(2, 3) world-space axis-aligned bounds [min, max] (zeros for an empty mesh)."""
+        p = self.mesh.positions
+        if len(p) == 0:
+            return np.zeros((2, 3))
+        lo, hi = p.min(0).astype(float), p.max(0).astype(float)
+        corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                            for z in (lo[2], hi[2])])
+        w = (self.model_matrix() @ corners.T).T[:, :3]
+        return np.stack([w.min(0), w.max(0)])
 
     def model_matrix(self) -> np.ndarray:
         return mu.translate(self.translate) @ mu.rotate_xyz(self.rotate) @ mu.scale(self.scale)

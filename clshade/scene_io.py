@@ -11,7 +11,8 @@ from .meshes import PRIMITIVES, Mesh, load_mesh, primitive
 from .scene import Camera, Light, Material, Object, RenderSettings, Scene
 
 TOP_LEVEL = ("render", "camera", "ambient", "lights", "objects")
-OBJECT_KEYS = ("mesh", "material", "translate", "rotate", "scale", "name")
+OBJECT_KEYS = ("mesh", "material", "translate", "rotate", "scale", "name", "cast_shadows",
+               "receive_shadows")
 
 
 def _table(value, key: str) -> dict:

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from .scene import RenderSettings, Scene
 
 TERM_AMBIENT, TERM_DIFFUSE, TERM_SPECULAR = 1, 2, 4
-MODE_TERMS = {"phong": 7, "blinn": 7, "gouraud": 7, "flat": 7,
+MODE_TERMS = {"phong": 7, "blinn": 7, "gouraud": 7, "flat": 7, "shadow": 0,
               "ambient": TERM_AMBIENT, "diffuse": TERM_DIFFUSE, "specular": TERM_SPECULAR}
 KIND_CODE = {"directional": 0, "point": 1, "spot": 2}
 
@@ -27,6 +27,7 @@ class Stage:
     detail: str = ""
     defines: dict = field(default_factory=dict)
     ms: float = 0.0
+    light: int = -1  # for shadow stages: the light's index among active_lights()
 
     def __str__(self) -> str:
         d = f"  [{self.detail}]" if self.detail else ""
@@ -43,7 +44,15 @@ def active_lights(scene: Scene) -> list:
             if _nonzero(lt.ambient) or _nonzero(lt.diffuse) or _nonzero(lt.specular)]
 
 
-def lighting_defines(scene: Scene, shading: str) -> tuple[dict, list]:
+def shadow_lights(scene: Scene) -> list[int]:
+    """Indices (into active_lights) of the lights that cast shadows onto something."""
+    if not any(o.receive_shadows for o in scene.objects):
+        return []
+    return [i for i, lt in enumerate(active_lights(scene)) if lt.shadows]
+
+
+def lighting_defines(scene: Scene, shading: str, settings: RenderSettings | None = None
+                     ) -> tuple[dict, list]:
     """Compile-time specialisation of lighting.h for this scene and mode."""
     lights = active_lights(scene)
     mats = [o.material for o in scene.objects]
@@ -62,6 +71,16 @@ def lighting_defines(scene: Scene, shading: str) -> tuple[dict, list]:
         kinds |= KIND_CODE[lt.type] << (2 * i)
     defines = {"NUM_LIGHTS": len(lights), "LIGHT_KINDS": f"{kinds:#x}UL", "TERMS": terms,
                "SPECULAR_MODEL": 1 if shading == "blinn" else 0}
+    mask = sum(1 << i for i in shadow_lights(scene))
+    if mask:
+        from .shadows import filter_of
+
+        f = filter_of((settings or scene.render).shadow_filter)
+        defines.update(SHADOW_MASK=f"{mask:#x}UL", SHADOW_FILTER=f.code, SHADOW_TAPS=f.taps)
+        if f.kind == "disk":
+            defines["SHADOW_RADIUS"] = f"{(settings or scene.render).shadow_radius!r}f"
+    if shading == "shadow":
+        defines["SHADOW_ONLY"] = 1
     return defines, lights
 
 
@@ -69,8 +88,15 @@ def _describe_lighting(defines: dict, lights: list, shading: str) -> str:
     names = [n for bit, n in ((1, "ambient"), (2, "diffuse"), (4, "specular"))
              if defines["TERMS"] & bit]
     kinds = ", ".join(lt.type for lt in lights) or "none"
-    return (f"{shading}; {defines['NUM_LIGHTS']} light(s): {kinds}; "
+    text = (f"{shading}; {defines['NUM_LIGHTS']} light(s): {kinds}; "
             f"terms: {'+'.join(names) or 'none'}")
+    if "SHADOW_MASK" in defines:
+        from .shadows import FILTER_CODES, ShadowFilter
+
+        kind = {v: k for k, v in FILTER_CODES.items()}
+        f = ShadowFilter(kind[defines["SHADOW_FILTER"]], defines["SHADOW_TAPS"])
+        text += f"; shadows {f} (mask {defines['SHADOW_MASK']})"
+    return text
 
 
 def plan(scene: Scene, settings: RenderSettings) -> list[Stage]:
@@ -81,8 +107,18 @@ def plan(scene: Scene, settings: RenderSettings) -> list[Stage]:
     verts = sum(len(o.mesh.positions) for o in scene.objects)
     stages = [Stage("vertex", "vertex.cl", ("transform_vertices",), f"{verts} vertices")]
     shading = settings.shading
-    defines, lights = lighting_defines(scene, shading)
+    defines, lights = lighting_defines(scene, shading, settings)
     lit = _describe_lighting(defines, lights, shading)
+    for i in shadow_lights(scene):
+        lt = lights[i]
+        size = lt.shadow_map_size or settings.shadow_map_size
+        shape = {"directional": "orthographic, fitted to the view",
+                 "point": "cube of 6 faces"}.get(lt.type, "perspective")
+        if lt.type == "spot" and lt.outer_cone > 60.0:
+            shape = "cube of 6 faces (cone wider than 60 degrees)"
+        stages.append(Stage(f"shadow[{i}]", "vertex.cl+setup.cl+raster.cl",
+                            ("transform_vertices", "setup", "bin", "fine_raster"),
+                            f"{lt.type} light {i}, {size[0]}x{size[1]}, {shape}", light=i))
     if shading == "gouraud":
         stages.append(Stage("light", "shade.cl", ("light_vertices",), "per vertex; " + lit,
                             defines))

@@ -12,7 +12,9 @@ ABI_VERSION = 1
 _v4 = (np.float32, 4)
 LIGHT = np.dtype([("position", *_v4), ("direction", *_v4), ("ambient", *_v4),
                   ("diffuse", *_v4), ("specular", *_v4), ("attenuation", *_v4),
-                  ("spot", *_v4), ("kind", np.int32, 4)])
+                  ("spot", *_v4), ("shadow", *_v4), ("kind", np.int32, 4)])
+SHADOW_FACE = np.dtype([("eye_to_clip", np.float32, 16), ("map", np.int32, 4), ("range", *_v4),
+                        ("reserved0", *_v4), ("reserved1", *_v4)])
 MATERIAL = np.dtype([("ambient", *_v4), ("diffuse", *_v4), ("specular", *_v4),
                      ("emission", *_v4), ("params", *_v4)])
 OBJECT_XFORM = np.dtype([("modelview", np.float32, 16), ("normal", np.float32, 16)])
@@ -23,8 +25,11 @@ TRI_SETUP = np.dtype([("xy01", np.int32, 4), ("xy2f", np.int32, 4), ("bbox", np.
 LIGHT_KIND = {"directional": 0, "point": 1, "spot": 2}
 
 
-def pack_lights(lights, view: np.ndarray) -> np.ndarray:
-    """Light[] in eye space: positions and directions transformed by the view matrix."""
+def pack_lights(lights, view: np.ndarray, faces: dict | None = None) -> np.ndarray:
+    """Light[] in eye space: positions and directions transformed by the view matrix.
+
+    ``faces`` maps a light's index to (first ShadowFace index, face count, PCSS size term).
+    """
     out = np.zeros(max(1, len(lights)), LIGHT)
     for i, light in enumerate(lights):
         r = out[i]
@@ -36,6 +41,11 @@ def pack_lights(lights, view: np.ndarray) -> np.ndarray:
         r["attenuation"][:3] = light.attenuation
         r["spot"][:2] = np.cos(np.radians([light.inner_cone, light.outer_cone]))
         r["kind"][0] = LIGHT_KIND[light.type]
+        if faces and i in faces:
+            first, count, size_term = faces[i]
+            r["kind"][1], r["kind"][2] = first, count
+            r["shadow"] = [light.shadow_bias, light.shadow_slope_bias,
+                           light.shadow_normal_offset, size_term]
     return out
 
 
@@ -46,4 +56,12 @@ def pack_materials(materials) -> np.ndarray:
         r["ambient"][:3], r["diffuse"][:3] = m.ambient, m.diffuse
         r["specular"][:3], r["emission"][:3] = m.specular, m.emission
         r["params"][0] = m.shininess
+        r["params"][1] = 1.0
     return out
+
+
+def pack_receive(materials: np.ndarray, receive: list[bool]) -> np.ndarray:
+    """Set each material's receive-shadows flag (Material.params.y)."""
+    for i, flag in enumerate(receive):
+        materials[i]["params"][1] = 1.0 if flag else 0.0
+    return materials

@@ -39,7 +39,7 @@
 /* TriSetup.xy2f.w flag bits. */
 #define TRI_BACKFACING 1
 
-/* A light, in eye space.  128 bytes. */
+/* A light, in eye space.  144 bytes. */
 typedef struct {
     float4 position;    /* xyz: eye-space position (point, spot); w = 1 */
     float4 direction;   /* xyz: unit vector, the way the light travels (directional) or the
@@ -49,7 +49,11 @@ typedef struct {
     float4 specular;    /* rgb */
     float4 attenuation; /* x, y, z: constant, linear, quadratic coefficients; w unused */
     float4 spot;        /* x: cos(inner cone), y: cos(outer cone); zw unused */
-    int4 kind;          /* x: LIGHT_*; yzw reserved (0) */
+    float4 shadow;      /* x: constant depth bias, y: slope-scaled bias, z: normal offset (all in
+                           shadow-map texels); w: light size for PCSS (world units for perspective
+                           maps, tan of the angular diameter for orthographic ones) */
+    int4 kind;          /* x: LIGHT_*; y: index of its first ShadowFace; z: number of faces
+                           (0: casts no shadow, 1, or 6 for a cube); w reserved (0) */
 } Light;
 
 /* A material (per object).  80 bytes. */
@@ -58,7 +62,8 @@ typedef struct {
     float4 diffuse;   /* rgb */
     float4 specular;  /* rgb */
     float4 emission;  /* rgb */
-    float4 params;    /* x: shininess (Phong exponent, >= 0); yzw reserved */
+    float4 params;    /* x: shininess (Phong exponent, >= 0); y: 1 if the object receives shadows,
+                         0 if not; zw reserved */
 } Material;
 
 /* Per-object transforms for the vertex stage.  128 bytes. */
@@ -66,6 +71,18 @@ typedef struct {
     float16 modelview;  /* row-major 4x4: model -> eye */
     float16 normal;     /* row-major 4x4: upper 3x3 is inverse-transpose of modelview's */
 } ObjectXform;
+
+/* One face of a light's shadow map.  128 bytes.  Maps are float z_ndc (reversed: 1 near,
+ * 0 far; -1 where nothing was drawn) stored row-major, one after another, in one atlas. */
+typedef struct {
+    float16 eye_to_clip;  /* row-major: camera eye space -> this face's clip space */
+    int4 map;             /* x: index of its first texel in the atlas, y: width, z: height,
+                             w: 1 if orthographic, 0 if perspective */
+    float4 range;         /* x: near, y: far (the face's linear depth range); z: world size of a
+                             texel, per unit of depth (perspective) or absolute (orthographic) */
+    float4 reserved0;
+    float4 reserved1;
+} ShadowFace;
 
 /* One rasterisable triangle after clipping and setup.  128 bytes.
  * Vertices are ordered so that the signed area in screen space is positive. */

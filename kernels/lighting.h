@@ -17,6 +17,11 @@
  *   LIGHT_KINDS     2 bits per light, light i in bits 2i..2i+1: LIGHT_DIRECTIONAL/POINT/SPOT
  *   TERMS           bit 0: emission and ambient terms, bit 1: diffuse, bit 2: specular
  *   SPECULAR_MODEL  0: Phong (R.V), 1: Blinn-Phong (N.H)
+ *   SHADOW_MASK     bit i set: light i casts shadows (shadow.h; its diffuse and specular
+ *                   terms are multiplied by its visibility, its ambient term is not)
+ *   SHADOW_ONLY     1: the colour is the mean visibility of the lights instead (grey), for
+ *                   looking at shadows alone (the thesis's Fig. 20a)
+ *   SHADOW_FILTER, SHADOW_TAPS, SHADOW_RADIUS   see shadow.h
  */
 #ifndef CLSHADE_LIGHTING_H
 #define CLSHADE_LIGHTING_H
@@ -35,6 +40,17 @@
 #define SPECULAR_MODEL 0
 #endif
 
+#ifndef SHADOW_MASK
+#define SHADOW_MASK 0UL
+#endif
+#ifndef SHADOW_ONLY
+#define SHADOW_ONLY 0
+#endif
+
+#if SHADOW_MASK
+#include "shadow.h"
+#endif
+
 #define TERM_AMBIENT 1
 #define TERM_DIFFUSE 2
 #define TERM_SPECULAR 4
@@ -48,9 +64,14 @@ inline float spec_pow(const float x, const float s)
 }
 
 inline float3 shade_point(const float3 P, const float3 N, const Material m,
-                          __global const Light *lights, const float3 global_ambient)
+                          __global const Light *lights, const float3 global_ambient,
+                          __global const ShadowFace *faces, __global const float *atlas,
+                          const float rot)
 {
     float3 c = (float3)(0.0f);
+#if SHADOW_ONLY
+    float vis_sum = 0.0f;
+#endif
 #if TERMS & TERM_AMBIENT
     c += m.emission.xyz + m.ambient.xyz * global_ambient;
 #endif
@@ -78,15 +99,26 @@ inline float3 shade_point(const float3 P, const float3 N, const Material m,
                                     : (cos_a >= co ? 1.0f : 0.0f);
             }
         }
+        const float ndl = dot(N, L);
+        float vis = 1.0f;
+#if SHADOW_MASK
+        if (((ulong)(SHADOW_MASK) >> i) & 1UL)
+            if (m.params.y > 0.5f)
+                vis = shadow_visibility(P, N, L, l, faces, atlas, rot);
+#endif
+#if SHADOW_ONLY
+        vis_sum += vis;
+        continue;
+#endif
         if (factor <= 0.0f)
             continue;
-        const float ndl = dot(N, L);
         float3 t = (float3)(0.0f);
 #if TERMS & TERM_AMBIENT
         t += m.ambient.xyz * l.ambient.xyz;
 #endif
+        float3 lit = (float3)(0.0f);
 #if TERMS & TERM_DIFFUSE
-        t += fmax(ndl, 0.0f) * m.diffuse.xyz * l.diffuse.xyz;
+        lit += fmax(ndl, 0.0f) * m.diffuse.xyz * l.diffuse.xyz;
 #endif
 #if TERMS & TERM_SPECULAR
         if (ndl > 0.0f) {
@@ -96,12 +128,16 @@ inline float3 shade_point(const float3 P, const float3 N, const Material m,
             const float3 R = 2.0f * ndl * N - L; /* reflect(-L, N) */
             const float rv = dot(R, V);
 #endif
-            t += spec_pow(rv, s) * m.specular.xyz * l.specular.xyz;
+            lit += spec_pow(rv, s) * m.specular.xyz * l.specular.xyz;
         }
 #endif
-        c += factor * t;
+        c += factor * (t + vis * lit);
     }
+#if SHADOW_ONLY
+    return (float3)(NUM_LIGHTS > 0 ? vis_sum / (float)NUM_LIGHTS : 1.0f);
+#else
     return clamp(c, 0.0f, 1.0f);
+#endif
 }
 
 #endif

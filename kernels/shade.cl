@@ -14,28 +14,39 @@
  *   materials   Material[objects]   lights   Light[NUM_LIGHTS], eye space (clshade.h)
  *   ambient     float4              global ambient light A (rgb)
  *   out         float4[]            colour, rgb in [0, 1], a = 1
- * Defines: NUM_LIGHTS, LIGHT_KINDS, TERMS, SPECULAR_MODEL (lighting.h).
+ *   faces, atlas                ShadowFace[] and the shadow-map atlas (float z_ndc), read only
+ *                               for lights in SHADOW_MASK; width: samples per row (shade_pixels)
+ * Defines: NUM_LIGHTS, LIGHT_KINDS, TERMS, SPECULAR_MODEL, SHADOW_* (lighting.h, shadow.h).
  */
 #include "lighting.h"
+
+#if SHADOW_MASK
+#define ROTATION(x, y) pixel_rotation(x, y)
+#else
+#define ROTATION(x, y) 0.0f
+#endif
 
 __kernel void shade_pixels(__global const float4 *gb_normal, __global const float4 *gb_pos,
                            __global const int *gb_obj, __global const Material *materials,
                            __global const Light *lights, const float4 ambient,
-                           __global float4 *out)
+                           __global const ShadowFace *faces, __global const float *atlas,
+                           const int width, __global float4 *out)
 {
     const int i = get_global_id(0);
     const int obj = gb_obj[i];
     if (obj == NO_OBJECT)
         return;
     const float3 c = shade_point(gb_pos[i].xyz, gb_normal[i].xyz, materials[obj], lights,
-                                 ambient.xyz);
+                                 ambient.xyz, faces, atlas, ROTATION(i % width, i / width));
     out[i] = (float4)(c, 1.0f);
 }
 
 __kernel void light_vertices(__global const float4 *eye_pos, __global const float4 *eye_nrm,
                              __global const uint *vertex_obj,
                              __global const Material *materials, __global const Light *lights,
-                             const float4 ambient, const uint count, __global float4 *out)
+                             const float4 ambient, __global const ShadowFace *faces,
+                             __global const float *atlas, const uint count,
+                             __global float4 *out)
 {
     const uint i = get_global_id(0);
     if (i >= count)
@@ -44,13 +55,15 @@ __kernel void light_vertices(__global const float4 *eye_pos, __global const floa
     const float nl = length(n);
     n = (nl > 1e-20f && isfinite(nl)) ? n / nl : (float3)(0.0f, 0.0f, 1.0f);
     const float3 c = shade_point(eye_pos[i].xyz, n, materials[vertex_obj[i]], lights,
-                                 ambient.xyz);
+                                 ambient.xyz, faces, atlas, ROTATION((int)i, 0));
     out[i] = (float4)(c, 1.0f);
 }
 
 __kernel void light_faces(__global const uint4 *tris, __global const float4 *eye_pos,
                           __global const Material *materials, __global const Light *lights,
-                          const float4 ambient, const uint count, __global float4 *out)
+                          const float4 ambient, __global const ShadowFace *faces,
+                          __global const float *atlas, const uint count,
+                          __global float4 *out)
 {
     const uint i = get_global_id(0);
     if (i >= count)
@@ -64,6 +77,7 @@ __kernel void light_faces(__global const uint4 *tris, __global const float4 *eye
     /* two-sided, as per-pixel shading is: light the side the eye sees */
     if (dot(n, -centroid) < 0.0f)
         n = -n;
-    const float3 col = shade_point(centroid, n, materials[t.w], lights, ambient.xyz);
+    const float3 col = shade_point(centroid, n, materials[t.w], lights, ambient.xyz, faces,
+                                   atlas, ROTATION((int)i, 0));
     out[i] = (float4)(col, 1.0f);
 }

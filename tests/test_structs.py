@@ -18,13 +18,17 @@ __kernel void probe(__global uint *out)
     out[i++] = OFF(Light, position); out[i++] = OFF(Light, direction);
     out[i++] = OFF(Light, ambient); out[i++] = OFF(Light, diffuse);
     out[i++] = OFF(Light, specular); out[i++] = OFF(Light, attenuation);
-    out[i++] = OFF(Light, spot); out[i++] = OFF(Light, kind);
+    out[i++] = OFF(Light, spot); out[i++] = OFF(Light, shadow); out[i++] = OFF(Light, kind);
     out[i++] = sizeof(Material);
     out[i++] = OFF(Material, ambient); out[i++] = OFF(Material, diffuse);
     out[i++] = OFF(Material, specular); out[i++] = OFF(Material, emission);
     out[i++] = OFF(Material, params);
     out[i++] = sizeof(ObjectXform);
     out[i++] = OFF(ObjectXform, modelview); out[i++] = OFF(ObjectXform, normal);
+    out[i++] = sizeof(ShadowFace);
+    out[i++] = OFF(ShadowFace, eye_to_clip); out[i++] = OFF(ShadowFace, map);
+    out[i++] = OFF(ShadowFace, range); out[i++] = OFF(ShadowFace, reserved0);
+    out[i++] = OFF(ShadowFace, reserved1);
     out[i++] = sizeof(TriSetup);
     out[i++] = OFF(TriSetup, xy01); out[i++] = OFF(TriSetup, xy2f);
     out[i++] = OFF(TriSetup, bbox); out[i++] = OFF(TriSetup, depth);
@@ -37,7 +41,8 @@ __kernel void probe(__global uint *out)
 
 def expected():
     out = []
-    for dt in (structs.LIGHT, structs.MATERIAL, structs.OBJECT_XFORM, structs.TRI_SETUP):
+    for dt in (structs.LIGHT, structs.MATERIAL, structs.OBJECT_XFORM, structs.SHADOW_FACE,
+               structs.TRI_SETUP):
         out.append(dt.itemsize)
         out += [dt.fields[name][1] for name in dt.names]
     return out + [structs.ABI_VERSION]

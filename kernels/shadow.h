@@ -1,0 +1,183 @@
+/* shadow.h — light-space comparison against shadow maps, with the filters of the thesis and
+ * after it.  Included by lighting.h when SHADOW_MASK is non-zero.
+ *
+ * A camera eye-space point P is taken to a face's clip space by ShadowFace.eye_to_clip (the
+ * thesis's T = Bias * P_light * V_light, eq. 4.5-4.6, times the inverse camera view), and its
+ * light-space depth compared with the map's: lit where the stored surface is no nearer.
+ * Comparisons are made in the map's own reversed z_ndc: the receiver's biased linear depth is
+ * converted once, so each tap is one load and one compare.
+ *
+ * Self-shadowing ("acne", the thesis's Fig. 14) is kept away by three terms, all in units of
+ * the receiver's shadow-map texel so they need no tuning per scene: the receiver moves along
+ * its normal by `normal offset` texels before the lookup, and its depth is pulled towards the
+ * light by `constant + slope * tan(theta)` texels (theta between normal and light, tan capped
+ * at 10 so grazing light gets no unbounded bias).
+ *
+ * Filters (SHADOW_FILTER, with SHADOW_TAPS):
+ *   0 hard       one comparison at the nearest texel
+ *   1 pcf        K x K comparisons at the nearest texels, offsets -(K-1)/2 .. (K-1)/2 texels:
+ *                the thesis's PCF (K = 2, 4, 8 gives its 4, 16 and 64 taps)
+ *   2 bilinear   K x K bilinearly weighted 2x2 comparisons (what a GPU's shadow sampler does)
+ *   3 disk       N comparisons on a Vogel disk of SHADOW_RADIUS texels, rotated per pixel by
+ *                interleaved gradient noise (Jimenez 2014), so banding becomes fine noise
+ *   4 pcss       percentage-closer soft shadows (Fernando 2005): a blocker search, then a disk
+ *                filter whose radius grows with (receiver - blocker) / blocker * light size
+ */
+#ifndef CLSHADE_SHADOW_H
+#define CLSHADE_SHADOW_H
+#include "clshade.h"
+
+#ifndef SHADOW_FILTER
+#define SHADOW_FILTER 1
+#endif
+#ifndef SHADOW_TAPS
+#define SHADOW_TAPS 4
+#endif
+#ifndef SHADOW_RADIUS
+#define SHADOW_RADIUS 2.0f
+#endif
+#define PCSS_MAX_RADIUS 32.0f
+#define PCSS_SEARCH_TAPS 16
+#define GOLDEN_ANGLE 2.39996323f
+
+inline float sm_fetch(__global const float *atlas, const int4 map, const int x, const int y)
+{
+    if (x < 0 || y < 0 || x >= map.y || y >= map.z)
+        return -1.0f;  /* outside the map: nothing there */
+    return atlas[map.x + y * map.y + x];
+}
+
+/* 1 if lit: the stored surface is no nearer than the receiver (reversed z: nearer = larger) */
+inline float sm_tap(__global const float *atlas, const int4 map, const float x, const float y,
+                    const float zr)
+{
+    return sm_fetch(atlas, map, (int)floor(x), (int)floor(y)) <= zr ? 1.0f : 0.0f;
+}
+
+inline float sm_bilinear(__global const float *atlas, const int4 map, const float x,
+                         const float y, const float zr)
+{
+    const float fx = x - 0.5f, fy = y - 0.5f;
+    const float x0 = floor(fx), y0 = floor(fy);
+    const float ax = fx - x0, ay = fy - y0;
+    const int ix = (int)x0, iy = (int)y0;
+    const float a = sm_fetch(atlas, map, ix, iy) <= zr ? 1.0f : 0.0f;
+    const float b = sm_fetch(atlas, map, ix + 1, iy) <= zr ? 1.0f : 0.0f;
+    const float c = sm_fetch(atlas, map, ix, iy + 1) <= zr ? 1.0f : 0.0f;
+    const float d = sm_fetch(atlas, map, ix + 1, iy + 1) <= zr ? 1.0f : 0.0f;
+    return mix(mix(a, b, ax), mix(c, d, ax), ay);
+}
+
+inline float sm_linear(const ShadowFace f, const float z)
+{
+    const float n = f.range.x, fa = f.range.y;
+    return f.map.w ? fa - z * (fa - n) : n * fa / (z * (fa - n) + n);
+}
+
+inline float sm_ndc(const ShadowFace f, const float d)
+{
+    const float n = f.range.x, fa = f.range.y;
+    return f.map.w ? (fa - d) / (fa - n) : (n * fa / fmax(d, 1e-30f) - n) / (fa - n);
+}
+
+inline float2 vogel(const int i, const int n, const float rot)
+{
+    const float r = sqrt(((float)i + 0.5f) / (float)n);
+    const float a = (float)i * GOLDEN_ANGLE + rot;
+    return r * (float2)(cos(a), sin(a));
+}
+
+inline float disk_filter(__global const float *atlas, const int4 map, const float x,
+                         const float y, const float zr, const float radius, const float rot,
+                         const int n)
+{
+    float lit = 0.0f;
+    for (int i = 0; i < n; ++i) {
+        const float2 o = vogel(i, n, rot) * radius;
+        lit += sm_tap(atlas, map, x + o.x, y + o.y, zr);
+    }
+    return lit / (float)n;
+}
+
+/* Visibility of light l (0 shadowed .. 1 lit) at eye-space P with unit normal N, L the unit
+ * vector to the light; rot is a per-pixel rotation for the disk filters. */
+inline float shadow_visibility(const float3 P, const float3 N, const float3 L, const Light l,
+                               __global const ShadowFace *faces,
+                               __global const float *atlas, const float rot)
+{
+    /* cube maps: the face whose axis is nearest the direction to P has the largest w */
+    int fi = l.kind.y;
+    if (l.kind.z > 1) {
+        float best = -INFINITY;
+        for (int k = 0; k < l.kind.z; ++k) {
+            const float w = dot(faces[l.kind.y + k].eye_to_clip.scdef, (float4)(P, 1.0f));
+            if (w > best) {
+                best = w;
+                fi = l.kind.y + k;
+            }
+        }
+    }
+    const ShadowFace f = faces[fi];
+    const float4 c0 = mat4_mul(f.eye_to_clip, (float4)(P, 1.0f));
+    const float texel = f.range.z * (f.map.w ? 1.0f : c0.w);
+    const float ndl = clamp(dot(N, L), 0.0f, 1.0f);
+    const float tan_t = fmin(sqrt(1.0f - ndl * ndl) / fmax(ndl, 1e-4f), 10.0f);
+    const float4 c = mat4_mul(f.eye_to_clip, (float4)(P + N * (l.shadow.z * texel), 1.0f));
+    const float d = f.map.w ? sm_linear(f, c.z) : c.w;  /* receiver's linear depth */
+    const float zr = sm_ndc(f, d - texel * (l.shadow.x + l.shadow.y * tan_t));
+    const float x = (c.x / c.w * 0.5f + 0.5f) * (float)f.map.y;
+    const float y = (0.5f - c.y / c.w * 0.5f) * (float)f.map.z;
+#if SHADOW_FILTER == 0
+    return sm_tap(atlas, f.map, x, y, zr);
+#elif SHADOW_FILTER == 1
+    float lit = 0.0f;
+    for (int j = 0; j < SHADOW_TAPS; ++j)
+        for (int i = 0; i < SHADOW_TAPS; ++i)
+            lit += sm_tap(atlas, f.map, x + (float)i - 0.5f * (SHADOW_TAPS - 1),
+                          y + (float)j - 0.5f * (SHADOW_TAPS - 1), zr);
+    return lit / (float)(SHADOW_TAPS * SHADOW_TAPS);
+#elif SHADOW_FILTER == 2
+    float lit = 0.0f;
+    for (int j = 0; j < SHADOW_TAPS; ++j)
+        for (int i = 0; i < SHADOW_TAPS; ++i)
+            lit += sm_bilinear(atlas, f.map, x + (float)i - 0.5f * (SHADOW_TAPS - 1),
+                               y + (float)j - 0.5f * (SHADOW_TAPS - 1), zr);
+    return lit / (float)(SHADOW_TAPS * SHADOW_TAPS);
+#elif SHADOW_FILTER == 3
+    return disk_filter(atlas, f.map, x, y, zr, SHADOW_RADIUS, rot, SHADOW_TAPS);
+#else
+    /* PCSS.  Texel world size at the receiver is `texel`; the light's size term is l.shadow.w:
+     * a diameter in world units (perspective) or tan(angular diameter) (orthographic). */
+    const float ls = l.shadow.w;
+    /* blockers up to 4x nearer the light than the receiver (perspective) are searched for */
+    const float search = clamp(f.map.w ? 0.5f * (d - f.range.x) * ls / texel : 1.5f * ls / texel,
+                               1.0f, PCSS_MAX_RADIUS);
+    float sum = 0.0f;
+    int found = 0;
+    for (int i = 0; i < PCSS_SEARCH_TAPS; ++i) {
+        const float2 o = vogel(i, PCSS_SEARCH_TAPS, rot) * search;
+        const float z = sm_fetch(atlas, f.map, (int)floor(x + o.x), (int)floor(y + o.y));
+        if (z > zr) {
+            sum += sm_linear(f, z);
+            ++found;
+        }
+    }
+    if (found == 0)
+        return 1.0f;
+    const float db = sum / (float)found;
+    const float penumbra = f.map.w ? (d - db) * ls : (d - db) * ls / fmax(db, 1e-30f);
+    const float radius = clamp(0.5f * penumbra / texel, 1.0f, PCSS_MAX_RADIUS);
+    return disk_filter(atlas, f.map, x, y, zr, radius, rot, SHADOW_TAPS);
+#endif
+}
+
+/* Interleaved gradient noise (Jimenez 2014) as an angle: a per-pixel rotation that is
+ * deterministic, so renders stay byte-identical. */
+inline float pixel_rotation(const int x, const int y)
+{
+    const float t = 52.9829189f * (0.06711056f * (float)x + 0.00583715f * (float)y
+                                   - floor(0.06711056f * (float)x + 0.00583715f * (float)y));
+    return 6.28318531f * (t - floor(t));
+}
+
+#endif
