@@ -39,6 +39,9 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--supersample", type=int, metavar="S", help="S x S samples per pixel")
     r.add_argument("--srgb", action="store_true", default=None, help="sRGB-encode the output")
     r.add_argument("--cull", choices=CULL_MODES, help="face culling")
+    r.add_argument("--shadow-filter", metavar="F",
+                   help="hard, pcf4, pcf16, pcf64, pcf:K, bilinear[:K], disk[:N], pcss[:N]")
+    r.add_argument("--shadow-map-size", metavar="N|WxH", help="default shadow-map resolution")
     r.add_argument("--device", help="OpenCL device: index, P:D, or part of a name "
                    "(default: $CLSHADE_DEVICE, else PoCL's CPU device)")
     r.add_argument("--explain", action="store_true",
@@ -85,9 +88,11 @@ def _render(args) -> int:
     try:
         frame = renderer.render_frame(scene, width=width, height=height, shading=args.shading,
                                       supersample=args.supersample, srgb=args.srgb,
-                                      cull=args.cull)
+                                      cull=args.cull, shadow_filter=args.shadow_filter,
+                                      shadow_map_size=args.shadow_map_size)
     except SceneError as exc:  # an override was out of range
-        flag = {"width": "--size", "height": "--size"}.get(exc.key or "", f"--{exc.key}")
+        key = (exc.key or "").replace("_", "-")
+        flag = {"width": "--size", "height": "--size"}.get(key, f"--{key}")
         raise SceneError(exc.message, flag) from None
     _save_atomic(frame.image, output)
     if args.explain:
