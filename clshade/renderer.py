@@ -218,7 +218,8 @@ class Renderer:
                 tris[t0:t0 + t, 3] = i
                 v0, t0 = v0 + n, t0 + t
             casters = np.concatenate(
-                [np.full(m.triangle_count, o.cast_shadows) for o, m in zip(scene.objects, meshes)]
+                [np.full(m.triangle_count, o.cast_shadows)
+                 for o, m in zip(scene.objects, meshes, strict=True)]
                 or [np.zeros(0, bool)])
             ctris = tris[: len(casters)][casters] if nt else tris[:0]
             self._ncasters = len(ctris)

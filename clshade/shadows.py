@@ -69,8 +69,8 @@ def parse_filter(value, key: str = "shadow_filter") -> str:
                          "pcf:K, bilinear, bilinear:K, disk, disk:N, pcss or pcss:N)", key)
     lo, hi = _TAP_RANGE[kind]
     if not n.isdigit() or not lo <= int(n) <= hi:
-        raise SceneError(f"{kind}: the number after ':' must be an integer from {lo} to {hi}, "
-                         f"got {n!r}", key)
+        raise SceneError(f"shadow filter {value!r}: the number after ':' must be an integer "
+                         f"from {lo} to {hi}", key)
     return f"{kind}:{int(n)}"
 
 
@@ -134,7 +134,8 @@ _CUBE = [((1, 0, 0), (0, -1, 0)), ((-1, 0, 0), (0, -1, 0)), ((0, 1, 0), (0, 0, 1
          ((0, -1, 0), (0, 0, -1)), ((0, 0, 1), (0, -1, 0)), ((0, 0, -1), (0, -1, 0))]
 
 
-def light_faces(scene, light, size: tuple[int, int], reach: float, aspect: float) -> list[ShadowFace]:
+def light_faces(scene, light, size: tuple[int, int], reach: float,
+                aspect: float) -> list[ShadowFace]:
     """The shadow frusta of ``light`` for ``scene`` (an empty list if nothing can cast)."""
     everything = _bounds(scene.objects)
     if everything is None:

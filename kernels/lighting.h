@@ -20,7 +20,8 @@
  *   SHADOW_MASK     bit i set: light i casts shadows (shadow.h; its diffuse and specular
  *                   terms are multiplied by its visibility, its ambient term is not)
  *   SHADOW_ONLY     1: the colour is the mean visibility of the lights instead (grey), for
- *                   looking at shadows alone (the thesis's Fig. 20a)
+ *                   looking at shadows alone (the thesis's Fig. 20a); a surface facing
+ *                   away from a light (N.L <= 0) counts as shadowed from it
  *   SHADOW_FILTER, SHADOW_TAPS, SHADOW_RADIUS   see shadow.h
  */
 #ifndef CLSHADE_LIGHTING_H
@@ -102,12 +103,14 @@ inline float3 shade_point(const float3 P, const float3 N, const Material m,
         const float ndl = dot(N, L);
         float vis = 1.0f;
 #if SHADOW_MASK
+        /* visibility scales only the diffuse and specular terms, which are zero where the
+         * surface faces away or the spot's cone ends: no map lookup there */
         if (((ulong)(SHADOW_MASK) >> i) & 1UL)
-            if (m.params.y > 0.5f)
+            if (m.params.y > 0.5f && ndl > 0.0f && (SHADOW_ONLY || factor > 0.0f))
                 vis = shadow_visibility(P, N, L, l, faces, atlas, rot);
 #endif
 #if SHADOW_ONLY
-        vis_sum += vis;
+        vis_sum += ndl > 0.0f ? vis : 0.0f; /* a face turned away is in its own shadow */
         continue;
 #endif
         if (factor <= 0.0f)

@@ -80,21 +80,24 @@ inline float sm_ndc(const ShadowFace f, const float d)
     return f.map.w ? (fa - d) / (fa - n) : (n * fa / fmax(d, 1e-30f) - n) / (fa - n);
 }
 
-inline float2 vogel(const int i, const int n, const float rot)
-{
-    const float r = sqrt(((float)i + 0.5f) / (float)n);
-    const float a = (float)i * GOLDEN_ANGLE + rot;
-    return r * (float2)(cos(a), sin(a));
-}
+/* Vogel disk taps: tap i at radius sqrt((i + 0.5) / n), angle i * golden angle + rot.  The
+ * angle advances by a fixed rotation, so a filter costs one sincos per pixel, not per tap. */
+#define VOGEL_COS_G (-0.73736888f) /* cos(golden angle) */
+#define VOGEL_SIN_G 0.67549029f    /* sin(golden angle) */
 
 inline float disk_filter(__global const float *atlas, const int4 map, const float x,
                          const float y, const float zr, const float radius, const float rot,
                          const int n)
 {
     float lit = 0.0f;
+    float cs;
+    float sn = sincos(rot, &cs);
     for (int i = 0; i < n; ++i) {
-        const float2 o = vogel(i, n, rot) * radius;
-        lit += sm_tap(atlas, map, x + o.x, y + o.y, zr);
+        const float r = radius * sqrt(((float)i + 0.5f) / (float)n);
+        lit += sm_tap(atlas, map, x + r * cs, y + r * sn, zr);
+        const float c2 = cs * VOGEL_COS_G - sn * VOGEL_SIN_G;
+        sn = sn * VOGEL_COS_G + cs * VOGEL_SIN_G;
+        cs = c2;
     }
     return lit / (float)n;
 }
@@ -154,13 +157,18 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
                                1.0f, PCSS_MAX_RADIUS);
     float sum = 0.0f;
     int found = 0;
+    float cs;
+    float sn = sincos(rot, &cs);
     for (int i = 0; i < PCSS_SEARCH_TAPS; ++i) {
-        const float2 o = vogel(i, PCSS_SEARCH_TAPS, rot) * search;
-        const float z = sm_fetch(atlas, f.map, (int)floor(x + o.x), (int)floor(y + o.y));
+        const float r = search * sqrt(((float)i + 0.5f) / (float)PCSS_SEARCH_TAPS);
+        const float z = sm_fetch(atlas, f.map, (int)floor(x + r * cs), (int)floor(y + r * sn));
         if (z > zr) {
             sum += sm_linear(f, z);
             ++found;
         }
+        const float c2 = cs * VOGEL_COS_G - sn * VOGEL_SIN_G;
+        sn = sn * VOGEL_COS_G + cs * VOGEL_SIN_G;
+        cs = c2;
     }
     if (found == 0)
         return 1.0f;
