@@ -71,9 +71,10 @@ def test_zero_terms_are_compiled_out(renderer):
 def test_gouraud_and_flat_light_before_the_raster_and_skip_the_pixel_stage(renderer):
     scene = clshade.load_scene(SCENE)
     for mode, entry in (("gouraud", "light_vertices"), ("flat", "light_faces")):
-        names = [s.name for s in renderer.plan(scene, shading=mode)]
-        assert "shade" not in names and names[1] == "light"
-        assert renderer.plan(scene, shading=mode)[1].entry == (entry,)
+        stages = renderer.plan(scene, shading=mode)
+        names = [s.name for s in stages]
+        assert "shade" not in names and names.index("light") < names.index("setup")
+        assert stages[names.index("light")].entry == (entry,)
 
 
 def test_eight_lights_and_more(renderer):
