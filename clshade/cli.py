@@ -1,4 +1,4 @@
-"""The command line: ``clshade render`` and ``clshade info``.
+"""The command line: ``clshade render``, ``clshade figures`` and ``clshade info``.
 
 Expected failures (bad scene, bad option, no device) print one line on stderr and exit 2;
 an image is written to a temporary file beside the output and renamed into place, so a
@@ -47,18 +47,30 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--explain", action="store_true",
                    help="print the stages that ran, their kernels, specialisation and times")
 
+    f = sub.add_parser("figures", help="regenerate the thesis's figures and clshade's own")
+    f.add_argument("--out", default="figures", help="output folder (default ./figures)")
+    f.add_argument("--size", default="480x270", help="each panel's WIDTHxHEIGHT (default 480x270)")
+    f.add_argument("--supersample", type=int, default=2, metavar="S",
+                   help="S x S samples per pixel (default 2)")
+    f.add_argument("--only", nargs="+", metavar="NAME", help="just these figures")
+    f.add_argument("--list", action="store_true", help="list the figures and exit")
+    f.add_argument("--device", help="OpenCL device, as for render")
+
     i = sub.add_parser("info", help="list OpenCL platforms and devices")
     i.add_argument("--device", help="show which device this choice picks")
     return p
 
 
-def _save_atomic(image, output: Path) -> None:
+def save_atomic(image, output: Path) -> None:
     from PIL import Image
 
     fd, tmp = tempfile.mkstemp(prefix=f".{output.name}.", suffix=output.suffix,
                                dir=output.parent)
     os.close(fd)
+    umask = os.umask(0)
+    os.umask(umask)
     try:
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp's file is private; an image is not
         Image.fromarray(image).save(tmp)
         os.replace(tmp, output)
     except BaseException:
@@ -94,13 +106,40 @@ def _render(args) -> int:
         key = (exc.key or "").replace("_", "-")
         flag = {"width": "--size", "height": "--size"}.get(key, f"--{key}")
         raise SceneError(exc.message, flag) from None
-    _save_atomic(frame.image, output)
+    save_atomic(frame.image, output)
     if args.explain:
         print(f"device: {renderer.device_entry.label}")
         for s in frame.stages:
             print(s)
         print(f"{'total':<10} {sum(s.ms for s in frame.stages):9.3f} ms")
     print(f"wrote {output} ({frame.image.shape[1]}x{frame.image.shape[0]})")
+    return 0
+
+
+def _figures(args) -> int:
+    from . import validate
+    from .figures import FIGURES, make_figures
+    from .renderer import Renderer
+
+    if args.list:
+        for fig in FIGURES.values():
+            print(f"{fig.name:<20} {fig.caption}  [scenes/{fig.scene}]")
+        return 0
+    size = validate.size(args.size, "--size")
+    if not all(16 <= n <= 4096 for n in size):
+        raise SceneError(f"panels are 16 to 4096 pixels a side, got {args.size}", "--size")
+    unknown = [n for n in args.only or [] if n not in FIGURES]
+    if unknown:
+        raise SceneError(f"unknown figure {unknown[0]!r} (clshade figures --list names them)",
+                         "--only")
+    if not 1 <= args.supersample <= 8:
+        raise SceneError(f"expected 1 .. 8, got {args.supersample}", "--supersample")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise SceneError("is not a folder", f"--out {out}")
+    written = make_figures(out, size, args.only, Renderer(device=args.device),
+                           progress=sys.stderr.isatty(), supersample=args.supersample)
+    print(f"wrote {len(written)} figures to {out}")
     return 0
 
 
@@ -112,6 +151,8 @@ def main(argv: list[str] | None = None) -> int:
 
             print(describe(args.device))
             return 0
+        if args.command == "figures":
+            return _figures(args)
         return _render(args)
     except ClshadeError as exc:
         sys.stderr.write(f"clshade: {exc}\n")

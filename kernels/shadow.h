@@ -11,7 +11,9 @@
  * the receiver's shadow-map texel so they need no tuning per scene: the receiver moves along
  * its normal by `normal offset` texels before the lookup, and its depth is pulled towards the
  * light by `constant + slope * tan(theta)` texels (theta between normal and light, tan capped
- * at 10 so grazing light gets no unbounded bias).
+ * at 10 so grazing light gets no unbounded bias).  Filters that read around the centre
+ * compare each tap against the receiver's tangent plane at that tap (receiver-plane depth,
+ * Isidoro 2006), so wide kernels on sloped receivers do not shadow themselves.
  *
  * Filters (SHADOW_FILTER, with SHADOW_TAPS):
  *   0 hard       one comparison at the nearest texel
@@ -85,21 +87,43 @@ inline float sm_ndc(const ShadowFace f, const float d)
 #define VOGEL_COS_G (-0.73736888f) /* cos(golden angle) */
 #define VOGEL_SIN_G 0.67549029f    /* sin(golden angle) */
 
-inline float disk_filter(__global const float *atlas, const int4 map, const float x,
-                         const float y, const float zr, const float radius, const float rot,
-                         const int n)
+/* A receiver's tangent plane in one face: linear depth `d` at map position (x, y), changing by
+ * `g` per texel step (receiver-plane depth bias, Isidoro 2006), so each offset tap compares
+ * against the receiver's own plane there instead of its centre's depth. */
+typedef struct {
+    float x, y, d;
+    float2 g;
+} Receiver;
+
+inline float rp_z(const ShadowFace f, const Receiver r, const float ox, const float oy)
+{
+    return sm_ndc(f, r.d + r.g.x * ox + r.g.y * oy);
+}
+
+inline float disk_filter(__global const float *atlas, const ShadowFace f, const Receiver rc,
+                         const float radius, const float rot, const int n)
 {
     float lit = 0.0f;
     float cs;
     float sn = sincos(rot, &cs);
     for (int i = 0; i < n; ++i) {
         const float r = radius * sqrt(((float)i + 0.5f) / (float)n);
-        lit += sm_tap(atlas, map, x + r * cs, y + r * sn, zr);
+        const float ox = r * cs, oy = r * sn;
+        lit += sm_tap(atlas, f.map, rc.x + ox, rc.y + oy, rp_z(f, rc, ox, oy));
         const float c2 = cs * VOGEL_COS_G - sn * VOGEL_SIN_G;
         sn = sn * VOGEL_COS_G + cs * VOGEL_SIN_G;
         cs = c2;
     }
     return lit / (float)n;
+}
+
+/* map x, y (texels) and linear depth of eye-space point p in face f */
+inline float3 face_point(const ShadowFace f, const float3 p)
+{
+    const float4 c = mat4_mul(f.eye_to_clip, (float4)(p, 1.0f));
+    return (float3)((c.x / c.w * 0.5f + 0.5f) * (float)f.map.y,
+                    (0.5f - c.y / c.w * 0.5f) * (float)f.map.z,
+                    f.map.w ? sm_linear(f, c.z) : c.w);
 }
 
 /* Visibility of light l (0 shadowed .. 1 lit) at eye-space P with unit normal N, L the unit
@@ -125,29 +149,47 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
     const float texel = f.range.z * (f.map.w ? 1.0f : c0.w);
     const float ndl = clamp(dot(N, L), 0.0f, 1.0f);
     const float tan_t = fmin(sqrt(1.0f - ndl * ndl) / fmax(ndl, 1e-4f), 10.0f);
-    const float4 c = mat4_mul(f.eye_to_clip, (float4)(P + N * (l.shadow.z * texel), 1.0f));
-    const float d = f.map.w ? sm_linear(f, c.z) : c.w;  /* receiver's linear depth */
-    const float zr = sm_ndc(f, d - texel * (l.shadow.x + l.shadow.y * tan_t));
-    const float x = (c.x / c.w * 0.5f + 0.5f) * (float)f.map.y;
-    const float y = (0.5f - c.y / c.w * 0.5f) * (float)f.map.z;
+    const float3 Q = P + N * (l.shadow.z * texel);  /* moved along the normal */
+    const float3 q = face_point(f, Q);
+    Receiver rc = {q.x, q.y, q.z - texel * (l.shadow.x + l.shadow.y * tan_t), (float2)(0.0f)};
+#if SHADOW_FILTER != 0
+    {
+        /* two tangent directions through the face give the plane's depth per texel step */
+        const float3 t1 = normalize(cross(N, fabs(N.x) < 0.9f ? (float3)(1.0f, 0.0f, 0.0f)
+                                                               : (float3)(0.0f, 1.0f, 0.0f)));
+        const float3 a = face_point(f, Q + t1 * texel) - q;
+        const float3 b = face_point(f, Q + cross(N, t1) * texel) - q;
+        const float det = a.x * b.y - a.y * b.x;
+        if (fabs(det) > 1e-6f) {
+            float2 g = (float2)(a.z * b.y - a.y * b.z, a.x * b.z - a.z * b.x) / det;
+            const float gl = length(g), cap = 10.0f * texel;  /* tan(theta) <= 10, as above */
+            rc.g = gl > cap ? g * (cap / gl) : g;
+        }
+    }
+#endif
+    const float x = rc.x, y = rc.y, d = q.z;
 #if SHADOW_FILTER == 0
-    return sm_tap(atlas, f.map, x, y, zr);
+    return sm_tap(atlas, f.map, x, y, rp_z(f, rc, 0.0f, 0.0f));
 #elif SHADOW_FILTER == 1
     float lit = 0.0f;
     for (int j = 0; j < SHADOW_TAPS; ++j)
-        for (int i = 0; i < SHADOW_TAPS; ++i)
-            lit += sm_tap(atlas, f.map, x + (float)i - 0.5f * (SHADOW_TAPS - 1),
-                          y + (float)j - 0.5f * (SHADOW_TAPS - 1), zr);
+        for (int i = 0; i < SHADOW_TAPS; ++i) {
+            const float ox = (float)i - 0.5f * (SHADOW_TAPS - 1);
+            const float oy = (float)j - 0.5f * (SHADOW_TAPS - 1);
+            lit += sm_tap(atlas, f.map, x + ox, y + oy, rp_z(f, rc, ox, oy));
+        }
     return lit / (float)(SHADOW_TAPS * SHADOW_TAPS);
 #elif SHADOW_FILTER == 2
     float lit = 0.0f;
     for (int j = 0; j < SHADOW_TAPS; ++j)
-        for (int i = 0; i < SHADOW_TAPS; ++i)
-            lit += sm_bilinear(atlas, f.map, x + (float)i - 0.5f * (SHADOW_TAPS - 1),
-                               y + (float)j - 0.5f * (SHADOW_TAPS - 1), zr);
+        for (int i = 0; i < SHADOW_TAPS; ++i) {
+            const float ox = (float)i - 0.5f * (SHADOW_TAPS - 1);
+            const float oy = (float)j - 0.5f * (SHADOW_TAPS - 1);
+            lit += sm_bilinear(atlas, f.map, x + ox, y + oy, rp_z(f, rc, ox, oy));
+        }
     return lit / (float)(SHADOW_TAPS * SHADOW_TAPS);
 #elif SHADOW_FILTER == 3
-    return disk_filter(atlas, f.map, x, y, zr, SHADOW_RADIUS, rot, SHADOW_TAPS);
+    return disk_filter(atlas, f, rc, SHADOW_RADIUS, rot, SHADOW_TAPS);
 #else
     /* PCSS.  Texel world size at the receiver is `texel`; the light's size term is l.shadow.w:
      * a diameter in world units (perspective) or tan(angular diameter) (orthographic). */
@@ -161,8 +203,9 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
     float sn = sincos(rot, &cs);
     for (int i = 0; i < PCSS_SEARCH_TAPS; ++i) {
         const float r = search * sqrt(((float)i + 0.5f) / (float)PCSS_SEARCH_TAPS);
-        const float z = sm_fetch(atlas, f.map, (int)floor(x + r * cs), (int)floor(y + r * sn));
-        if (z > zr) {
+        const float ox = r * cs, oy = r * sn;
+        const float z = sm_fetch(atlas, f.map, (int)floor(x + ox), (int)floor(y + oy));
+        if (z > rp_z(f, rc, ox, oy)) {
             sum += sm_linear(f, z);
             ++found;
         }
@@ -175,7 +218,7 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
     const float db = sum / (float)found;
     const float penumbra = f.map.w ? (d - db) * ls : (d - db) * ls / fmax(db, 1e-30f);
     const float radius = clamp(0.5f * penumbra / texel, 1.0f, PCSS_MAX_RADIUS);
-    return disk_filter(atlas, f.map, x, y, zr, radius, rot, SHADOW_TAPS);
+    return disk_filter(atlas, f, rc, radius, rot, SHADOW_TAPS);
 #endif
 }
 

@@ -1,0 +1,210 @@
+"""The thesis's result figures and clshade's own, regenerated side by side with labels.
+
+``clshade figures [--out DIR] [--size WxH] [--only NAME ...]`` writes one PNG per figure.  Each
+figure is a function returning its panels, (label, linear float image) pairs, rendered from
+the scenes in ``scenes/`` with one setting changed per panel, so a figure shows what that
+setting does and nothing else.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .paths import scene_dir
+from .renderer import Renderer
+from .scene import Scene
+from .scene_io import load_scene
+
+Panel = tuple[str, np.ndarray]
+
+
+@dataclass(frozen=True)
+class Figure:
+    name: str  # file stem: fig10-components
+    caption: str
+    scene: str  # the scene file in scenes/ that reproduces it
+    panels: Callable[[Renderer, Scene, dict], list[Panel]]
+
+
+def _lights(scene: Scene, **changes) -> Scene:
+    return dataclasses.replace(scene, lights=[dataclasses.replace(lt, **changes)
+                                              for lt in scene.lights])
+
+
+def _shadowed(scene: Scene, indices: Iterable[int]) -> Scene:
+    keep = set(indices)
+    return dataclasses.replace(scene, lights=[dataclasses.replace(lt, shadows=i in keep)
+                                              for i, lt in enumerate(scene.lights)])
+
+
+# ------------------------------------------------------------------ Phong (thesis ch. 2)
+
+def _components(r, s, kw):
+    return [(m, r.render_float(s, shading=m, **kw)) for m in ("ambient", "diffuse", "specular")]
+
+
+def _depth(r, s, kw):
+    kw = dict(kw, supersample=1)  # the buffers are per sample; show them at panel size
+    g = r.gbuffer(s, **kw)
+    # clshade stores reversed Z (near 1, far 0); OpenGL's depth buffer holds 1 - that
+    gl_depth = 1.0 - np.where(np.isfinite(g.depth), g.depth, 0.0)
+    z = -g.position[..., 2]
+    hit = g.object >= 0
+    lin = np.zeros_like(z)
+    if hit.any():
+        lo, hi = z[hit].min(), z[hit].max()
+        lin[hit] = 1.0 - (z[hit] - lo) / max(hi - lo, 1e-6)
+    grey = lambda a: np.repeat(a[..., None], 3, -1).astype(np.float32)  # noqa: E731
+    return [("colour", r.render_float(s, **kw)),
+            ("depth buffer, OpenGL's convention", grey(gl_depth)),
+            ("eye depth, near = white", grey(lin))]
+
+
+def _light_count(r, s, kw):
+    one = dataclasses.replace(s, lights=s.lights[:1])
+    return [("one light", r.render_float(one, **kw)),
+            (f"{len(s.lights)} lights", r.render_float(s, **kw))]
+
+
+def _light_types(r, s, kw):
+    spot = next(lt for lt in s.lights if lt.type == "spot")
+    sun = dataclasses.replace(spot, type="directional", diffuse=(0.8, 0.78, 0.72),
+                              direction=tuple(-np.asarray(spot.position)
+                                              / np.linalg.norm(spot.position)))
+    return [("directional", r.render_float(dataclasses.replace(s, lights=[sun]), **kw)),
+            ("spot (inner and outer cone)",
+             r.render_float(dataclasses.replace(s, lights=[spot]), **kw))]
+
+
+def _shading_models(r, s, kw):
+    s = _shadowed(s, [])  # per-vertex and per-face modes would sample shadows there too
+    return [(m, r.render_float(s, shading=m, **kw)) for m in ("flat", "gouraud", "phong")]
+
+
+# ------------------------------------------------------------------ shadows (thesis ch. 4)
+
+def _acne(r, s, kw):
+    bare = _lights(s, shadow_bias=0.0, shadow_slope_bias=0.0, shadow_normal_offset=0.0)
+    return [("no offset: acne", r.render_float(bare, shadow_filter="hard", **kw)),
+            ("slope-scaled bias + normal offset (defaults)",
+             r.render_float(s, shadow_filter="hard", **kw))]
+
+
+def _map_size(r, s, kw):
+    return [(f"shadow map {w}x{h}", r.render_float(s, shadow_filter="hard",
+                                                   shadow_map_size=(w, h), **kw))
+            for w, h in ((160, 120), (1280, 960))]
+
+
+def _pcf(r, s, kw):
+    return [(f"PCF {k * k} ({k}x{k})", r.render_float(s, shadow_filter=f"pcf:{k}",
+                                                     shadow_map_size=256, **kw))
+            for k in (2, 4, 8)]
+
+
+def _shadows_alone(r, s, kw):
+    return [("shadows alone", r.render_float(s, shading="shadow", **kw)),
+            ("shadows with Phong lighting", r.render_float(s, **kw))]
+
+
+def _filters(r, s, kw):
+    return [(label, r.render_float(s, shadow_filter=f, **kw))
+            for label, f in (("hard", "hard"), ("PCF 4x4", "pcf:4"), ("Vogel disk, 32 taps",
+                                                                      "disk:32"),
+                             ("PCSS (contact-hardening)", "pcss:32"))]
+
+
+FIGURES: dict[str, Figure] = {f.name: f for f in [
+    Figure("fig10-components", "Fig. 10: the ambient, diffuse and specular terms alone",
+           "demo.toml", _components),
+    Figure("fig11-depth", "Fig. 11: the colour and the depth buffer it was rendered with",
+           "demo.toml", _depth),
+    Figure("fig15-lights", "Fig. 15: one light versus several", "demo.toml", _light_count),
+    Figure("fig16-light-types", "Fig. 16: a directional light versus a spot light",
+           "demo.toml", _light_types),
+    Figure("shading-models", "Flat (per face) versus Gouraud (per vertex) versus Phong "
+           "(per pixel)", "demo.toml", _shading_models),
+    Figure("fig14-acne", "Fig. 14: shadow acne without a depth offset, and with clshade's "
+           "default biases", "shadows.toml", _acne),
+    Figure("fig18-map-size", "Fig. 18: shadow-map resolution 160x120 versus 1280x960 "
+           "(hard comparisons)", "shadows.toml", _map_size),
+    Figure("fig19-pcf", "Fig. 19: PCF with 4, 16 and 64 taps (256x256 map)", "shadows.toml",
+           _pcf),
+    Figure("fig20-shadows", "Fig. 20: shadows alone, and with Phong lighting from two lights",
+           "demo.toml", _shadows_alone),
+    Figure("shadow-filters", "Hard versus PCF versus disk versus PCSS shadows",
+           "shadows.toml", _filters),
+]}
+
+
+# ------------------------------------------------------------------ composing
+
+def _font(size: int):
+    from PIL import ImageFont
+    try:
+        return ImageFont.load_default(size=size)
+    except TypeError:  # Pillow without FreeType sizes
+        return ImageFont.load_default()
+
+
+def _font_size(w: int) -> int:
+    return max(11, min(18, w // 22))
+
+
+def panel_boxes(n: int, w: int, h: int, gap: int = 6) -> list[tuple[int, int, int, int]]:
+    """Where compose() puts n panels of w x h: (left, top, right, bottom) of each."""
+    top = _font_size(w) + 2 * gap
+    return [(gap + i * (w + gap), top, gap + i * (w + gap) + w, top + h) for i in range(n)]
+
+
+def compose(panels: list[Panel], caption: str, gap: int = 6) -> np.ndarray:
+    """Panels side by side, each labelled underneath, the caption on top; 8-bit RGB."""
+    from PIL import Image, ImageDraw
+    h, w = panels[0][1].shape[:2]
+    fs = _font_size(w)
+    boxes = panel_boxes(len(panels), w, h, gap)
+    sheet = Image.new("RGB", (boxes[-1][2] + gap, boxes[0][3] + fs + 2 * gap), (255, 255, 255))
+    draw = ImageDraw.Draw(sheet)
+    draw.text((gap, gap), caption, fill=(0, 0, 0), font=_font(fs))
+    for (label, img), (x, y, _, bottom) in zip(panels, boxes, strict=True):
+        sheet.paste(Image.fromarray(to_8bit(img)), (x, y))
+        draw.text((x, bottom + gap), label, fill=(40, 40, 40), font=_font(fs))
+    return np.asarray(sheet)
+
+
+def to_8bit(img: np.ndarray) -> np.ndarray:
+    return (np.clip(img, 0.0, 1.0) * 255.0 + 0.5).astype(np.uint8)
+
+
+def make_figures(out: Path, size: tuple[int, int] = (480, 270), only: list[str] | None = None,
+                 renderer: Renderer | None = None, progress: bool = True,
+                 supersample: int = 2) -> list[Path]:
+    """Render the figures named in ``only`` (all by default) into ``out``; returns the files."""
+    from .cli import save_atomic  # the CLI's atomic PNG writer
+    names = list(FIGURES) if not only else only
+    r = renderer or Renderer()
+    scenes: dict[str, Scene] = {}
+    written = []
+    out.mkdir(parents=True, exist_ok=True)
+    for i, name in enumerate(names, 1):
+        fig = FIGURES[name]
+        if progress:
+            bar = "#" * (20 * i // len(names))
+            print(f"\r[{bar:<20}] {i}/{len(names)} {name:<24}", end="", file=sys.stderr,
+                  flush=True)
+        if fig.scene not in scenes:
+            scenes[fig.scene] = load_scene(scene_dir() / fig.scene)
+        kw = {"width": size[0], "height": size[1], "supersample": supersample}
+        panels = fig.panels(r, scenes[fig.scene], kw)
+        path = out / f"{name}.png"
+        save_atomic(compose(panels, fig.caption), path)
+        written.append(path)
+    if progress:
+        print(file=sys.stderr)
+    return written
