@@ -17,6 +17,7 @@ from .errors import ClshadeError, SceneError
 
 EXIT_BAD_INPUT = 2
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm")
+VIDEO_SUFFIXES = (".mp4",)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -26,6 +27,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _parser() -> argparse.ArgumentParser:
+    from .motion import MOTION_BLUR_METHODS
     from .scene import CULL_MODES, SHADING_MODES
 
     p = _Parser(prog="clshade", description="A renderer written as OpenCL kernels.")
@@ -42,6 +44,19 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--shadow-filter", metavar="F",
                    help="hard, pcf4, pcf16, pcf64, pcf:K, bilinear[:K], disk[:N], pcss[:N]")
     r.add_argument("--shadow-map-size", metavar="N|WxH", help="default shadow-map resolution")
+    r.add_argument("--time", type=float, metavar="T", help="scene time in seconds (default 0)")
+    r.add_argument("--motion-blur", type=int, metavar="N",
+                   help="motion-blur samples (0 = off)")
+    r.add_argument("--shutter", type=float, metavar="S",
+                   help="fraction of the frame interval the shutter is open, 0 .. 1")
+    r.add_argument("--fps", type=float, metavar="F", help="frames per second")
+    r.add_argument("--motion-blur-method", choices=MOTION_BLUR_METHODS,
+                   help="auto, velocity (McGuire 2012), camera (the thesis), reference")
+    r.add_argument("--motion-blur-reference", type=int, metavar="N",
+                   help="the ground truth: average N sub-frames over the exposure")
+    r.add_argument("--frames", metavar="A:B",
+                   help="render frames A..B (inclusive) at t = frame / fps to numbered files "
+                   "(OUT_0001.png, or OUT with #### in it) or to an .mp4")
     r.add_argument("--device", help="OpenCL device: index, P:D, or part of a name "
                    "(default: $CLSHADE_DEVICE, else PoCL's CPU device)")
     r.add_argument("--explain", action="store_true",
@@ -78,6 +93,32 @@ def save_atomic(image, output: Path) -> None:
         raise
 
 
+def _frames(text: str) -> range:
+    a, sep, b = text.partition(":")
+    if not sep or not a.strip().lstrip("-").isdigit() or not b.strip().lstrip("-").isdigit():
+        raise SceneError(f"expected FIRST:LAST frame numbers such as 1:48, got {text!r}",
+                         "--frames")
+    first, last = int(a), int(b)
+    if last < first:
+        raise SceneError(f"the last frame ({last}) comes before the first ({first})",
+                         "--frames")
+    if last - first >= 100000:
+        raise SceneError(f"at most 100000 frames, got {last - first + 1}", "--frames")
+    return range(first, last + 1)
+
+
+def frame_path(output: Path, frame: int) -> Path:
+    """OUT with its run of '#' replaced by the zero-padded frame, else OUT_0001.ext."""
+    name = output.name
+    if "#" in name:
+        start = name.index("#")
+        end = start
+        while end < len(name) and name[end] == "#":
+            end += 1
+        return output.with_name(f"{name[:start]}{frame:0{end - start}d}{name[end:]}")
+    return output.with_name(f"{output.stem}_{frame:04d}{output.suffix}")
+
+
 def _render(args) -> int:
     from . import validate
     from .paths import scene_dir
@@ -85,34 +126,117 @@ def _render(args) -> int:
     from .scene_io import load_scene
 
     output = Path(args.output)
-    if output.suffix.lower() not in IMAGE_SUFFIXES:
+    frames = _frames(args.frames) if args.frames is not None else None
+    video = output.suffix.lower() in VIDEO_SUFFIXES
+    if video and frames is None:
+        raise SceneError("a video needs a frame range (--frames A:B)", f"-o {output}")
+    if output.suffix.lower() not in IMAGE_SUFFIXES + VIDEO_SUFFIXES:
         raise SceneError(f"unsupported image type {output.suffix!r} "
-                         f"(expected {', '.join(IMAGE_SUFFIXES)})", f"-o {output}")
+                         f"(expected {', '.join(IMAGE_SUFFIXES + VIDEO_SUFFIXES)})",
+                         f"-o {output}")
     if not output.parent.is_dir():
         raise SceneError(f"folder {output.parent} does not exist", f"-o {output}")
     if output.is_dir():
         raise SceneError("is a folder", f"-o {output}")
+    if video:
+        _video_writer_module()  # fail before rendering anything
     width = height = None
     if args.size is not None:
         width, height = validate.size(args.size)
+    motion_blur, method = args.motion_blur, args.motion_blur_method
+    if args.motion_blur_reference is not None:
+        if method not in (None, "reference") or motion_blur is not None:
+            raise SceneError("give either --motion-blur-reference N or --motion-blur and "
+                             "--motion-blur-method", "--motion-blur-reference")
+        motion_blur, method = args.motion_blur_reference, "reference"
     scene = load_scene(args.scene if args.scene else scene_dir() / "demo.toml")
     renderer = Renderer(device=args.device)
-    try:
-        frame = renderer.render_frame(scene, width=width, height=height, shading=args.shading,
-                                      supersample=args.supersample, srgb=args.srgb,
-                                      cull=args.cull, shadow_filter=args.shadow_filter,
-                                      shadow_map_size=args.shadow_map_size)
-    except SceneError as exc:  # an override was out of range
-        key = (exc.key or "").replace("_", "-")
-        flag = {"width": "--size", "height": "--size"}.get(key, f"--{key}")
-        raise SceneError(exc.message, flag) from None
+    overrides = dict(width=width, height=height, shading=args.shading,
+                     supersample=args.supersample, srgb=args.srgb, cull=args.cull,
+                     shadow_filter=args.shadow_filter, shadow_map_size=args.shadow_map_size,
+                     time=args.time, motion_blur=motion_blur, shutter=args.shutter,
+                     fps=args.fps, motion_blur_method=method)
+
+    def render(**extra):
+        try:
+            return renderer.render_frame(scene, **{**overrides, **extra})
+        except SceneError as exc:  # an override was out of range
+            key = (exc.key or "").replace("_", "-")
+            flag = {"width": "--size", "height": "--size"}.get(key, f"--{key}")
+            if args.motion_blur_reference is not None and key == "motion-blur":
+                flag = "--motion-blur-reference"
+            raise SceneError(exc.message, flag) from None
+
+    if frames is not None:
+        return _sequence(args, renderer, scene, render, frames, output, video)
+    frame = render()
     save_atomic(frame.image, output)
     if args.explain:
-        print(f"device: {renderer.device_entry.label}")
-        for s in frame.stages:
-            print(s)
-        print(f"{'total':<10} {sum(s.ms for s in frame.stages):9.3f} ms")
+        _explain(renderer, frame)
     print(f"wrote {output} ({frame.image.shape[1]}x{frame.image.shape[0]})")
+    return 0
+
+
+def _explain(renderer, frame) -> None:
+    print(f"device: {renderer.device_entry.label}")
+    for s in frame.stages:
+        print(s)
+    print(f"{'total':<10} {sum(s.ms for s in frame.stages):9.3f} ms")
+
+
+def _video_writer_module():
+    try:
+        import imageio_ffmpeg
+    except ImportError:
+        raise SceneError("writing .mp4 needs imageio-ffmpeg (pip install imageio-ffmpeg, or "
+                         "clshade[video]); numbered PNGs need nothing") from None
+    return imageio_ffmpeg
+
+
+def _sequence(args, renderer, scene, render, frames: range, output: Path, video: bool) -> int:
+    """Frames first..last at t = frame / fps, each written as soon as it is done (so an
+    interrupted sequence keeps its finished frames), with a progress bar on stderr."""
+    fps = args.fps if args.fps is not None else scene.render.fps
+    if args.time is not None:
+        raise SceneError("--frames sets each frame's time; leave --time out", "--time")
+    writer = None
+    tmp = None
+    if video:
+        import numpy as np
+
+        fd, tmp = tempfile.mkstemp(prefix=f".{output.name}.", suffix=".mp4", dir=output.parent)
+        os.close(fd)
+    try:
+        for k, f in enumerate(frames, 1):
+            frame = render(time=f / fps)
+            if video:
+                if writer is None:
+                    h, w = frame.image.shape[:2]
+                    writer = _video_writer_module().write_frames(
+                        tmp, (w, h), fps=fps, macro_block_size=1, quality=8)
+                    writer.send(None)
+                writer.send(np.ascontiguousarray(frame.image))
+            else:
+                save_atomic(frame.image, frame_path(output, f))
+            if args.explain and k == 1:
+                _explain(renderer, frame)
+            bar = "#" * (24 * k // len(frames))
+            sys.stderr.write(f"\r[{bar:<24}] frame {f} ({k}/{len(frames)})")
+            sys.stderr.flush()
+        sys.stderr.write("\n")
+        if video:
+            writer.close()
+            writer = None
+            os.replace(tmp, output)
+            tmp = None
+    finally:
+        if writer is not None:
+            writer.close()
+        if tmp is not None:
+            Path(tmp).unlink(missing_ok=True)
+    where = output if video else frame_path(output, frames[0]).name + " .. " + \
+        frame_path(output, frames[-1]).name
+    print(f"wrote {len(frames)} frames: {where}")
     return 0
 
 

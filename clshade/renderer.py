@@ -19,7 +19,7 @@ from .errors import DeviceError, SceneError
 from .programs import ProgramCache
 from .scene import RenderSettings, Scene
 from .shadows import filter_of, light_faces
-from .stages import Stage, active_lights, plan
+from .stages import MotionPlan, Stage, active_lights, blur_tile, motion_plan, plan
 
 CULL = {"none": 0, "back": 1, "front": 2}
 
@@ -34,6 +34,10 @@ class GBuffer:
     object    (H, W)     int32 object index into scene.objects, -1 where empty
     triangle  (H, W)     int32 index of the visible triangle in the scene's concatenated
                          meshes (objects in order, each mesh's faces in order), -1 where empty
+    velocity  (H, W, 2)  how far each sample's surface point moves on screen over the frame's
+                         exposure, in samples (+x right, +y down); where no surface, the far
+                         plane's motion under the camera's.  None unless velocities were
+                         computed (motion blur by the velocity method, or asked for)
     """
 
     depth: np.ndarray
@@ -41,6 +45,7 @@ class GBuffer:
     position: np.ndarray
     object: np.ndarray
     triangle: np.ndarray
+    velocity: np.ndarray | None = None
 
 
 @dataclass
@@ -132,8 +137,9 @@ class Renderer:
     # ------------------------------------------------------------------ public rendering
 
     def render(self, scene: Scene, **overrides) -> np.ndarray:
-        """The image as (H, W, 3) uint8.  Overrides: width, height, shading, supersample,
-        srgb, background, cull."""
+        """The image as (H, W, 3) uint8.  Overrides: any [render] setting (width, height,
+        shading, supersample, srgb, background, cull, shadow_*, time, motion_blur, shutter,
+        fps, motion_blur_method)."""
         return self.render_frame(scene, **overrides).image
 
     def render_float(self, scene: Scene, **overrides) -> np.ndarray:
@@ -148,13 +154,58 @@ class Renderer:
         """The shadow maps a frame of ``scene`` renders, one per shadow-casting light."""
         return self.render_frame(scene, want_shadow_maps=True, **overrides).shadow_maps
 
+    def velocity(self, scene: Scene, **overrides) -> np.ndarray:
+        """(H, W, 2) float32: each sample's screen motion over the exposure ending at
+        ``time`` (see GBuffer.velocity); zero where nothing moves."""
+        overrides["motion_blur"] = 0  # the frame at ``time`` itself, unblurred
+        return self.render_frame(scene, want_gbuffer=True, want_velocity=True,
+                                 **overrides).gbuffer.velocity
+
     def render_frame(self, scene: Scene, want_gbuffer: bool = False,
-                     want_shadow_maps: bool = False, **overrides) -> Frame:
+                     want_shadow_maps: bool = False, want_velocity: bool = False,
+                     **overrides) -> Frame:
+        """Render one frame; the image, its float values, the stages that ran, and the
+        buffers asked for."""
         st = self.settings(scene, **overrides)
-        stages = plan(scene, st)
-        frame = self._run(scene, st, stages, want_gbuffer, want_shadow_maps)
+        mp = motion_plan(scene, st, want_velocity)
+        stages = plan(scene, st, mp)
+        if mp.method == "reference":
+            frame = self._reference(scene, st, mp, stages, want_gbuffer, want_shadow_maps)
+        else:
+            frame = self._run(scene.at(mp.render_time), st, stages, want_gbuffer,
+                              want_shadow_maps, mp, scene)
         self.stages = stages
         return frame
+
+    def _reference(self, scene, st, mp, stages, want_gbuffer, want_shadow_maps) -> Frame:
+        """The exposure as the mean of motion_blur sub-frames rendered at evenly spread
+        times: ground truth for the image-space methods."""
+        sub = dataclasses.replace(st, motion_blur=0, srgb=False)
+        times = mp.exposure.subframes(st.motion_blur)
+        middle = min(range(len(times)), key=lambda i: abs(times[i] - mp.exposure.mid))
+        static = [s for s in stages if s.name not in ("average",)]
+        ms = dict.fromkeys((s.name for s in stages), 0.0)
+        acc, keep = None, None
+        for i, t in enumerate(times):
+            sub_stages = [dataclasses.replace(s, ms=0.0) for s in static]
+            f = self._run(scene.at(t), sub, sub_stages, want_gbuffer and i == middle,
+                          want_shadow_maps and i == middle)
+            for s in sub_stages:
+                ms[s.name] += s.ms
+            t0 = time.perf_counter()
+            acc = f.linear.astype(np.float64) if acc is None else acc + f.linear
+            ms["average"] += (time.perf_counter() - t0) * 1e3
+            if i == middle:
+                keep = f
+        lin = (acc / len(times)).astype(np.float32)
+        if st.srgb:
+            lin = np.where(lin <= 0.0031308, 12.92 * lin,
+                           1.055 * np.power(lin, 1 / 2.4) - 0.055).astype(np.float32)
+        lin = np.clip(lin, 0.0, 1.0)
+        img = np.rint(lin * 255.0).astype(np.uint8)
+        for s in stages:
+            s.ms = ms[s.name]
+        return Frame(img, lin, stages, keep.gbuffer, keep.shadow_maps)
 
     # ------------------------------------------------------------------ device plumbing
 
@@ -229,10 +280,12 @@ class Renderer:
             self._geometry_key = key
         return nv, nt
 
-    def _check_capacity(self, w: int, h: int, ss: int) -> None:
+    def _check_capacity(self, w: int, h: int, ss: int, motion: bool = False) -> None:
         # per sample: visibility depth + id, G-buffer depth, normal, position, object,
-        # triangle, colour; per output pixel: float and 8-bit results
-        need = w * h * (8 + 4 + 16 + 16 + 4 + 4 + 16) + (w // ss) * (h // ss) * 20
+        # triangle, colour (and velocity and blurred colour); per output pixel: float and
+        # 8-bit results
+        per = 8 + 4 + 16 + 16 + 4 + 4 + 16 + (24 if motion else 0)
+        need = w * h * per + (w // ss) * (h // ss) * 20
         if need > self.memory_budget:
             raise DeviceError(
                 f"a {w // ss}x{h // ss} image with {ss}x{ss} supersampling needs "
@@ -259,6 +312,7 @@ class Renderer:
             k = self._kernel("setup.cl", "count_triangles")
             ev["setup"].append(k(q, (nt,), None, clip, tris, np.uint32(nt),
                                      np.int32(w), np.int32(h), cull, counts))
+            q.finish()  # what is queued before belongs to earlier stages' times
             t0 = time.perf_counter()
             c = self._read(counts, np.uint32, nt)
             offsets = np.zeros(nt, np.uint32)
@@ -284,6 +338,7 @@ class Renderer:
             k = self._kernel("raster.cl", "bin_count")
             ev["bin"].append(k(q, (nsetup,), None, setup, np.uint32(nsetup),
                                    np.int32(tiles_x), tile_counts))
+            q.finish()
             t0 = time.perf_counter()
             tc = self._read(tile_counts, np.uint32, ntiles)
             toff = np.zeros(ntiles, np.uint32)
@@ -348,12 +403,15 @@ class Renderer:
 
 
     def _run(self, scene: Scene, st: RenderSettings, stages: list[Stage],
-             want_gbuffer: bool, want_shadow_maps: bool = False) -> Frame:
+             want_gbuffer: bool, want_shadow_maps: bool = False, mp: MotionPlan | None = None,
+             source: Scene | None = None) -> Frame:
+        """One frame of the still ``scene``; ``mp`` and ``source`` (the scene with its
+        motion) drive the velocity and blur stages."""
         q = self.queue
         ss = st.supersample
         w, h = st.width * ss, st.height * ss
         n = w * h
-        self._check_capacity(w, h, ss)
+        self._check_capacity(w, h, ss, bool(mp and (mp.velocity or mp.method)))
         by_name = {s.name: s for s in stages}
         events: dict[str, list] = {s.name: [] for s in stages}
         host_ms: dict[str, float] = {s.name: 0.0 for s in stages}
@@ -414,12 +472,61 @@ class Renderer:
                                      b("shadow_faces", 0), b("shadow_atlas", 0), np.int32(w),
                                      color))
 
+        gb_vel = None
+        final, composited = color, 0
+        if mp is not None and (mp.velocity or mp.method == "camera"):
+            vp = proj @ view
+            inv_vp = np.linalg.inv(vp)
+            a, e = source.at(mp.exposure.start), source.at(mp.exposure.end)
+            vp_a, vp_e = proj @ a.camera.view(), proj @ e.camera.view()
+            to_start, to_end = _f16(vp_a @ inv_vp), _f16(vp_e @ inv_vp)
+        if mp is not None and mp.velocity:
+            motions = np.zeros(max(1, len(scene.objects)), structs.OBJECT_MOTION)
+            for i, (oa, oe) in enumerate(zip(a.objects, e.objects, strict=True)):
+                motions[i]["clip_start"] = (vp_a @ oa.model_matrix()).reshape(16)
+                motions[i]["clip_end"] = (vp_e @ oe.model_matrix()).reshape(16)
+            self._upload("motions", motions)
+            cs, ce = b("clip_start", 16 * nv), b("clip_end", 16 * nv)
+            ev = events["velocity"]
+            if nv:
+                k = self._kernel("velocity.cl", "motion_vertices")
+                ev.append(k(q, (nv,), None, b("positions", 0), b("vertex_obj", 0),
+                            b("motions", 0), cs, ce, np.uint32(nv)))
+            gb_vel = b("gb_vel", 8 * n)
+            k = self._kernel("velocity.cl", "build_velocity")
+            ev.append(k(q, (n,), None, vis_id, setup, b("tris", 0), cs, ce, to_start, to_end,
+                        np.int32(w), np.int32(h), np.float32(2 * max(w, h)), gb_vel))
+        if mp is not None and mp.method == "velocity":
+            tile = blur_tile(w, h)
+            tx, ty = -(-w // tile), -(-h // tile)
+            tmax, nmax = b("tile_max", 8 * tx * ty), b("neighbor_max", 8 * tx * ty)
+            k = self._kernel("motion.cl", "tile_max")
+            events["tiles"].append(k(q, (tx * ty,), None, gb_vel, np.int32(w), np.int32(h),
+                                     np.int32(tile), np.int32(tx), tmax))
+            k = self._kernel("motion.cl", "neighbor_max")
+            events["tiles"].append(k(q, (tx * ty,), None, tmax, np.int32(tx), np.int32(ty),
+                                     nmax))
+            final, composited = b("blurred", 16 * n), 1
+            k = self._kernel("motion.cl", "reconstruct")
+            events["blur"].append(k(q, (n,), None, color, gb_obj, gb_pos, gb_vel, nmax,
+                                    _f4(st.background), np.float32(2.0 * scene.camera.far),
+                                    np.int32(w), np.int32(h), np.int32(tile), np.int32(tx),
+                                    np.int32(st.motion_blur), final))
+        elif mp is not None and mp.method == "camera":
+            final, composited = b("blurred", 16 * n), 1
+            k = self._kernel("motion.cl", "camera_blur")
+            events["blur"].append(k(q, (n,), None, color, gb_obj, gb_depth, _f4(st.background),
+                                    to_start, to_end, np.int32(w), np.int32(h),
+                                    np.int32(st.motion_blur),
+                                    np.float32(2 * blur_tile(w, h)), final))
+
         no = st.width * st.height
         out_f, out_u8 = b("out_f", 16 * no), b("out_u8", 4 * no)
         k = self._kernel("resolve.cl", "resolve")
-        events["resolve"].append(k(q, (no,), None, color, gb_obj, _f4(st.background),
-                                   np.int32(ss), np.int32(1 if st.srgb else 0),
-                                   np.int32(st.width), out_f, out_u8))
+        events["resolve"].append(k(q, (no,), None, final, gb_obj, _f4(st.background),
+                                   np.int32(composited), np.int32(ss),
+                                   np.int32(1 if st.srgb else 0), np.int32(st.width), out_f,
+                                   out_u8))
         img = self._read(out_u8, np.uint8, 4 * no).reshape(st.height, st.width, 4)[..., :3]
         lin = self._read(out_f, np.float32, 4 * no).reshape(st.height, st.width, 4)[..., :3]
         gbuf = None
@@ -429,7 +536,9 @@ class Renderer:
                 normal=self._read(gb_normal, np.float32, 4 * n).reshape(h, w, 4)[..., :3].copy(),
                 position=self._read(gb_pos, np.float32, 4 * n).reshape(h, w, 4)[..., :3].copy(),
                 object=self._read(gb_obj, np.int32, n).reshape(h, w),
-                triangle=self._read(gb_tri, np.int32, n).reshape(h, w))
+                triangle=self._read(gb_tri, np.int32, n).reshape(h, w),
+                velocity=None if gb_vel is None
+                else self._read(gb_vel, np.float32, 2 * n).reshape(h, w, 2))
         q.finish()
         for s in stages:
             s.ms = host_ms[s.name] + sum(

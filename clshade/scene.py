@@ -6,6 +6,7 @@ made, raising SceneError naming the field, so a Scene that exists can be rendere
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
@@ -15,6 +16,7 @@ from . import mathutil as mu
 from . import validate as v
 from .errors import SceneError
 from .meshes import Mesh
+from .motion import MAX_MOTION_SAMPLES, Exposure, Motion, parse_method
 
 SHADING_MODES = ("phong", "blinn", "gouraud", "flat", "ambient", "diffuse", "specular",
                  "shadow")
@@ -47,6 +49,16 @@ class RenderSettings:
     shadow_map_size default shadow-map resolution of every shadow-casting light: an
                     integer (square) or "WxH"; 4 .. 8192 per axis
     shadow_radius   radius of the disk filter, in shadow-map texels
+    time            the scene time (seconds) the frame shows; its exposure ends there
+    motion_blur     N: samples per pixel along the motion (image-space methods) or sub-frames
+                    (reference); 0 = off
+    shutter         the fraction of the frame interval the shutter is open, 0 .. 1: the
+                    exposure is [time - shutter / fps, time]
+    fps             frames per second (the frame interval is 1 / fps)
+    motion_blur_method  auto (velocity where objects move, camera where only the camera
+                    does) | velocity (per-pixel velocities, McGuire et al. 2012) | camera (the
+                    thesis: depth reprojected with the camera's matrices; sees camera motion
+                    only) | reference (the average of N rendered sub-frames)
     """
 
     width: int = 640
@@ -59,6 +71,11 @@ class RenderSettings:
     shadow_filter: str = "pcf16"
     shadow_map_size: tuple[int, int] | int | str = 1024
     shadow_radius: float = 2.0
+    time: float = 0.0
+    motion_blur: int = 0
+    shutter: float = 0.5
+    fps: float = 30.0
+    motion_blur_method: str = "auto"
 
     def __post_init__(self) -> None:
         from .shadows import parse_filter, parse_map_size
@@ -74,11 +91,20 @@ class RenderSettings:
             "shadow_filter": parse_filter,
             "shadow_map_size": parse_map_size,
             "shadow_radius": lambda x, k: v.number(x, k, lo=0.0, hi=64.0, lo_open=True),
+            "time": v.number,
+            "motion_blur": lambda x, k: v.integer(x, k, lo=0, hi=MAX_MOTION_SAMPLES),
+            "shutter": lambda x, k: v.number(x, k, lo=0.0, hi=1.0),
+            "fps": lambda x, k: v.number(x, k, lo=0.0, hi=100000.0, lo_open=True),
+            "motion_blur_method": parse_method,
         })
         for name, n in (("width", self.width), ("height", self.height)):
             if n * self.supersample > MAX_SIZE:
                 raise SceneError(f"{n} x supersample {self.supersample} exceeds the largest "
                                  f"sample grid, {MAX_SIZE}", name)
+
+    @property
+    def exposure(self) -> Exposure:
+        return Exposure(self.time - self.shutter / self.fps, self.time)
 
 
 @dataclass(frozen=True)
@@ -86,7 +112,8 @@ class Camera:
     """A perspective camera (gluLookAt + gluPerspective), positions in world units.
 
     fov is the vertical field of view in degrees; near and far bound the visible depth
-    (0 < near < far).
+    (0 < near < far).  motion moves position and target together (velocity) or along a
+    keyframed path of positions and targets; a camera does not spin.
     """
 
     position: tuple[float, float, float] = (0.0, 2.0, 6.0)
@@ -95,8 +122,19 @@ class Camera:
     fov: float = 45.0
     near: float = 0.1
     far: float = 100.0
+    motion: Motion | None = None
 
     def __post_init__(self) -> None:
+        if self.motion is not None:
+            m = _motion(self.motion, "motion")
+            if any(m.spin):
+                raise SceneError("a camera does not spin; give a path of targets instead",
+                                 "motion.spin")
+            try:
+                m.check_keys(("position", "target"), "camera")
+            except SceneError as exc:
+                raise exc.within("motion") from None
+            object.__setattr__(self, "motion", None if m.still else m)
         _check(self, {
             "position": v.vec, "target": v.vec, "up": v.unit_direction,
             "fov": lambda x, k: v.number(x, k, lo=0.0, hi=180.0, lo_open=True, hi_open=True),
@@ -115,6 +153,17 @@ class Camera:
 
     def view(self) -> np.ndarray:
         return mu.look_at(self.position, self.target, self.up)
+
+    def at(self, t: float) -> Camera:
+        """This camera as it is at time t, still."""
+        m = self.motion
+        if m is None:
+            return self
+        vel = np.asarray(m.velocity) * t
+        pos = m.value("position", t, self.position) + vel
+        tgt = m.value("target", t, self.target) + vel
+        return Camera(position=tuple(pos), target=tuple(tgt), up=self.up, fov=self.fov,
+                      near=self.near, far=self.far)
 
     def projection(self, aspect: float) -> np.ndarray:
         return mu.perspective(self.fov, aspect, self.near, self.far)
@@ -212,6 +261,8 @@ class Object:
     """A mesh placed in the world: scale, then rotate (X, Y, Z degrees), then translate.
 
     cast_shadows, receive_shadows   take part in shadow mapping (both on by default)
+    motion          velocity, spin and/or a keyframed path of translate and rotate (see
+                    clshade.motion); translate and rotate are the pose at t = 0
     """
 
     mesh: Mesh
@@ -222,8 +273,16 @@ class Object:
     name: str = ""
     cast_shadows: bool = True
     receive_shadows: bool = True
+    motion: Motion | None = None
 
     def __post_init__(self) -> None:
+        if self.motion is not None:
+            m = _motion(self.motion, "motion")
+            try:
+                m.check_keys(("translate", "rotate"), "object")
+            except SceneError as exc:
+                raise exc.within("motion") from None
+            object.__setattr__(self, "motion", None if m.still else m)
         if not isinstance(self.mesh, Mesh):
             raise SceneError(f"expected a Mesh, got {type(self.mesh).__name__}", "mesh")
         if not isinstance(self.material, Material):
@@ -245,6 +304,32 @@ class Object:
 
     def model_matrix(self) -> np.ndarray:
         return mu.translate(self.translate) @ mu.rotate_xyz(self.rotate) @ mu.scale(self.scale)
+
+    def at(self, t: float) -> Object:
+        """This object as it is at time t, still."""
+        m = self.motion
+        if m is None:
+            return self
+        tr = m.value("translate", t, self.translate) + np.asarray(m.velocity) * t
+        rot = m.value("rotate", t, self.rotate) + np.asarray(m.spin) * t
+        return dataclasses.replace(self, translate=tuple(tr), rotate=tuple(rot), motion=None)
+
+
+def _motion(m, key: str) -> Motion:
+    if isinstance(m, dict):
+        names = [f.name for f in fields(Motion)]
+        for k in m:
+            if k not in names:
+                raise SceneError(f"unknown key (expected {', '.join(names)})", f"{key}.{k}")
+        if not isinstance(m.get("path", []), (list, tuple)):
+            raise SceneError("expected an array of keyframe tables", f"{key}.path")
+        try:
+            return Motion(**m)
+        except SceneError as exc:
+            raise exc.within(key) from None
+    if not isinstance(m, Motion):
+        raise SceneError(f"expected a Motion, got {type(m).__name__}", key)
+    return m
 
 
 @dataclass(frozen=True)
@@ -270,3 +355,18 @@ class Scene:
         for i, o in enumerate(self.objects):
             if not isinstance(o, Object):
                 raise SceneError(f"expected an Object, got {type(o).__name__}", f"objects[{i}]")
+
+    @property
+    def animated(self) -> bool:
+        """Whether the camera or any object has motion."""
+        return self.camera.motion is not None or any(o.motion is not None for o in self.objects)
+
+    def at(self, t: float) -> Scene:
+        """The scene as it is at time t: every object and the camera placed, and still."""
+        if not self.animated:
+            return self
+        try:
+            camera = self.camera.at(t)
+        except SceneError as exc:
+            raise SceneError(f"at t = {t:g}: {exc.message}", f"camera.{exc.key}") from None
+        return dataclasses.replace(self, camera=camera, objects=[o.at(t) for o in self.objects])

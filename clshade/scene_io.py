@@ -12,7 +12,7 @@ from .scene import Camera, Light, Material, Object, RenderSettings, Scene
 
 TOP_LEVEL = ("render", "camera", "ambient", "lights", "objects")
 OBJECT_KEYS = ("mesh", "material", "translate", "rotate", "scale", "name", "cast_shadows",
-               "receive_shadows")
+               "receive_shadows", "motion")
 
 
 def _table(value, key: str) -> dict:

@@ -9,6 +9,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
+
+from .motion import Exposure
 from .scene import RenderSettings, Scene
 
 TERM_AMBIENT, TERM_DIFFUSE, TERM_SPECULAR = 1, 2, 4
@@ -84,6 +87,55 @@ def lighting_defines(scene: Scene, shading: str, settings: RenderSettings | None
     return defines, lights
 
 
+@dataclass(frozen=True)
+class MotionPlan:
+    """What a frame does about motion: which blur method (None: none), whether the velocity
+    stage runs, and the time the frame's geometry is rendered at."""
+
+    method: str | None
+    velocity: bool
+    render_time: float
+    exposure: Exposure
+    camera_moves: bool = False
+    moving: tuple[int, ...] = ()
+
+    @property
+    def anything_moves(self) -> bool:
+        return self.camera_moves or bool(self.moving)
+
+
+def _differs(a: np.ndarray, b: np.ndarray) -> bool:
+    return not np.allclose(a, b, rtol=0.0, atol=1e-12)
+
+
+def motion_plan(scene: Scene, settings: RenderSettings, want_velocity: bool = False
+                ) -> MotionPlan:
+    """Decide how a frame treats motion: blur only where something moves while the shutter is
+    open and samples were asked for; the velocity stage only for the velocity method or when
+    velocities are asked for."""
+    ex = settings.exposure
+    camera_moves, moving = False, ()
+    if scene.animated and ex.length > 0.0:
+        a, b = scene.at(ex.start), scene.at(ex.end)
+        camera_moves = _differs(a.camera.view(), b.camera.view())
+        moving = tuple(i for i, (oa, ob) in enumerate(zip(a.objects, b.objects, strict=True))
+                       if _differs(oa.model_matrix(), ob.model_matrix()))
+    method = None
+    if settings.motion_blur > 0 and (camera_moves or moving):
+        method = settings.motion_blur_method
+        if method == "auto":
+            method = "velocity" if moving else "camera"
+    render_time = ex.mid if method in ("velocity", "camera") else settings.time
+    return MotionPlan(method, method == "velocity" or want_velocity, render_time, ex,
+                      camera_moves, moving)
+
+
+def blur_tile(w: int, h: int) -> int:
+    """The reconstruction filter's tile size K in samples: the longest blur radius, so a
+    blur is at most 2K long (1/16 of the larger side of the sample grid, 8 .. 64)."""
+    return int(min(64, max(8, -(-max(w, h) // 32))))
+
+
 def _describe_lighting(defines: dict, lights: list, shading: str) -> str:
     names = [n for bit, n in ((1, "ambient"), (2, "diffuse"), (4, "specular"))
              if defines["TERMS"] & bit]
@@ -99,8 +151,11 @@ def _describe_lighting(defines: dict, lights: list, shading: str) -> str:
     return text
 
 
-def plan(scene: Scene, settings: RenderSettings) -> list[Stage]:
-    """The stages a frame of ``scene`` runs with ``settings``."""
+def plan(scene: Scene, settings: RenderSettings, motion: MotionPlan | None = None
+         ) -> list[Stage]:
+    """The stages a frame of ``scene`` runs with ``settings`` (and ``motion``, by default
+    what motion_plan() decides)."""
+    mp = motion or motion_plan(scene, settings)
     ss = settings.supersample
     w, h = settings.width * ss, settings.height * ss
     tris = sum(o.mesh.triangle_count for o in scene.objects)
@@ -135,6 +190,32 @@ def plan(scene: Scene, settings: RenderSettings) -> list[Stage]:
     if shading not in ("gouraud", "flat"):
         stages.append(Stage("shade", "shade.cl", ("shade_pixels",), "per pixel; " + lit,
                             defines))
-    stages.append(Stage("resolve", "resolve.cl", ("resolve",),
-                        f"{ss}x{ss} supersampling, {'sRGB' if settings.srgb else 'linear'}"))
-    return stages
+    ex = mp.exposure
+    span = f"exposure [{ex.start:.4g}, {ex.end:.4g}] s"
+    if mp.method == "reference":
+        stages.append(Stage("average", "host", ("mean",),
+                            f"{settings.motion_blur} sub-frames over the {span}"))
+        return stages + [_resolve_stage(settings)]
+    if mp.velocity:
+        what = [f"{len(mp.moving)} moving object(s)"] + (["camera"] if mp.camera_moves else [])
+        stages.append(Stage("velocity", "velocity.cl", ("motion_vertices", "build_velocity"),
+                            f"{', '.join(what)}; {span}"))
+    if mp.method == "velocity":
+        k = blur_tile(w, h)
+        stages.append(Stage("tiles", "motion.cl", ("tile_max", "neighbor_max"),
+                            f"{-(-w // k)}x{-(-h // k)} tiles of {k}x{k}"))
+        stages.append(Stage("blur", "motion.cl", ("reconstruct",),
+                            f"McGuire 2012 reconstruction, {settings.motion_blur} taps, "
+                            f"rendered at t = {mp.render_time:.4g} s"))
+    elif mp.method == "camera":
+        stages.append(Stage("blur", "motion.cl", ("camera_blur",),
+                            f"the thesis: depth reprojected with the camera's matrices, "
+                            f"{settings.motion_blur} taps, rendered at t = "
+                            f"{mp.render_time:.4g} s"))
+    return stages + [_resolve_stage(settings)]
+
+
+def _resolve_stage(settings: RenderSettings) -> Stage:
+    ss = settings.supersample
+    return Stage("resolve", "resolve.cl", ("resolve",),
+                 f"{ss}x{ss} supersampling, {'sRGB' if settings.srgb else 'linear'}")

@@ -18,6 +18,7 @@ SHADOW_FACE = np.dtype([("eye_to_clip", np.float32, 16), ("map", np.int32, 4), (
 MATERIAL = np.dtype([("ambient", *_v4), ("diffuse", *_v4), ("specular", *_v4),
                      ("emission", *_v4), ("params", *_v4)])
 OBJECT_XFORM = np.dtype([("modelview", np.float32, 16), ("normal", np.float32, 16)])
+OBJECT_MOTION = np.dtype([("clip_start", np.float32, 16), ("clip_end", np.float32, 16)])
 TRI_SETUP = np.dtype([("xy01", np.int32, 4), ("xy2f", np.int32, 4), ("bbox", np.int32, 4),
                       ("depth", *_v4), ("invw", *_v4), ("bary0", *_v4), ("bary1", *_v4),
                       ("bary2", *_v4)])

@@ -72,6 +72,12 @@ typedef struct {
     float16 normal;     /* row-major 4x4: upper 3x3 is inverse-transpose of modelview's */
 } ObjectXform;
 
+/* Per-object motion over a frame's exposure, for velocity.cl.  128 bytes. */
+typedef struct {
+    float16 clip_start;  /* row-major 4x4: model -> clip at the start of the exposure */
+    float16 clip_end;    /* ... at its end (the camera's projection x view x model then) */
+} ObjectMotion;
+
 /* One face of a light's shadow map.  128 bytes.  Maps are float z_ndc (reversed: 1 near,
  * 0 far; -1 where nothing was drawn) stored row-major, one after another, in one atlas. */
 typedef struct {

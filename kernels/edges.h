@@ -39,4 +39,30 @@ inline Edges edges_at(const TriSetup t, const int ox, const int oy)
     return g;
 }
 
+/* Where sample (x, y) lies on the visible triangle t: its z_ndc, interpolated linearly in
+ * screen space (as depth is), and its perspective-correct barycentric coordinates in the
+ * *source* triangle (clipping made new vertices; TriSetup.bary* say where they lie in it),
+ * with which any per-vertex attribute interpolates as a GLSL varying would. */
+typedef struct {
+    float3 b;
+    float depth;
+} SurfacePoint;
+
+inline SurfacePoint surface_point(const TriSetup t, const int x, const int y)
+{
+    const Edges g = edges_at(t, x, y);
+    /* screen-space barycentrics: weight of vertex k is the opposite edge */
+    const float inv_area = t.depth.w;
+    const float l0 = (float)g.e[1] * inv_area, l1 = (float)g.e[2] * inv_area,
+                l2 = (float)g.e[0] * inv_area;
+    SurfacePoint s;
+    s.depth = l0 * t.depth.x + l1 * t.depth.y + l2 * t.depth.z;
+    /* perspective correction */
+    float p0 = l0 * t.invw.x, p1 = l1 * t.invw.y, p2 = l2 * t.invw.z;
+    const float ps = p0 + p1 + p2;
+    p0 /= ps; p1 /= ps; p2 /= ps;
+    s.b = p0 * t.bary0.xyz + p1 * t.bary1.xyz + p2 * t.bary2.xyz;
+    return s;
+}
+
 #endif

@@ -48,17 +48,9 @@ __kernel void build_gbuffer(__global const uint *vis_id, __global const TriSetup
         return;
     }
     const TriSetup t = tris[id];
-    const Edges g = edges_at(t, i % width, i / width);
-    /* screen-space barycentrics: weight of vertex k is the opposite edge */
-    const float inv_area = t.depth.w;
-    const float l0 = (float)g.e[1] * inv_area, l1 = (float)g.e[2] * inv_area,
-                l2 = (float)g.e[0] * inv_area;
-    const float depth = l0 * t.depth.x + l1 * t.depth.y + l2 * t.depth.z;
-    /* perspective correction */
-    float p0 = l0 * t.invw.x, p1 = l1 * t.invw.y, p2 = l2 * t.invw.z;
-    const float ps = p0 + p1 + p2;
-    p0 /= ps; p1 /= ps; p2 /= ps;
-    const float3 b = p0 * t.bary0.xyz + p1 * t.bary1.xyz + p2 * t.bary2.xyz;
+    const SurfacePoint sp = surface_point(t, i % width, i / width);
+    const float depth = sp.depth;
+    const float3 b = sp.b;
 
     const uint4 s = src_tris[t.xy2f.z];
     const float3 e0 = eye_pos[s.x].xyz, e1 = eye_pos[s.y].xyz, e2 = eye_pos[s.z].xyz;

@@ -4,6 +4,8 @@
  *   color       float4[H*S x W*S]  lit samples, rgb in [0, 1] (shade.cl / gbuffer.cl)
  *   gb_obj      int[H*S x W*S]     NO_OBJECT marks samples with no surface: background
  *   background  float4             rgb of empty samples
+ *   composited  int                1: color already holds the background (motion.cl's
+ *                                  output), so gb_obj is not read
  *   ss          int                S, samples per pixel along each axis (box filter)
  *   srgb        int                1: encode with the sRGB transfer function (IEC 61966-2-1)
  *   width       int                output width W
@@ -20,7 +22,8 @@ inline float srgb_encode(const float c)
 }
 
 __kernel void resolve(__global const float4 *color, __global const int *gb_obj,
-                      const float4 background, const int ss, const int srgb, const int width,
+                      const float4 background, const int composited, const int ss,
+                      const int srgb, const int width,
                       __global float4 *out_f, __global uchar4 *out_u8)
 {
     const int i = get_global_id(0);
@@ -30,7 +33,8 @@ __kernel void resolve(__global const float4 *color, __global const int *gb_obj,
     for (int j = 0; j < ss; ++j)
         for (int k = 0; k < ss; ++k) {
             const int s = (y * ss + j) * sw + x * ss + k;
-            acc += (gb_obj[s] == NO_OBJECT) ? background.xyz : clamp(color[s].xyz, 0.0f, 1.0f);
+            acc += (!composited && gb_obj[s] == NO_OBJECT) ? background.xyz
+                                                           : clamp(color[s].xyz, 0.0f, 1.0f);
         }
     float3 c = acc / (float)(ss * ss);
     if (srgb)

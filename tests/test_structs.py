@@ -25,6 +25,8 @@ __kernel void probe(__global uint *out)
     out[i++] = OFF(Material, params);
     out[i++] = sizeof(ObjectXform);
     out[i++] = OFF(ObjectXform, modelview); out[i++] = OFF(ObjectXform, normal);
+    out[i++] = sizeof(ObjectMotion);
+    out[i++] = OFF(ObjectMotion, clip_start); out[i++] = OFF(ObjectMotion, clip_end);
     out[i++] = sizeof(ShadowFace);
     out[i++] = OFF(ShadowFace, eye_to_clip); out[i++] = OFF(ShadowFace, map);
     out[i++] = OFF(ShadowFace, range); out[i++] = OFF(ShadowFace, reserved0);
@@ -41,8 +43,8 @@ __kernel void probe(__global uint *out)
 
 def expected():
     out = []
-    for dt in (structs.LIGHT, structs.MATERIAL, structs.OBJECT_XFORM, structs.SHADOW_FACE,
-               structs.TRI_SETUP):
+    for dt in (structs.LIGHT, structs.MATERIAL, structs.OBJECT_XFORM, structs.OBJECT_MOTION,
+               structs.SHADOW_FACE, structs.TRI_SETUP):
         out.append(dt.itemsize)
         out += [dt.fields[name][1] for name in dt.names]
     return out + [structs.ABI_VERSION]

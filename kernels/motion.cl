@@ -1,0 +1,216 @@
+/* motion.cl — image-space motion blur: the thesis's camera method and the reconstruction
+ * filter of McGuire, Hennessy, Bukowski and Osman (2012) for moving objects.
+ *
+ * Both read the lit samples of a frame rendered at the middle of the exposure and write
+ * composited colours (the background filled in where no surface is), on the sample grid.
+ * Colours are clamped to [0, 1] first, as a UNORM render target would hold them.
+ *
+ * Kernel camera_blur — the thesis (its eq. 3.0-3.4; GPU Gems 3, ch. 27), one work-item per
+ * sample.  The sample's position H = (x_ndc, y_ndc, z_ndc, 1) comes from the depth buffer;
+ * to_start = M_start * M^-1 and to_end = M_end * M^-1 (composed on the host in float64, M the
+ * frame's view-projection) reproject it to where it was at the start and will be at the end
+ * of the exposure; the colour is the mean of `samples` bilinear fetches spaced evenly along
+ * that screen-space segment, centred on the sample.  It sees the camera's motion only.
+ *   color       float4[N]   lit samples (shade.cl)
+ *   gb_obj      int[N]      NO_OBJECT where no surface (the background colour is used)
+ *   gb_depth    float[N]    z_ndc, reversed; 0 where no surface (the far plane)
+ *   background  float4      rgb
+ *   to_start, to_end  float16  row-major clip -> clip matrices, as above
+ *   width, height     int   sample grid
+ *   samples     int         taps along the segment (>= 1)
+ *   vmax        float       segment lengths are clamped to vmax samples
+ *   out         float4[N]   out: blurred colour, w = 1
+ *
+ * Kernels tile_max, neighbor_max, reconstruct — McGuire et al. 2012, with velocities V as the
+ * half-displacement over the exposure (velocity.cl's value / 2), clamped to `tile` samples:
+ *   tile_max      one work-item per tile x tile block: the longest V in it
+ *   neighbor_max  one work-item per tile: the longest tile_max of its 3 x 3 neighbourhood,
+ *                 the dominant motion that can reach any sample of the tile
+ *   reconstruct   one work-item per sample: where the neighbourhood moves less than half a
+ *                 sample the colour is kept as is (static regions stay sharp and cost one
+ *                 read); elsewhere `samples` taps along the dominant velocity, each weighted by
+ *                 whether it is in front of the sample and moving over it, or behind it and
+ *                 the sample moves over it, or both blurred (cone and cylinder weights, soft
+ *                 depth comparison), jittered per sample by interleaved gradient noise.
+ *   gb_vel      float2[N]   velocity.cl
+ *   gb_pos      float4[N]   eye-space position (gbuffer.cl); its -z is the linear depth
+ *   far         float       the linear depth given to samples with no surface
+ *   tmax, nmax  float2[tiles]  tile_max / neighbor_max outputs
+ * Defines: none.
+ */
+#include "clshade.h"
+
+inline float3 sample_color(__global const float4 *color, __global const int *gb_obj,
+                           const float4 background, const int i)
+{
+    return gb_obj[i] == NO_OBJECT ? background.xyz : clamp(color[i].xyz, 0.0f, 1.0f);
+}
+
+inline float3 bilinear(__global const float4 *color, __global const int *gb_obj,
+                       const float4 background, const float2 p, const int width,
+                       const int height)
+{
+    const float fx = clamp(p.x - 0.5f, 0.0f, (float)(width - 1));
+    const float fy = clamp(p.y - 0.5f, 0.0f, (float)(height - 1));
+    const int x0 = (int)fx, y0 = (int)fy;
+    const int x1 = min(x0 + 1, width - 1), y1 = min(y0 + 1, height - 1);
+    const float ax = fx - (float)x0, ay = fy - (float)y0;
+    const float3 a = sample_color(color, gb_obj, background, y0 * width + x0);
+    const float3 b = sample_color(color, gb_obj, background, y0 * width + x1);
+    const float3 c = sample_color(color, gb_obj, background, y1 * width + x0);
+    const float3 d = sample_color(color, gb_obj, background, y1 * width + x1);
+    return mix(mix(a, b, ax), mix(c, d, ax), ay);
+}
+
+inline float2 ndc_to_samples(const float4 c, const int width, const int height)
+{
+    const float w = fmax(c.w, 1e-6f);
+    return (float2)((c.x / w * 0.5f + 0.5f) * (float)width,
+                    (0.5f - c.y / w * 0.5f) * (float)height);
+}
+
+inline float2 limit(const float2 v, const float vmax)
+{
+    const float l = length(v);
+    if (!isfinite(l))
+        return (float2)(0.0f);
+    return l > vmax ? v * (vmax / l) : v;
+}
+
+__kernel void camera_blur(__global const float4 *color, __global const int *gb_obj,
+                          __global const float *gb_depth, const float4 background,
+                          const float16 to_start, const float16 to_end, const int width,
+                          const int height, const int samples, const float vmax,
+                          __global float4 *out)
+{
+    const int i = get_global_id(0);
+    const int x = i % width, y = i / width;
+    const float2 p = (float2)((float)x + 0.5f, (float)y + 0.5f);
+    const float4 h = (float4)(p.x / (float)width * 2.0f - 1.0f, 1.0f - p.y / (float)height * 2.0f,
+                              gb_depth[i], 1.0f);
+    const float2 v = limit(ndc_to_samples(mat4_mul(to_end, h), width, height)
+                           - ndc_to_samples(mat4_mul(to_start, h), width, height), vmax);
+    float3 sum = (float3)(0.0f);
+    for (int k = 0; k < samples; ++k) {
+        const float t = samples > 1 ? (float)k / (float)(samples - 1) - 0.5f : 0.0f;
+        sum += bilinear(color, gb_obj, background, p + v * t, width, height);
+    }
+    out[i] = (float4)(sum / (float)samples, 1.0f);
+}
+
+/* ------------------------------------------------------------------ McGuire et al. 2012 */
+
+inline float2 half_velocity(__global const float2 *gb_vel, const int i, const float tile)
+{
+    return limit(0.5f * gb_vel[i], tile);
+}
+
+__kernel void tile_max(__global const float2 *gb_vel, const int width, const int height,
+                       const int tile, const int tiles_x, __global float2 *tmax)
+{
+    const int t = get_global_id(0);
+    const int x0 = (t % tiles_x) * tile, y0 = (t / tiles_x) * tile;
+    float2 best = (float2)(0.0f);
+    float bl = 0.0f;
+    for (int y = y0; y < min(y0 + tile, height); ++y)
+        for (int x = x0; x < min(x0 + tile, width); ++x) {
+            const float2 v = half_velocity(gb_vel, y * width + x, (float)tile);
+            const float l = dot(v, v);
+            if (l > bl) {
+                bl = l;
+                best = v;
+            }
+        }
+    tmax[t] = best;
+}
+
+__kernel void neighbor_max(__global const float2 *tmax, const int tiles_x, const int tiles_y,
+                           __global float2 *nmax)
+{
+    const int t = get_global_id(0);
+    const int tx = t % tiles_x, ty = t / tiles_x;
+    float2 best = (float2)(0.0f);
+    float bl = 0.0f;
+    for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+            const int x = tx + dx, y = ty + dy;
+            if (x < 0 || y < 0 || x >= tiles_x || y >= tiles_y)
+                continue;
+            const float2 v = tmax[y * tiles_x + x];
+            const float l = dot(v, v);
+            if (l > bl) {
+                bl = l;
+                best = v;
+            }
+        }
+    nmax[t] = best;
+}
+
+#define SOFT_Z 0.02f /* depth differences below 2% of the nearer depth blend softly */
+
+/* 1 where depth za is in front of zb, fading to 0 over SOFT_Z of relative depth */
+inline float in_front(const float za, const float zb)
+{
+    return clamp(1.0f - (za - zb) / (SOFT_Z * fmin(za, zb) + 1e-6f), 0.0f, 1.0f);
+}
+
+inline float cone(const float d, const float vl)
+{
+    return clamp(1.0f - d / fmax(vl, 1e-4f), 0.0f, 1.0f);
+}
+
+inline float cylinder(const float d, const float vl)
+{
+    return 1.0f - smoothstep(0.95f * vl, 1.05f * vl, d);
+}
+
+inline float sample_depth(__global const float4 *gb_pos, __global const int *gb_obj,
+                          const float far, const int i)
+{
+    return gb_obj[i] == NO_OBJECT ? far : -gb_pos[i].z;
+}
+
+__kernel void reconstruct(__global const float4 *color, __global const int *gb_obj,
+                          __global const float4 *gb_pos, __global const float2 *gb_vel,
+                          __global const float2 *nmax, const float4 background,
+                          const float far, const int width, const int height, const int tile,
+                          const int tiles_x, const int samples, __global float4 *out)
+{
+    const int i = get_global_id(0);
+    const int x = i % width, y = i / width;
+    const float3 cx = sample_color(color, gb_obj, background, i);
+    const float2 vn = nmax[(y / tile) * tiles_x + x / tile];
+    if (length(vn) <= 0.5f) {
+        out[i] = (float4)(cx, 1.0f);
+        return;
+    }
+    const float2 vx = half_velocity(gb_vel, i, (float)tile);
+    const float lx = length(vx);
+    const float zx = sample_depth(gb_pos, gb_obj, far, i);
+    float weight = 1.0f / fmax(lx, 0.5f);
+    float3 sum = cx * weight;
+    /* interleaved gradient noise (Jimenez 2014) in [-0.5, 0.5): deterministic per sample */
+    const float u = 0.06711056f * (float)x + 0.00583715f * (float)y;
+    const float g = 52.9829189f * (u - floor(u));
+    const float j = (g - floor(g)) - 0.5f;
+    const float2 px = (float2)((float)x, (float)y);
+    for (int k = 0; k < samples; ++k) {
+        if (k == (samples - 1) / 2)
+            continue;
+        const float t = -1.0f + 2.0f * ((float)k + j + 1.0f) / ((float)samples + 1.0f);
+        const float2 q = px + vn * t;
+        const int sx = clamp((int)floor(q.x + 0.5f), 0, width - 1);
+        const int sy = clamp((int)floor(q.y + 0.5f), 0, height - 1);
+        const int s = sy * width + sx;
+        const float zy = sample_depth(gb_pos, gb_obj, far, s);
+        const float ly = length(half_velocity(gb_vel, s, (float)tile));
+        const float d = distance(px, (float2)((float)sx, (float)sy));
+        const float f = in_front(zy, zx); /* Y in front of X */
+        const float b = in_front(zx, zy); /* Y behind X */
+        const float a = f * cone(d, ly) + b * cone(d, lx)
+                        + cylinder(d, ly) * cylinder(d, lx) * 2.0f;
+        weight += a;
+        sum += a * sample_color(color, gb_obj, background, s);
+    }
+    out[i] = (float4)(sum / weight, 1.0f);
+}
