@@ -16,7 +16,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Camera", "ClshadeError", "DeviceError", "Frame", "GBuffer", "KernelBuildError", "Keyframe",
-    "Light", "Material", "Motion", "Mesh", "Object", "RenderSettings", "Renderer", "Scene", "SceneError", "cube",
-    "cylinder", "load_mesh", "load_scene", "plane", "primitive", "scene_from_dict", "sphere",
-    "torus",
+    "Light", "Material", "Motion", "Mesh", "Object", "RenderSettings", "Renderer", "Scene",
+    "SceneError", "cube", "cylinder", "load_mesh", "load_scene", "plane", "primitive",
+    "scene_from_dict", "sphere", "torus",
 ]
