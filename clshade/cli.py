@@ -121,6 +121,7 @@ def frame_path(output: Path, frame: int) -> Path:
 
 def _render(args) -> int:
     from . import validate
+    from .motion import MAX_MOTION_SAMPLES
     from .paths import scene_dir
     from .renderer import Renderer
     from .scene_io import load_scene
@@ -148,6 +149,9 @@ def _render(args) -> int:
         if method not in (None, "reference") or motion_blur is not None:
             raise SceneError("give either --motion-blur-reference N or --motion-blur and "
                              "--motion-blur-method", "--motion-blur-reference")
+        if not 1 <= args.motion_blur_reference <= MAX_MOTION_SAMPLES:
+            raise SceneError(f"expected 1 .. {MAX_MOTION_SAMPLES} sub-frames, got "
+                             f"{args.motion_blur_reference}", "--motion-blur-reference")
         motion_blur, method = args.motion_blur_reference, "reference"
     scene = load_scene(args.scene if args.scene else scene_dir() / "demo.toml")
     renderer = Renderer(device=args.device)

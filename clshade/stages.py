@@ -125,7 +125,10 @@ def motion_plan(scene: Scene, settings: RenderSettings, want_velocity: bool = Fa
         method = settings.motion_blur_method
         if method == "auto":
             method = "velocity" if moving else "camera"
+    # the image-space methods render the middle of the exposure and blur both ways from it
     render_time = ex.mid if method in ("velocity", "camera") else settings.time
+    if method == "camera" and not camera_moves:
+        method = None  # the thesis's method sees only the camera: nothing to blur
     return MotionPlan(method, method == "velocity" or want_velocity, render_time, ex,
                       camera_moves, moving)
 

@@ -105,6 +105,35 @@ CASES = [
      ["render.shadow_filter", "pcf:17"]),
     ("negative light size", GOOD.replace('type = "point"', 'type = "point"\nlight_size = -1'),
      ["lights[0].light_size"]),
+    ("negative motion-blur samples", GOOD.replace("width = 32", "width = 32\nmotion_blur = -4"),
+     ["render.motion_blur", ">= 0"]),
+    ("too many motion-blur samples",
+     GOOD.replace("width = 32", "width = 32\nmotion_blur = 100000"), ["render.motion_blur"]),
+    ("shutter above 1", GOOD.replace("width = 32", "width = 32\nshutter = 1.5"),
+     ["render.shutter", "<= 1"]),
+    ("negative shutter", GOOD.replace("width = 32", "width = 32\nshutter = -0.1"),
+     ["render.shutter"]),
+    ("zero fps", GOOD.replace("width = 32", "width = 32\nfps = 0"), ["render.fps", "> 0"]),
+    ("unknown blur method",
+     GOOD.replace("width = 32", 'width = 32\nmotion_blur_method = "smear"'),
+     ["render.motion_blur_method", "smear"]),
+    ("NaN time", GOOD.replace("width = 32", "width = 32\ntime = nan"),
+     ["render.time", "finite"]),
+    ("unknown motion key", GOOD + "\n[objects.motion]\nspeed = [1, 0, 0]\n",
+     ["objects[0].motion.speed", "unknown key"]),
+    ("NaN velocity", GOOD + "\n[objects.motion]\nvelocity = [nan, 0, 0]\n",
+     ["objects[0].motion.velocity[0]", "finite"]),
+    ("keyframe times out of order",
+     GOOD + "\n[[objects.motion.path]]\ntime = 1.0\ntranslate = [0, 0, 0]\n"
+     "[[objects.motion.path]]\ntime = 0.5\ntranslate = [1, 0, 0]\n",
+     ["objects[0].motion.path[1].time", "increase"]),
+    ("keyframe without time", GOOD + "\n[[objects.motion.path]]\ntranslate = [0, 0, 0]\n",
+     ["objects[0].motion.path[0].time", "missing"]),
+    ("camera spin", GOOD.replace("[0.0, 1.0, 4.0]", "[0.0, 1.0, 4.0]\n[camera.motion]\n"
+                                 "spin = [0, 90, 0]"), ["camera.motion.spin"]),
+    ("camera keyframe translate",
+     GOOD.replace("[0.0, 1.0, 4.0]", "[0.0, 1.0, 4.0]\n[[camera.motion.path]]\ntime = 0\n"
+                  "translate = [1, 0, 0]"), ["camera.motion.path[0].translate"]),
 ]
 
 
@@ -139,6 +168,17 @@ OPTION_CASES = [
     (["--shadow-filter", "blurry"], "--shadow-filter"),
     (["--shadow-map-size", "0"], "--shadow-map-size"),
     (["--shadow-map-size", "64xx64"], "--shadow-map-size"),
+    (["--motion-blur", "-1"], "--motion-blur"),
+    (["--motion-blur-reference", "0"], "--motion-blur-reference"),
+    (["--motion-blur-reference", "8", "--motion-blur", "8"], "--motion-blur-reference"),
+    (["--shutter", "2"], "--shutter"),
+    (["--fps", "0"], "--fps"),
+    (["--fps", "-30"], "--fps"),
+    (["--motion-blur-method", "smear"], "--motion-blur-method"),
+    (["--frames", "5"], "--frames"),
+    (["--frames", "9:3"], "--frames"),
+    (["--frames", "a:b"], "--frames"),
+    (["--frames", "1:2", "--time", "0.5"], "--time"),
 ]
 
 
@@ -146,14 +186,16 @@ OPTION_CASES = [
 def test_nonsense_option(tmp_path, capsys, args, word):
     scene = write(tmp_path, GOOD)
     out = tmp_path / "out.png"
-    with pytest.raises(SystemExit) if args[0] == "--shading" else _nothing():
+    exits = args[0] in ("--shading", "--motion-blur-method")  # argparse choices
+    with pytest.raises(SystemExit) if exits else _nothing():
         code, _, err = run_cli(capsys, "render", scene, "-o", out, *args)
-    if args[0] == "--shading":
+    if exits:
         err = capsys.readouterr().err
     else:
         assert code == 2
     assert len(err.strip().splitlines()) == 1 and word in err, err
     assert not out.exists()
+    assert not list(tmp_path.glob("out_*.png"))
 
 
 class _nothing:
