@@ -208,7 +208,8 @@ def plan(scene: Scene, settings: RenderSettings, motion: MotionPlan | None = Non
         stages.append(Stage("tiles", "motion.cl", ("tile_max", "neighbor_max"),
                             f"{-(-w // k)}x{-(-h // k)} tiles of {k}x{k}"))
         stages.append(Stage("blur", "motion.cl", ("reconstruct",),
-                            f"McGuire 2012 reconstruction, {settings.motion_blur} taps, "
+                            f"tile-max reconstruction (McGuire 2012), coverage-weighted, "
+                            f"{settings.motion_blur} taps, "
                             f"rendered at t = {mp.render_time:.4g} s"))
     elif mp.method == "camera":
         stages.append(Stage("blur", "motion.cl", ("camera_blur",),

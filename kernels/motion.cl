@@ -1,7 +1,7 @@
 /* motion.cl — image-space motion blur: the thesis's camera method and the reconstruction
  * filter of McGuire, Hennessy, Bukowski and Osman (2012) for moving objects.
  *
- * Both read the lit samples of a frame rendered at the middle of the exposure and write
+ * All read the lit samples of a frame rendered at the middle of the exposure and write
  * composited colours (the background filled in where no surface is), on the sample grid.
  * Colours are clamped to [0, 1] first, as a UNORM render target would hold them.
  *
@@ -28,10 +28,18 @@
  *                 the dominant motion that can reach any sample of the tile
  *   reconstruct   one work-item per sample: where the neighbourhood moves less than half a
  *                 sample the colour is kept as is (static regions stay sharp and cost one
- *                 read); elsewhere `samples` taps along the dominant velocity, each weighted by
- *                 whether it is in front of the sample and moving over it, or behind it and
- *                 the sample moves over it, or both blurred (cone and cylinder weights, soft
- *                 depth comparison), jittered per sample by interleaved gradient noise.
+ *                 read); elsewhere `samples` taps along the dominant velocity, jittered per
+ *                 sample by interleaved gradient noise.  McGuire's cone and cylinder weights
+ *                 are replaced by coverage: a tap Y standing for `step` samples of the line,
+ *                 whose surface sweeps 2|V_Y| while the shutter is open, covers X for
+ *                 step / (2|V_Y|) of the exposure if X lies within |V_Y| of it.  Taps are
+ *                 sorted by a soft depth test into three layers, composited front to back:
+ *                 surfaces passing in front of X, X's own surface (same depth, X itself
+ *                 included with step / (2|V_X|), or 1 when X is still), and what X uncovers
+ *                 as it moves (taps behind X within |V_X|).  A static sample next to a moving
+ *                 object thus shows the object for exactly the fraction of the exposure it
+ *                 is passed over; a moving object's rim becomes see-through where its surface
+ *                 covers the rim only part of the time.  Colours are fetched bilinearly.
  *   gb_vel      float2[N]   velocity.cl
  *   gb_pos      float4[N]   eye-space position (gbuffer.cl); its -z is the linear depth
  *   far         float       the linear depth given to samples with no surface
@@ -154,11 +162,7 @@ inline float in_front(const float za, const float zb)
     return clamp(1.0f - (za - zb) / (SOFT_Z * fmin(za, zb) + 1e-6f), 0.0f, 1.0f);
 }
 
-inline float cone(const float d, const float vl)
-{
-    return clamp(1.0f - d / fmax(vl, 1e-4f), 0.0f, 1.0f);
-}
-
+/* 1 while d is within vl, with a soft edge of 5% */
 inline float cylinder(const float d, const float vl)
 {
     return 1.0f - smoothstep(0.95f * vl, 1.05f * vl, d);
@@ -187,30 +191,46 @@ __kernel void reconstruct(__global const float4 *color, __global const int *gb_o
     const float2 vx = half_velocity(gb_vel, i, (float)tile);
     const float lx = length(vx);
     const float zx = sample_depth(gb_pos, gb_obj, far, i);
-    float weight = 1.0f / fmax(lx, 0.5f);
-    float3 sum = cx * weight;
+    /* each tap stands for `step` samples of the line; a surface point moving by 2|V| over
+     * the exposure covers a sample it passes for step / (2|V|) of the time */
+    const float step = 2.0f * length(vn) / ((float)samples + 1.0f);
+    float3 front = (float3)(0.0f), same = cx, behind = (float3)(0.0f);
+    float a_front = 0.0f, a_same = fmin(1.0f, step / (2.0f * fmax(lx, 1e-4f))), w_behind = 0.0f;
+    same *= a_same;
     /* interleaved gradient noise (Jimenez 2014) in [-0.5, 0.5): deterministic per sample */
     const float u = 0.06711056f * (float)x + 0.00583715f * (float)y;
     const float g = 52.9829189f * (u - floor(u));
     const float j = (g - floor(g)) - 0.5f;
     const float2 px = (float2)((float)x, (float)y);
     for (int k = 0; k < samples; ++k) {
-        if (k == (samples - 1) / 2)
-            continue;
         const float t = -1.0f + 2.0f * ((float)k + j + 1.0f) / ((float)samples + 1.0f);
         const float2 q = px + vn * t;
         const int sx = clamp((int)floor(q.x + 0.5f), 0, width - 1);
         const int sy = clamp((int)floor(q.y + 0.5f), 0, height - 1);
         const int s = sy * width + sx;
+        if (s == i)
+            continue;
         const float zy = sample_depth(gb_pos, gb_obj, far, s);
         const float ly = length(half_velocity(gb_vel, s, (float)tile));
         const float d = distance(px, (float2)((float)sx, (float)sy));
-        const float f = in_front(zy, zx); /* Y in front of X */
-        const float b = in_front(zx, zy); /* Y behind X */
-        const float a = f * cone(d, ly) + b * cone(d, lx)
-                        + cylinder(d, ly) * cylinder(d, lx) * 2.0f;
-        weight += a;
-        sum += a * sample_color(color, gb_obj, background, s);
+        const float3 cy = bilinear(color, gb_obj, background, q + 0.5f, width, height);
+        const float f = in_front(zy, zx), b = in_front(zx, zy);
+        /* how long Y's surface covers X: Y sweeps X when X is within |V_Y| of it */
+        const float cover = cylinder(d, ly) * step / (2.0f * fmax(ly, 0.5f * step));
+        a_front += f * (1.0f - b) * cover;
+        front += f * (1.0f - b) * cover * cy;
+        a_same += f * b * cover;
+        same += f * b * cover * cy;
+        /* what X uncovers as it moves: surfaces behind it, within its own sweep */
+        const float wb = b * (1.0f - f) * cylinder(d, lx);
+        w_behind += wb;
+        behind += wb * cy;
     }
-    out[i] = (float4)(sum / weight, 1.0f);
+    /* front to back: what passes in front of X, then X's own surface, then what it reveals */
+    const float3 cf = a_front > 0.0f ? front / a_front : cx;
+    const float3 cs = a_same > 0.0f ? same / a_same : cx;
+    const float3 cb = w_behind > 0.0f ? behind / w_behind : cs;
+    const float af = fmin(a_front, 1.0f), as = fmin(a_same, 1.0f);
+    const float3 c = af * cf + (1.0f - af) * (as * cs + (1.0f - as) * cb);
+    out[i] = (float4)(c, 1.0f);
 }

@@ -250,14 +250,14 @@ def test_moving_object_velocity_method_beats_the_thesis(renderer, object_moving)
     none = renderer.render_float(scene, motion_blur=0)
     p_vel, p_cam, p_none = psnr(vel, ref), psnr(cam, ref), psnr(none, ref)
     print(f"object moving: velocity {p_vel:.2f} dB, camera {p_cam:.2f}, none {p_none:.2f}")
-    assert p_vel > p_cam + 3.0
-    assert p_vel > 33.0
+    assert p_vel > p_cam + 5.0
+    assert p_vel > 40.0
     # the static background stays sharp: outside the ball's sweep the error is nil
     bg = ~swept_mask(renderer, scene)
     assert bg.mean() > 0.7
     assert np.abs(vel - ref)[bg].max() < 2e-3
     # inside the sweep the blurred image is close to the reference
-    assert np.abs(vel - ref)[~bg].mean() < 0.04
+    assert np.abs(vel - ref)[~bg].mean() < 0.02
     assert np.array_equal(renderer.render(scene), renderer.render(scene))  # deterministic
 
 
