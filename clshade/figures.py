@@ -120,6 +120,30 @@ def _filters(r, s, kw):
                              ("PCSS (contact-hardening)", "pcss:32"))]
 
 
+# ------------------------------------------------------------------ motion blur (thesis ch. 3)
+
+def _blur_samples(r, s, kw):
+    # a fast pan (6x the scene's), so that the taps of a short kernel show as copies
+    cam = s.camera
+    fast = dataclasses.replace(cam.motion, velocity=tuple(6.0 * np.asarray(cam.motion.velocity)))
+    s = dataclasses.replace(s, camera=dataclasses.replace(cam, motion=fast))
+    return [("no blur" if n == 0 else f"{n} samples",
+             r.render_float(s, motion_blur=n, motion_blur_method="camera", **kw))
+            for n in (0, 8, 16)]
+
+
+def _blur_methods(r, s, kw):
+    n = s.render.motion_blur or 16
+    return [("no blur", r.render_float(s, motion_blur=0, **kw)),
+            ("the thesis: camera only", r.render_float(s, motion_blur=n,
+                                                       motion_blur_method="camera", **kw)),
+            ("per-object velocity (default)", r.render_float(s, motion_blur=n,
+                                                             motion_blur_method="velocity",
+                                                             **kw)),
+            ("reference: 64 sub-frames", r.render_float(s, motion_blur=64,
+                                                        motion_blur_method="reference", **kw))]
+
+
 FIGURES: dict[str, Figure] = {f.name: f for f in [
     Figure("fig10-components", "Fig. 10: the ambient, diffuse and specular terms alone",
            "demo.toml", _components),
@@ -140,6 +164,10 @@ FIGURES: dict[str, Figure] = {f.name: f for f in [
            "demo.toml", _shadows_alone),
     Figure("shadow-filters", "Hard versus PCF versus disk versus PCSS shadows",
            "shadows.toml", _filters),
+    Figure("fig17-motion-blur", "Fig. 17: the thesis's camera motion blur, a fast pan, with no "
+           "blur, 8 and 16 samples", "motion.toml", _blur_samples),
+    Figure("blur-methods", "Motion blur: the thesis's method sees the camera only; "
+           "per-object velocities blur the ball and cube too", "motion.toml", _blur_methods),
 ]}
 
 

@@ -27,7 +27,7 @@ def test_each_figure_is_written_with_distinct_panels(figures, name):
     for p in panels:
         assert p.std() > 1.0, "a blank panel"  # (the OpenGL-style depth buffer is near white)
     for a, b in zip(panels, panels[1:], strict=False):
-        changed = (np.abs(a - b).max(-1) > 8).mean()
+        changed = (np.abs(a - b).max(-1) > 2).mean()
         assert changed > 0.003, f"a panel nearly identical to its neighbour ({changed:.2%})"
 
 

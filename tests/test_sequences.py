@@ -1,0 +1,106 @@
+"""`clshade render --frames`: numbered images and MP4s, interruption, and the options."""
+
+import sys
+
+import numpy as np
+import pytest
+from PIL import Image
+
+import clshade
+from clshade.cli import main
+
+SIZE = (64, 36)
+
+
+@pytest.fixture(scope="module")
+def motion_scene(root):
+    return root / "scenes" / "motion.toml"
+
+
+def run(capsys, *args):
+    code = main([str(a) for a in args])
+    cap = capsys.readouterr()
+    return code, cap.out, cap.err
+
+
+def test_frames_to_numbered_pngs(tmp_path, capsys, motion_scene, renderer):
+    code, out, err = run(capsys, "render", motion_scene, "--size", "64x36", "--frames", "3:5",
+                         "-o", tmp_path / "shot.png")
+    assert code == 0, err
+    files = sorted(p.name for p in tmp_path.iterdir())
+    assert files == ["shot_0003.png", "shot_0004.png", "shot_0005.png"]
+    assert "3/3" in err and "wrote 3 frames" in out
+    scene = clshade.load_scene(motion_scene)
+    for f in (3, 5):
+        got = np.asarray(Image.open(tmp_path / f"shot_{f:04d}.png"))
+        want = renderer.render(scene, width=SIZE[0], height=SIZE[1], time=f / 30.0)
+        assert np.array_equal(got, want), f
+    a, b = (np.asarray(Image.open(tmp_path / f"shot_{f:04d}.png")) for f in (3, 4))
+    assert not np.array_equal(a, b)  # time moved on
+    code, _, err = run(capsys, "render", motion_scene, "--size", "64x36", "--frames", "0:1",
+                       "--fps", "24", "-o", tmp_path / "f-###.png")
+    assert code == 0, err
+    assert (tmp_path / "f-000.png").exists() and (tmp_path / "f-001.png").exists()
+
+
+def test_an_interrupted_sequence_keeps_its_finished_frames(tmp_path, capsys, motion_scene,
+                                                           monkeypatch):
+    calls = []
+    real = clshade.Renderer.render_frame
+
+    def flaky(self, *a, **kw):
+        calls.append(kw.get("time"))
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(self, *a, **kw)
+
+    monkeypatch.setattr(clshade.Renderer, "render_frame", flaky)
+    for out in ("seq.png", "seq.mp4"):
+        calls.clear()
+        code, _, err = run(capsys, "render", motion_scene, "--size", "64x36", "--frames",
+                           "0:9", "-o", tmp_path / out)
+        assert code == 130 and "interrupted" in err
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert names == ["seq_0000.png", "seq_0001.png"]  # no partial frame, no partial video
+
+
+def test_frames_to_mp4(tmp_path, capsys, motion_scene):
+    imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg")
+    out = tmp_path / "clip.mp4"
+    code, _, err = run(capsys, "render", motion_scene, "--size", "64x36", "--frames", "0:4",
+                       "--motion-blur", "4", "-o", out)
+    assert code == 0, err
+    reader = imageio_ffmpeg.read_frames(str(out))
+    meta = next(reader)
+    assert tuple(meta["size"]) == SIZE
+    frames = [np.frombuffer(f, np.uint8).reshape(SIZE[1], SIZE[0], 3) for f in reader]
+    assert len(frames) == 5
+    assert frames[0].mean() > 10 and np.abs(frames[0].astype(int) - frames[4]).max() > 30
+    assert [p.name for p in tmp_path.iterdir()] == ["clip.mp4"]
+
+
+def test_mp4_without_imageio_ffmpeg_says_what_to_install(tmp_path, capsys, motion_scene,
+                                                          monkeypatch):
+    monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)  # import fails
+    code, _, err = run(capsys, "render", motion_scene, "--frames", "0:2",
+                       "-o", tmp_path / "clip.mp4")
+    assert code == 2 and "imageio-ffmpeg" in err and len(err.strip().splitlines()) == 1
+    assert list(tmp_path.iterdir()) == []
+    code, _, err = run(capsys, "render", motion_scene, "-o", tmp_path / "clip.mp4")
+    assert code == 2 and "--frames" in err
+
+
+def test_explain_names_the_motion_stages(tmp_path, capsys, motion_scene):
+    code, out, _ = run(capsys, "render", motion_scene, "--size", "64x36", "--explain",
+                       "-o", tmp_path / "a.png")
+    assert code == 0
+    assert "velocity" in out and "reconstruct" in out
+    code, out, _ = run(capsys, "render", motion_scene, "--size", "64x36", "--explain",
+                       "--motion-blur-method", "camera", "-o", tmp_path / "b.png")
+    assert "camera_blur" in out and "velocity.cl" not in out
+    code, out, _ = run(capsys, "render", motion_scene, "--size", "64x36", "--explain",
+                       "--motion-blur-reference", "4", "-o", tmp_path / "c.png")
+    assert "4 sub-frames" in out
+    code, out, _ = run(capsys, "render", motion_scene, "--size", "64x36", "--explain",
+                       "--motion-blur", "0", "-o", tmp_path / "d.png")
+    assert "blur" not in out and "velocity" not in out
