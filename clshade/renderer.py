@@ -155,8 +155,9 @@ class Renderer:
         return self.render_frame(scene, want_shadow_maps=True, **overrides).shadow_maps
 
     def velocity(self, scene: Scene, **overrides) -> np.ndarray:
-        """(H, W, 2) float32: each sample's screen motion over the exposure ending at
-        ``time`` (see GBuffer.velocity); zero where nothing moves."""
+        """(H*S, W*S, 2) float32 (S the supersampling): each sample's screen motion, in
+        samples, over the exposure ending at ``time`` (see GBuffer.velocity); zero where
+        nothing moves."""
         overrides["motion_blur"] = 0  # the frame at ``time`` itself, unblurred
         return self.render_frame(scene, want_gbuffer=True, want_velocity=True,
                                  **overrides).gbuffer.velocity
@@ -284,7 +285,7 @@ class Renderer:
         # per sample: visibility depth + id, G-buffer depth, normal, position, object,
         # triangle, colour (and velocity and blurred colour); per output pixel: float and
         # 8-bit results
-        per = 8 + 4 + 16 + 16 + 4 + 4 + 16 + (24 if motion else 0)
+        per = 8 + 4 + 16 + 16 + 4 + 4 + 16 + (44 if motion else 0)
         need = w * h * per + (w // ss) * (h // ss) * 20
         if need > self.memory_budget:
             raise DeviceError(
@@ -507,10 +508,14 @@ class Renderer:
             events["tiles"].append(k(q, (tx * ty,), None, tmax, np.int32(tx), np.int32(ty),
                                      nmax))
             final, composited = b("blurred", 16 * n), 1
-            k = self._kernel("motion.cl", "reconstruct")
-            events["blur"].append(k(q, (n,), None, color, gb_obj, gb_pos, gb_vel, nmax,
+            packed, speed = b("packed", 16 * n), b("speed", 4 * n)
+            k = self._kernel("motion.cl", "pack_samples")
+            events["blur"].append(k(q, (n,), None, color, gb_obj, gb_pos, gb_vel,
                                     _f4(st.background), np.float32(2.0 * scene.camera.far),
-                                    np.int32(w), np.int32(h), np.int32(tile), np.int32(tx),
+                                    np.int32(tile), packed, speed))
+            k = self._kernel("motion.cl", "reconstruct")
+            events["blur"].append(k(q, (n,), None, packed, speed, nmax, np.int32(w),
+                                    np.int32(h), np.int32(tile), np.int32(tx),
                                     np.int32(st.motion_blur), final))
         elif mp is not None and mp.method == "camera":
             final, composited = b("blurred", 16 * n), 1

@@ -207,7 +207,7 @@ def plan(scene: Scene, settings: RenderSettings, motion: MotionPlan | None = Non
         k = blur_tile(w, h)
         stages.append(Stage("tiles", "motion.cl", ("tile_max", "neighbor_max"),
                             f"{-(-w // k)}x{-(-h // k)} tiles of {k}x{k}"))
-        stages.append(Stage("blur", "motion.cl", ("reconstruct",),
+        stages.append(Stage("blur", "motion.cl", ("pack_samples", "reconstruct"),
                             f"tile-max reconstruction (McGuire 2012), coverage-weighted, "
                             f"{settings.motion_blur} taps, "
                             f"rendered at t = {mp.render_time:.4g} s"))

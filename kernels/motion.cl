@@ -40,10 +40,14 @@
  *                 object thus shows the object for exactly the fraction of the exposure it
  *                 is passed over; a moving object's rim becomes see-through where its surface
  *                 covers the rim only part of the time.  Colours are fetched bilinearly.
+ *   pack_samples  one work-item per sample, before reconstruct: packed = (colour, linear
+ *                 depth), speed = |V|, so that each tap reads five values
  *   gb_vel      float2[N]   velocity.cl
  *   gb_pos      float4[N]   eye-space position (gbuffer.cl); its -z is the linear depth
  *   far         float       the linear depth given to samples with no surface
  *   tmax, nmax  float2[tiles]  tile_max / neighbor_max outputs
+ *   packed      float4[N], speed float[N]   pack_samples outputs, reconstruct inputs
+ *   out         float4[N]   out: blurred colour, w = 1
  * Defines: none.
  */
 #include "clshade.h"
@@ -174,29 +178,42 @@ inline float sample_depth(__global const float4 *gb_pos, __global const int *gb_
     return gb_obj[i] == NO_OBJECT ? far : -gb_pos[i].z;
 }
 
-__kernel void reconstruct(__global const float4 *color, __global const int *gb_obj,
-                          __global const float4 *gb_pos, __global const float2 *gb_vel,
-                          __global const float2 *nmax, const float4 background,
-                          const float far, const int width, const int height, const int tile,
-                          const int tiles_x, const int samples, __global float4 *out)
+/* One work-item per sample: what the gather reads of each tap, packed into one float4 and
+ * one float so that a tap costs five reads: the colour (clamped, the background where no
+ * surface is) with the linear depth in w, and |V| (the half-velocity, clamped to `tile`). */
+__kernel void pack_samples(__global const float4 *color, __global const int *gb_obj,
+                           __global const float4 *gb_pos, __global const float2 *gb_vel,
+                           const float4 background, const float far, const int tile,
+                           __global float4 *packed, __global float *speed)
+{
+    const int i = get_global_id(0);
+    packed[i] = (float4)(sample_color(color, gb_obj, background, i),
+                         sample_depth(gb_pos, gb_obj, far, i));
+    speed[i] = length(half_velocity(gb_vel, i, (float)tile));
+}
+
+__kernel void reconstruct(__global const float4 *packed, __global const float *speed,
+                          __global const float2 *nmax, const int width, const int height,
+                          const int tile, const int tiles_x, const int samples,
+                          __global float4 *out)
 {
     const int i = get_global_id(0);
     const int x = i % width, y = i / width;
-    const float3 cx = sample_color(color, gb_obj, background, i);
+    const float4 px4 = packed[i];
+    const float3 cx = px4.xyz;
     const float2 vn = nmax[(y / tile) * tiles_x + x / tile];
     if (length(vn) <= 0.5f) {
         out[i] = (float4)(cx, 1.0f);
         return;
     }
-    const float2 vx = half_velocity(gb_vel, i, (float)tile);
-    const float lx = length(vx);
-    const float zx = sample_depth(gb_pos, gb_obj, far, i);
+    const float lx = speed[i];
+    const float zx = px4.w;
     /* each tap stands for `step` samples of the line; a surface point moving by 2|V| over
      * the exposure covers a sample it passes for step / (2|V|) of the time */
     const float step = 2.0f * length(vn) / ((float)samples + 1.0f);
-    float3 front = (float3)(0.0f), same = cx, behind = (float3)(0.0f);
-    float a_front = 0.0f, a_same = fmin(1.0f, step / (2.0f * fmax(lx, 1e-4f))), w_behind = 0.0f;
-    same *= a_same;
+    float a_same = fmin(1.0f, step / (2.0f * fmax(lx, 1e-4f)));
+    float3 front = (float3)(0.0f), same = cx * a_same, behind = (float3)(0.0f);
+    float a_front = 0.0f, w_behind = 0.0f;
     /* interleaved gradient noise (Jimenez 2014) in [-0.5, 0.5): deterministic per sample */
     const float u = 0.06711056f * (float)x + 0.00583715f * (float)y;
     const float g = 52.9829189f * (u - floor(u));
@@ -204,16 +221,22 @@ __kernel void reconstruct(__global const float4 *color, __global const int *gb_o
     const float2 px = (float2)((float)x, (float)y);
     for (int k = 0; k < samples; ++k) {
         const float t = -1.0f + 2.0f * ((float)k + j + 1.0f) / ((float)samples + 1.0f);
-        const float2 q = px + vn * t;
-        const int sx = clamp((int)floor(q.x + 0.5f), 0, width - 1);
-        const int sy = clamp((int)floor(q.y + 0.5f), 0, height - 1);
+        /* bilinear colour at q; depth and speed from the nearest of the four samples */
+        const float2 q = clamp(px + vn * t, (float2)(0.0f),
+                               (float2)((float)(width - 1), (float)(height - 1)));
+        const int x0 = (int)q.x, y0 = (int)q.y;
+        const int x1 = min(x0 + 1, width - 1), y1 = min(y0 + 1, height - 1);
+        const float ax = q.x - (float)x0, ay = q.y - (float)y0;
+        const float4 p00 = packed[y0 * width + x0], p10 = packed[y0 * width + x1];
+        const float4 p01 = packed[y1 * width + x0], p11 = packed[y1 * width + x1];
+        const int sx = ax < 0.5f ? x0 : x1, sy = ay < 0.5f ? y0 : y1;
         const int s = sy * width + sx;
         if (s == i)
             continue;
-        const float zy = sample_depth(gb_pos, gb_obj, far, s);
-        const float ly = length(half_velocity(gb_vel, s, (float)tile));
+        const float zy = (ay < 0.5f ? (ax < 0.5f ? p00 : p10) : (ax < 0.5f ? p01 : p11)).w;
+        const float3 cy = mix(mix(p00.xyz, p10.xyz, ax), mix(p01.xyz, p11.xyz, ax), ay);
+        const float ly = speed[s];
         const float d = distance(px, (float2)((float)sx, (float)sy));
-        const float3 cy = bilinear(color, gb_obj, background, q + 0.5f, width, height);
         const float f = in_front(zy, zx), b = in_front(zx, zy);
         /* how long Y's surface covers X: Y sweeps X when X is within |V_Y| of it */
         const float cover = cylinder(d, ly) * step / (2.0f * fmax(ly, 0.5f * step));
