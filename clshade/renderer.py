@@ -81,10 +81,11 @@ def _f4(v) -> np.ndarray:
     return a.view(ct.float4)[0]
 
 
-def _f16(m: np.ndarray):
-    import pyopencl.cltypes as ct
-
-    return np.ascontiguousarray(m, np.float32).reshape(16).view(ct.float16)[0]
+def _mats(*ms: np.ndarray) -> np.ndarray:
+    """Row-major 4x4 matrices as float32[n, 16], for a `__global const float16 *` argument
+    (matrices travel in buffers, not as by-value float16 arguments, which Oclgrind's
+    uninitialised-value check misreads)."""
+    return np.stack([np.asarray(m, np.float64).reshape(16) for m in ms]).astype(np.float32)
 
 
 class Renderer:
@@ -279,6 +280,9 @@ class Renderer:
                             ("tris", tris), ("caster_tris", ctris)):
                 self._upload(name, a)
             self._geometry_key = key
+            # hold the meshes: while they live their id()s cannot be reused by new meshes
+            # (a freed mesh's id going to a new one would leave the old geometry in place)
+            self._geometry_meshes = meshes
         return nv, nt
 
     def _check_capacity(self, w: int, h: int, ss: int, motion: bool = False) -> None:
@@ -435,7 +439,8 @@ class Renderer:
         if nv:
             k = self._kernel("vertex.cl", "transform_vertices")
             events["vertex"].append(k(q, (nv,), None, b("positions", 0), b("normals", 0),
-                                      b("vertex_obj", 0), b("xforms", 0), _f16(proj), eye_pos,
+                                      b("vertex_obj", 0), b("xforms", 0),
+                                      self._upload("projection", _mats(proj)), eye_pos,
                                       eye_nrm, clip, np.uint32(nv)))
 
         color_mode, vcolor = 0, b("vcolor", 16)
@@ -480,7 +485,7 @@ class Renderer:
             inv_vp = np.linalg.inv(vp)
             a, e = source.at(mp.exposure.start), source.at(mp.exposure.end)
             vp_a, vp_e = proj @ a.camera.view(), proj @ e.camera.view()
-            to_start, to_end = _f16(vp_a @ inv_vp), _f16(vp_e @ inv_vp)
+            reproject = self._upload("reproject", _mats(vp_a @ inv_vp, vp_e @ inv_vp))
         if mp is not None and mp.velocity:
             motions = np.zeros(max(1, len(scene.objects)), structs.OBJECT_MOTION)
             for i, (oa, oe) in enumerate(zip(a.objects, e.objects, strict=True)):
@@ -495,7 +500,7 @@ class Renderer:
                             b("motions", 0), cs, ce, np.uint32(nv)))
             gb_vel = b("gb_vel", 8 * n)
             k = self._kernel("velocity.cl", "build_velocity")
-            ev.append(k(q, (n,), None, vis_id, setup, b("tris", 0), cs, ce, to_start, to_end,
+            ev.append(k(q, (n,), None, vis_id, setup, b("tris", 0), cs, ce, reproject,
                         np.int32(w), np.int32(h), np.float32(2 * max(w, h)), gb_vel))
         if mp is not None and mp.method == "velocity":
             tile = blur_tile(w, h)
@@ -521,7 +526,7 @@ class Renderer:
             final, composited = b("blurred", 16 * n), 1
             k = self._kernel("motion.cl", "camera_blur")
             events["blur"].append(k(q, (n,), None, color, gb_obj, gb_depth, _f4(st.background),
-                                    to_start, to_end, np.int32(w), np.int32(h),
+                                    reproject, np.int32(w), np.int32(h),
                                     np.int32(st.motion_blur),
                                     np.float32(2 * blur_tile(w, h)), final))
 
@@ -600,7 +605,8 @@ class Renderer:
                 self._upload("sm_xforms", self._xforms(scene, f.view))
                 k = self._kernel("vertex.cl", "transform_vertices")
                 ev.append(k(q, (nv,), None, b("positions", 0), b("normals", 0),
-                            b("vertex_obj", 0), b("sm_xforms", 0), _f16(f.proj), sm_pos,
+                            b("vertex_obj", 0), b("sm_xforms", 0),
+                            self._upload("sm_projection", _mats(f.proj)), sm_pos,
                             sm_nrm, sm_clip, np.uint32(nv)))
             self._rasterize(sm_clip, self._ncasters if nv else 0, f.width, f.height, "none",
                             events, host_ms, "caster_tris", s.name)

@@ -15,7 +15,7 @@
  *   gb_obj      int[N]      NO_OBJECT where no surface (the background colour is used)
  *   gb_depth    float[N]    z_ndc, reversed; 0 where no surface (the far plane)
  *   background  float4      rgb
- *   to_start, to_end  float16  row-major clip -> clip matrices, as above
+ *   reproject   float16[2]  row-major clip -> clip matrices: [0] to_start, [1] to_end
  *   width, height     int   sample grid
  *   samples     int         taps along the segment (>= 1)
  *   vmax        float       segment lengths are clamped to vmax samples
@@ -91,7 +91,7 @@ inline float2 limit(const float2 v, const float vmax)
 
 __kernel void camera_blur(__global const float4 *color, __global const int *gb_obj,
                           __global const float *gb_depth, const float4 background,
-                          const float16 to_start, const float16 to_end, const int width,
+                          __global const float16 *reproject, const int width,
                           const int height, const int samples, const float vmax,
                           __global float4 *out)
 {
@@ -100,8 +100,8 @@ __kernel void camera_blur(__global const float4 *color, __global const int *gb_o
     const float2 p = (float2)((float)x + 0.5f, (float)y + 0.5f);
     const float4 h = (float4)(p.x / (float)width * 2.0f - 1.0f, 1.0f - p.y / (float)height * 2.0f,
                               gb_depth[i], 1.0f);
-    const float2 v = limit(ndc_to_samples(mat4_mul(to_end, h), width, height)
-                           - ndc_to_samples(mat4_mul(to_start, h), width, height), vmax);
+    const float2 v = limit(ndc_to_samples(mat4_mul(reproject[1], h), width, height)
+                           - ndc_to_samples(mat4_mul(reproject[0], h), width, height), vmax);
     float3 sum = (float3)(0.0f);
     for (int k = 0; k < samples; ++k) {
         const float t = samples > 1 ? (float)k / (float)(samples - 1) - 0.5f : 0.0f;

@@ -21,9 +21,9 @@
  *   tris        TriSetup[]       setup.cl
  *   src_tris    uint4[T]         source triangles: vertex indices and object index
  *   clip_start, clip_end         motion_vertices
- *   sky_start   float16          row-major: the frame's clip space -> clip space at the start
- *                                (the thesis's M_prev * M^-1), for samples with no surface
- *   sky_end     float16          ... -> clip space at the end
+ *   reproject   float16[2]       row-major: [0] the frame's clip space -> clip space at the
+ *                                start (the thesis's M_prev * M^-1), [1] ... at the end; for
+ *                                samples with no surface
  *   width, height  int           sample grid; N = width * height
  *   vmax        float            lengths are clamped to vmax samples
  *   gb_vel      float2[N]        out: displacement over the exposure, in samples
@@ -68,7 +68,7 @@ inline float2 clamp_length(const float2 v, const float vmax)
 __kernel void build_velocity(__global const uint *vis_id, __global const TriSetup *tris,
                              __global const uint4 *src_tris,
                              __global const float4 *clip_start, __global const float4 *clip_end,
-                             const float16 sky_start, const float16 sky_end,
+                             __global const float16 *reproject,
                              const int width, const int height, const float vmax,
                              __global float2 *gb_vel)
 {
@@ -80,8 +80,8 @@ __kernel void build_velocity(__global const uint *vis_id, __global const TriSetu
         /* the far plane (reversed z = 0) along this sample's ray */
         const float4 h = (float4)(((float)x + 0.5f) / (float)width * 2.0f - 1.0f,
                                   1.0f - ((float)y + 0.5f) / (float)height * 2.0f, 0.0f, 1.0f);
-        cs = mat4_mul(sky_start, h);
-        ce = mat4_mul(sky_end, h);
+        cs = mat4_mul(reproject[0], h);
+        ce = mat4_mul(reproject[1], h);
     } else {
         const TriSetup t = tris[id];
         const float3 b = surface_point(t, x, y).b;

@@ -1,5 +1,6 @@
 """Invariants of the pipeline: determinism, memory, specialisation, the stage list."""
 
+import gc
 import resource
 from pathlib import Path
 
@@ -129,3 +130,30 @@ def test_device_selection_by_index_and_name():
     first = pick_device("0")
     assert pick_device(first.device.name.split()[0]).index == first.index
     assert pick_device("0:0").index == first.index
+
+
+def test_a_new_mesh_is_never_mistaken_for_a_freed_one(renderer):
+    """The geometry upload is cached per set of meshes; a new mesh that happens to get a freed
+    mesh's id() must still be uploaded (it once was not, and rendered the old geometry)."""
+    def tri(x):
+        return clshade.Mesh(np.array([[x - 0.5, -0.5, 0.0], [x + 0.5, -0.5, 0.0],
+                                      [x, 0.5, 0.0]]), np.tile([0.0, 0.0, 1.0], (3, 1)),
+                            [[0, 1, 2]])
+
+    def coverage_x(mesh):
+        scene = clshade.Scene(render=clshade.RenderSettings(width=64, height=32),
+                              camera=clshade.Camera(position=(0, 0, 3)),
+                              objects=[clshade.Object(mesh=mesh)])
+        g = renderer.gbuffer(scene)
+        return np.nonzero(g.object == 0)[1].mean()
+
+    old = tri(-1.0)
+    freed = id(old)
+    assert coverage_x(old) < 28
+    del old
+    gc.collect()
+    for _ in range(5000):  # CPython soon hands the freed id to a new object of the same size
+        new = tri(1.0)
+        if id(new) == freed:
+            break
+    assert coverage_x(new) > 36
