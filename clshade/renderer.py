@@ -82,9 +82,8 @@ def _f4(v) -> np.ndarray:
 
 
 def _mats(*ms: np.ndarray) -> np.ndarray:
-    """Row-major 4x4 matrices as float32[n, 16], for a `__global const float16 *` argument
-    (matrices travel in buffers, not as by-value float16 arguments, which Oclgrind's
-    uninitialised-value check misreads)."""
+    """Row-major 4x4 matrices as float32[n, 16], for a `__global const Mat4 *` argument
+    (clshade.h: four float4 rows; Oclgrind's uninitialised-value check misreads float16)."""
     return np.stack([np.asarray(m, np.float64).reshape(16) for m in ms]).astype(np.float32)
 
 

@@ -66,22 +66,29 @@ typedef struct {
                          0 if not; zw reserved */
 } Material;
 
+/* A row-major 4x4 matrix as four float4 rows.  64 bytes, the layout of a float16, but
+ * 16-byte aligned and never a 16-wide vector (Oclgrind's uninitialised-value check
+ * misreads float16 lanes; float4 rows cost nothing on any device). */
+typedef struct {
+    float4 r[4];
+} Mat4;
+
 /* Per-object transforms for the vertex stage.  128 bytes. */
 typedef struct {
-    float16 modelview;  /* row-major 4x4: model -> eye */
-    float16 normal;     /* row-major 4x4: upper 3x3 is inverse-transpose of modelview's */
+    Mat4 modelview;     /* model -> eye */
+    Mat4 normal;        /* upper 3x3 is the inverse-transpose of modelview's */
 } ObjectXform;
 
 /* Per-object motion over a frame's exposure, for velocity.cl.  128 bytes. */
 typedef struct {
-    float16 clip_start;  /* row-major 4x4: model -> clip at the start of the exposure */
-    float16 clip_end;    /* ... at its end (the camera's projection x view x model then) */
+    Mat4 clip_start;     /* model -> clip at the start of the exposure */
+    Mat4 clip_end;       /* ... at its end (the camera's projection x view x model then) */
 } ObjectMotion;
 
 /* One face of a light's shadow map.  128 bytes.  Maps are float z_ndc (reversed: 1 near,
  * 0 far; -1 where nothing was drawn) stored row-major, one after another, in one atlas. */
 typedef struct {
-    float16 eye_to_clip;  /* row-major: camera eye space -> this face's clip space */
+    Mat4 eye_to_clip;     /* camera eye space -> this face's clip space */
     int4 map;             /* x: index of its first texel in the atlas, y: width, z: height,
                              w: 1 if orthographic, 0 if perspective */
     float4 range;         /* x: near, y: far (the face's linear depth range); z: world size of a
@@ -104,9 +111,9 @@ typedef struct {
 } TriSetup;
 
 /* Row-major 4x4 matrix times column vector. */
-inline float4 mat4_mul(const float16 m, const float4 v)
+inline float4 mat4_mul(const Mat4 m, const float4 v)
 {
-    return (float4)(dot(m.s0123, v), dot(m.s4567, v), dot(m.s89ab, v), dot(m.scdef, v));
+    return (float4)(dot(m.r[0], v), dot(m.r[1], v), dot(m.r[2], v), dot(m.r[3], v));
 }
 
 #endif

@@ -15,7 +15,7 @@
  *   gb_obj      int[N]      NO_OBJECT where no surface (the background colour is used)
  *   gb_depth    float[N]    z_ndc, reversed; 0 where no surface (the far plane)
  *   background  float4      rgb
- *   reproject   float16[2]  row-major clip -> clip matrices: [0] to_start, [1] to_end
+ *   reproject   Mat4[2]     clip -> clip matrices: [0] to_start, [1] to_end
  *   width, height     int   sample grid
  *   samples     int         taps along the segment (>= 1)
  *   vmax        float       segment lengths are clamped to vmax samples
@@ -91,7 +91,7 @@ inline float2 limit(const float2 v, const float vmax)
 
 __kernel void camera_blur(__global const float4 *color, __global const int *gb_obj,
                           __global const float *gb_depth, const float4 background,
-                          __global const float16 *reproject, const int width,
+                          __global const Mat4 *reproject, const int width,
                           const int height, const int samples, const float vmax,
                           __global float4 *out)
 {

@@ -137,7 +137,7 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
     if (l.kind.z > 1) {
         float best = -INFINITY;
         for (int k = 0; k < l.kind.z; ++k) {
-            const float w = dot(faces[l.kind.y + k].eye_to_clip.scdef, (float4)(P, 1.0f));
+            const float w = dot(faces[l.kind.y + k].eye_to_clip.r[3], (float4)(P, 1.0f));
             if (w > best) {
                 best = w;
                 fi = l.kind.y + k;

@@ -21,7 +21,7 @@
  *   tris        TriSetup[]       setup.cl
  *   src_tris    uint4[T]         source triangles: vertex indices and object index
  *   clip_start, clip_end         motion_vertices
- *   reproject   float16[2]       row-major: [0] the frame's clip space -> clip space at the
+ *   reproject   Mat4[2]          [0] the frame's clip space -> clip space at the
  *                                start (the thesis's M_prev * M^-1), [1] ... at the end; for
  *                                samples with no surface
  *   width, height  int           sample grid; N = width * height
@@ -68,7 +68,7 @@ inline float2 clamp_length(const float2 v, const float vmax)
 __kernel void build_velocity(__global const uint *vis_id, __global const TriSetup *tris,
                              __global const uint4 *src_tris,
                              __global const float4 *clip_start, __global const float4 *clip_end,
-                             __global const float16 *reproject,
+                             __global const Mat4 *reproject,
                              const int width, const int height, const float vmax,
                              __global float2 *gb_vel)
 {

@@ -5,7 +5,7 @@
  *   normals     float4[V]     model-space normals (w ignored); need not be unit length
  *   vertex_obj  uint[V]       index of the object (into xforms) each vertex belongs to
  *   xforms      ObjectXform[] per-object modelview and normal matrices (clshade.h)
- *   projection  float16[1]    row-major 4x4 projection, reversed-Z (clshade.h)
+ *   projection  Mat4[1]       the projection, reversed-Z (clshade.h)
  *   eye_pos     float4[V]     out: eye-space position, w = 1
  *   eye_nrm     float4[V]     out: eye-space normal, not normalised (interpolation normalises
  *                             per pixel, as GLSL's varyings are), w = 0
@@ -23,7 +23,7 @@ __kernel void transform_vertices(__global const float4 *positions,
                                  __global const float4 *normals,
                                  __global const uint *vertex_obj,
                                  __global const ObjectXform *xforms,
-                                 __global const float16 *projection,
+                                 __global const Mat4 *projection,
                                  __global float4 *eye_pos,
                                  __global float4 *eye_nrm,
                                  __global float4 *clip,

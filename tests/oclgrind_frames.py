@@ -1,0 +1,53 @@
+"""Render small frames that run every kernel once, on whatever device CLSHADE_DEVICE names.
+
+tests/test_oclgrind.py runs this under Oclgrind (a simulator that checks each memory access
+and, with OCLGRIND_DATA_RACES=1, each pair of work-items) and fails on any report.  Prints the
+kernel entry points that ran, one per line, after 'kernels:'.
+"""
+
+import clshade
+
+W, H = 24, 16
+MAT = clshade.Material(diffuse=(0.7, 0.6, 0.5), specular=(0.5, 0.5, 0.5), shininess=16.0)
+
+
+def scene(**render):
+    settings = dict(width=W, height=H, shadow_map_size=16)
+    settings.update(render)
+    return clshade.Scene(
+        render=clshade.RenderSettings(**settings),
+        camera=clshade.Camera(position=(0.0, 2.0, 5.0), target=(0.0, 0.5, 0.0),
+                              motion=clshade.Motion(velocity=(1.5, 0.0, 0.0))),
+        lights=[
+            clshade.Light(type="spot", position=(1.0, 4.0, 1.0), direction=(-0.2, -1.0, -0.2),
+                          shadows=True),
+            clshade.Light(type="point", position=(-2.0, 2.0, 1.0), shadows=True,
+                          shadow_map_size=(8, 8)),
+            clshade.Light(type="directional", direction=(0.3, -1.0, -0.4), shadows=True),
+        ],
+        objects=[
+            clshade.Object(mesh=clshade.cube(), translate=(0.0, 0.5, 0.0), material=MAT,
+                           motion=clshade.Motion(velocity=(20.0, 0.0, 0.0),
+                                                 spin=(0.0, 90.0, 0.0))),
+            clshade.Object(mesh=clshade.sphere(0.4, segments=8, rings=4),
+                           translate=(-1.0, 0.4, 0.5), material=MAT),
+            clshade.Object(mesh=clshade.plane(size=6.0), material=MAT),
+        ])
+
+
+def main() -> None:
+    r = clshade.Renderer()
+    s = scene()
+    r.render(s, shadow_filter="pcf:2", motion_blur=4)                  # velocity method
+    r.render(s, shadow_filter="pcss:4", motion_blur=4, motion_blur_method="camera",
+             supersample=2, srgb=True)
+    r.render(s, shading="gouraud", shadow_filter="hard")
+    r.render(s, shading="flat", shadow_filter="hard")
+    print("device:", r.device_entry.label)
+    print("kernels:")
+    for entry in sorted({k[1] for k in r._kernels}):
+        print(entry)
+
+
+if __name__ == "__main__":
+    main()
