@@ -114,7 +114,8 @@ def phong(P, N, eye, mat, lights, ambient, model="phong"):
                 axis /= np.linalg.norm(axis)
                 cos_a = (-L * axis).sum(-1)
                 ci, co = np.cos(np.radians(lt["inner_cone"])), np.cos(np.radians(lt["outer_cone"]))
-                f = f * np.clip((cos_a - co) / (ci - co), 0, 1)
+                f = f * (np.clip((cos_a - co) / (ci - co), 0, 1) if ci > co
+                         else (cos_a >= co).astype(float))  # inner = outer: a hard edge
         ndl = (N * L).sum(-1)
         if model == "blinn":
             H = L + V
