@@ -1,8 +1,46 @@
+"""Benchmark options: ``--quick`` runs a reduced sweep once per point (for CI, under two
+minutes on 2 cores); results JSON records the OpenCL device, driver and versions."""
+
+import os
+
 import pytest
 
-import clshade
+
+def pytest_addoption(parser):
+    parser.addoption("--quick", action="store_true",
+                     help="a reduced sweep, each point timed briefly (CI)")
+
+
+def pytest_configure(config):
+    if config.getoption("--quick"):
+        os.environ["CLSHADE_BENCH_QUICK"] = "1"
+        opt = config.option
+        if hasattr(opt, "benchmark_max_time"):
+            opt.benchmark_max_time = 0.02
+            opt.benchmark_min_rounds = 1
+            opt.benchmark_warmup = False
+
+
+def pytest_benchmark_update_machine_info(config, machine_info):
+    import numpy
+    import pyopencl
+
+    import clshade
+
+    r = clshade.Renderer()
+    d = r.device
+    machine_info["opencl"] = {
+        "device": r.device_entry.label, "driver_version": d.driver_version,
+        "device_version": d.version, "platform_version": d.platform.version,
+        "compute_units": d.max_compute_units, "global_mem_mib": d.global_mem_size >> 20}
+    machine_info["versions"] = {"clshade": clshade.__version__, "pyopencl": pyopencl.VERSION_TEXT,
+                                "numpy": numpy.__version__}
+    machine_info["cpu_count"] = os.cpu_count()
+    machine_info["quick"] = bool(config.getoption("--quick"))
 
 
 @pytest.fixture(scope="session")
 def renderer():
+    import clshade
+
     return clshade.Renderer()
