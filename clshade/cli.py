@@ -1,4 +1,4 @@
-"""The command line: ``clshade render``, ``clshade figures`` and ``clshade info``.
+"""The command line: ``clshade render``, ``figures``, ``bench`` and ``info``.
 
 Expected failures (bad scene, bad option, no device) print one line on stderr and exit 2;
 an image is written to a temporary file beside the output and renamed into place, so a
@@ -70,6 +70,16 @@ def _parser() -> argparse.ArgumentParser:
     f.add_argument("--only", nargs="+", metavar="NAME", help="just these figures")
     f.add_argument("--list", action="store_true", help="list the figures and exit")
     f.add_argument("--device", help="OpenCL device, as for render")
+
+    bn = sub.add_parser("bench", help="run the benchmarks (pytest-benchmark) and report "
+                        "accuracy against time")
+    bn.add_argument("--quick", action="store_true",
+                    help="the reduced sweep CI runs (under two minutes on 2 cores)")
+    bn.add_argument("--json", metavar="FILE", help="keep the results (pytest-benchmark JSON)")
+    bn.add_argument("--report", metavar="DIR",
+                    help="write the table (accuracy.md) and picture (accuracy.png) here")
+    bn.add_argument("-k", metavar="EXPR", help="only benchmarks matching (pytest -k)")
+    bn.add_argument("--device", help="OpenCL device, as for render")
 
     i = sub.add_parser("info", help="list OpenCL platforms and devices")
     i.add_argument("--device", help="show which device this choice picks")
@@ -163,7 +173,7 @@ def _render(args) -> int:
 
     def render(**extra):
         try:
-            return renderer.render_frame(scene, **{**overrides, **extra})
+            return renderer.render_frame(scene, want_linear=False, **{**overrides, **extra})
         except SceneError as exc:  # an override was out of range
             key = (exc.key or "").replace("_", "-")
             flag = {"width": "--size", "height": "--size"}.get(key, f"--{key}")
@@ -271,6 +281,43 @@ def _figures(args) -> int:
     return 0
 
 
+def _bench(args) -> int:
+    import subprocess
+
+    from .paths import bench_dir
+
+    bench = bench_dir()
+    if bench is None:
+        raise SceneError("the benchmarks live in a source checkout's bench/ folder, which this "
+                         "installation does not have (clone the repository)", "bench")
+    for flag, value in (("--json", args.json), ("--report", args.report)):
+        if value and not Path(value).resolve().parent.is_dir():
+            raise SceneError(f"folder {Path(value).resolve().parent} does not exist",
+                             f"{flag} {value}")
+    env = dict(os.environ)
+    if args.device:
+        env["CLSHADE_DEVICE"] = args.device
+    json_path = args.json or (tempfile.mkstemp(suffix=".json")[1] if args.report else None)
+    cmd = [sys.executable, "-m", "pytest", str(bench), "-q", "-p", "no:cacheprovider",
+           "--benchmark-columns=median,iqr,rounds"]
+    if args.quick:
+        cmd.append("--quick")
+    if args.k:
+        cmd += ["-k", args.k]
+    if json_path:
+        cmd.append(f"--benchmark-json={json_path}")
+    code = subprocess.call(cmd, env=env, cwd=bench.parent)
+    if code == 0 and args.report:
+        out = Path(args.report)
+        out.mkdir(parents=True, exist_ok=True)
+        code = subprocess.call([sys.executable, str(bench / "report.py"), json_path,
+                                "--md", str(out / "accuracy.md"), "--png",
+                                str(out / "accuracy.png")], cwd=bench.parent)
+        if code == 0:
+            print(f"wrote {out / 'accuracy.md'} and {out / 'accuracy.png'}")
+    return code
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
@@ -281,6 +328,8 @@ def main(argv: list[str] | None = None) -> int:
             return 0
         if args.command == "figures":
             return _figures(args)
+        if args.command == "bench":
+            return _bench(args)
         return _render(args)
     except ClshadeError as exc:
         sys.stderr.write(f"clshade: {exc}\n")

@@ -21,3 +21,9 @@ def kernel_dir() -> Path:
 
 def scene_dir() -> Path:
     return _find("scenes", "scenes_src", "demo.toml")
+
+
+def bench_dir() -> Path | None:
+    """bench/ of a source checkout (the benchmarks are not installed with the package)."""
+    d = _HERE.parent / "bench"
+    return d if (d / "test_accuracy.py").is_file() else None

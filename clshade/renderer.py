@@ -67,7 +67,8 @@ class ShadowMap:
 @dataclass
 class Frame:
     image: np.ndarray          # (H, W, 3) uint8
-    linear: np.ndarray         # (H, W, 3) float32, the values image was rounded from
+    linear: np.ndarray | None  # (H, W, 3) float32, the values image was rounded from (None
+                               # when render() asked for the 8-bit image alone)
     stages: list[Stage]
     gbuffer: GBuffer | None = None
     shadow_maps: list[ShadowMap] = field(default_factory=list)
@@ -140,7 +141,7 @@ class Renderer:
         """The image as (H, W, 3) uint8.  Overrides: any [render] setting (width, height,
         shading, supersample, srgb, background, cull, shadow_*, time, motion_blur, shutter,
         fps, motion_blur_method)."""
-        return self.render_frame(scene, **overrides).image
+        return self.render_frame(scene, want_linear=False, **overrides).image
 
     def render_float(self, scene: Scene, **overrides) -> np.ndarray:
         """The image as (H, W, 3) float32 in [0, 1], before rounding to 8 bits."""
@@ -164,7 +165,7 @@ class Renderer:
 
     def render_frame(self, scene: Scene, want_gbuffer: bool = False,
                      want_shadow_maps: bool = False, want_velocity: bool = False,
-                     **overrides) -> Frame:
+                     want_linear: bool = True, **overrides) -> Frame:
         """Render one frame; the image, its float values, the stages that ran, and the
         buffers asked for."""
         st = self.settings(scene, **overrides)
@@ -174,7 +175,7 @@ class Renderer:
             frame = self._reference(scene, st, mp, stages, want_gbuffer, want_shadow_maps)
         else:
             frame = self._run(scene.at(mp.render_time), st, stages, want_gbuffer,
-                              want_shadow_maps, mp, scene)
+                              want_shadow_maps, mp, scene, want_linear)
         self.stages = stages
         return frame
 
@@ -408,7 +409,7 @@ class Renderer:
 
     def _run(self, scene: Scene, st: RenderSettings, stages: list[Stage],
              want_gbuffer: bool, want_shadow_maps: bool = False, mp: MotionPlan | None = None,
-             source: Scene | None = None) -> Frame:
+             source: Scene | None = None, want_linear: bool = True) -> Frame:
         """One frame of the still ``scene``; ``mp`` and ``source`` (the scene with its
         motion) drive the velocity and blur stages."""
         q = self.queue
@@ -537,7 +538,8 @@ class Renderer:
                                    np.int32(1 if st.srgb else 0), np.int32(st.width), out_f,
                                    out_u8))
         img = self._read(out_u8, np.uint8, 4 * no).reshape(st.height, st.width, 4)[..., :3]
-        lin = self._read(out_f, np.float32, 4 * no).reshape(st.height, st.width, 4)[..., :3]
+        lin = (self._read(out_f, np.float32, 4 * no).reshape(st.height, st.width, 4)[..., :3]
+               if want_linear else None)
         gbuf = None
         if want_gbuffer:
             gbuf = GBuffer(
@@ -553,7 +555,8 @@ class Renderer:
             s.ms = host_ms[s.name] + sum(
                 (e.profile.end - e.profile.start) * 1e-6 for e in events[s.name])
         maps = self._read_shadow_maps(shadow_maps) if want_shadow_maps else []
-        return Frame(np.ascontiguousarray(img), np.ascontiguousarray(lin), stages, gbuf, maps)
+        return Frame(np.ascontiguousarray(img), None if lin is None else
+                     np.ascontiguousarray(lin), stages, gbuf, maps)
 
     def _xforms(self, scene: Scene, view: np.ndarray) -> np.ndarray:
         xf = np.zeros(max(1, len(scene.objects)), structs.OBJECT_XFORM)

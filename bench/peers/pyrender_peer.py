@@ -18,6 +18,13 @@ np.infty = np.inf  # pyrender on numpy 2
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")  # Mesa: llvmpipe on a CPU, surfaceless
 os.environ.setdefault("EGL_PLATFORM", "surfaceless")
 
+try:  # no display: pyglet must not look for one (pyrender imports it for its viewer)
+    import pyglet
+
+    pyglet.options["headless"] = True
+except ImportError:
+    pass
+
 import pyrender  # noqa: E402
 import trimesh  # noqa: E402
 

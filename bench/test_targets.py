@@ -1,0 +1,35 @@
+"""The issue's targets as benchmarks: the full frame (Phong, 8 lights, two of them casting
+shadows with 8x8 PCF, 16-sample motion blur) from scenes/motion.toml with six more point
+lights, at 640x360 and 3840x2160 (the GPU target: under 5 ms), 8-bit image read back."""
+
+import dataclasses
+from pathlib import Path
+
+import accuracy as acc
+import pytest
+
+import clshade
+
+MOTION = Path(__file__).resolve().parent.parent / "scenes" / "motion.toml"
+SIZES = [(640, 360)] if acc.QUICK else [(640, 360), (1920, 1080), (3840, 2160)]
+
+
+@pytest.fixture(scope="module")
+def full_scene():
+    s = clshade.load_scene(MOTION)
+    extra = [clshade.Light(type="point", position=(3.0 * (i % 3) - 3.0, 2.5, 2.0 * (i // 3) - 1.0),
+                           diffuse=(0.15, 0.15, 0.12), specular=(0.2, 0.2, 0.2),
+                           attenuation=(1.0, 0.2, 0.05)) for i in range(6)]
+    lights = [dataclasses.replace(lt, shadows=True) for lt in s.lights] + extra
+    assert len(lights) == 8 and sum(lt.shadows for lt in lights) == 2
+    return dataclasses.replace(s, lights=lights)
+
+
+@pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
+def test_full_frame(benchmark, renderer, full_scene, size):
+    kw = dict(width=size[0], height=size[1], supersample=1, shadow_filter="pcf:8",
+              motion_blur=16)
+    renderer.render(full_scene, **kw)
+    benchmark(renderer.render, full_scene, **kw)
+    benchmark.extra_info.update(target="full frame", stages_ms={
+        s.name: round(s.ms, 3) for s in renderer.stages})
