@@ -10,6 +10,7 @@ are skipped.
 
 import dataclasses
 import os
+import shutil
 import subprocess
 from pathlib import Path
 
@@ -24,9 +25,11 @@ SIZES = [(640, 360)] if acc.QUICK else [(640, 360), (1920, 1080), (3840, 2160)]
 
 
 def _peer_python():
-    p = os.environ.get("CLSHADE_PYRENDER_PYTHON") or ROOT / "bench" / "peers" / ".venv" / \
-        "bin" / "python"
-    return str(p) if Path(p).exists() else None
+    p = os.environ.get("CLSHADE_PYRENDER_PYTHON")
+    if p:
+        return shutil.which(p) or (p if Path(p).exists() else None)
+    p = ROOT / "bench" / "peers" / ".venv" / "bin" / "python"
+    return str(p) if p.exists() else None
 
 
 @pytest.fixture(scope="module")

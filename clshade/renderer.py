@@ -531,14 +531,14 @@ class Renderer:
                                     np.float32(2 * blur_tile(w, h)), final))
 
         no = st.width * st.height
-        out_f, out_u8 = b("out_f", 16 * no), b("out_u8", 4 * no)
+        out_f, out_u8 = b("out_f", 12 * no), b("out_u8", 3 * no)
         k = self._kernel("resolve.cl", "resolve")
         events["resolve"].append(k(q, (no,), None, final, gb_obj, _f4(st.background),
                                    np.int32(composited), np.int32(ss),
                                    np.int32(1 if st.srgb else 0), np.int32(st.width), out_f,
                                    out_u8))
-        img = self._read(out_u8, np.uint8, 4 * no).reshape(st.height, st.width, 4)[..., :3]
-        lin = (self._read(out_f, np.float32, 4 * no).reshape(st.height, st.width, 4)[..., :3]
+        img = self._read(out_u8, np.uint8, 3 * no).reshape(st.height, st.width, 3)
+        lin = (self._read(out_f, np.float32, 3 * no).reshape(st.height, st.width, 3)
                if want_linear else None)
         gbuf = None
         if want_gbuffer:
@@ -555,8 +555,7 @@ class Renderer:
             s.ms = host_ms[s.name] + sum(
                 (e.profile.end - e.profile.start) * 1e-6 for e in events[s.name])
         maps = self._read_shadow_maps(shadow_maps) if want_shadow_maps else []
-        return Frame(np.ascontiguousarray(img), None if lin is None else
-                     np.ascontiguousarray(lin), stages, gbuf, maps)
+        return Frame(img, lin, stages, gbuf, maps)
 
     def _xforms(self, scene: Scene, view: np.ndarray) -> np.ndarray:
         xf = np.zeros(max(1, len(scene.objects)), structs.OBJECT_XFORM)

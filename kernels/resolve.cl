@@ -9,8 +9,9 @@
  *   ss          int                S, samples per pixel along each axis (box filter)
  *   srgb        int                1: encode with the sRGB transfer function (IEC 61966-2-1)
  *   width       int                output width W
- *   out_f       float4[H x W]      out: colour after averaging and encoding, in [0, 1]
- *   out_u8      uchar4[H x W]      out: round(255 * out_f), a = 255
+ *   out_f       float[H x W x 3]   out: colour after averaging and encoding, in [0, 1], packed
+ *                                  rgb (the host reads it as (H, W, 3) with no copy)
+ *   out_u8      uchar[H x W x 3]   out: round(255 * out_f), packed rgb
  * Samples are averaged in linear light, after each was clamped (as a UNORM target would).
  * Defines: none.
  */
@@ -24,7 +25,7 @@ inline float srgb_encode(const float c)
 __kernel void resolve(__global const float4 *color, __global const int *gb_obj,
                       const float4 background, const int composited, const int ss,
                       const int srgb, const int width,
-                      __global float4 *out_f, __global uchar4 *out_u8)
+                      __global float *out_f, __global uchar *out_u8)
 {
     const int i = get_global_id(0);
     const int x = i % width, y = i / width;
@@ -40,7 +41,6 @@ __kernel void resolve(__global const float4 *color, __global const int *gb_obj,
     if (srgb)
         c = (float3)(srgb_encode(c.x), srgb_encode(c.y), srgb_encode(c.z));
     c = clamp(c, 0.0f, 1.0f);
-    out_f[i] = (float4)(c, 1.0f);
-    const int3 q = convert_int3_rte(c * 255.0f);
-    out_u8[i] = (uchar4)((uchar)q.x, (uchar)q.y, (uchar)q.z, (uchar)255);
+    vstore3(c, i, out_f);
+    vstore3(convert_uchar3_sat_rte(c * 255.0f), i, out_u8);
 }
