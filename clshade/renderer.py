@@ -114,6 +114,8 @@ class Renderer:
         if width is not None or height is not None:
             RenderSettings(width=width or 1, height=height or 1)  # validate early
         self.programs = ProgramCache(self.ctx)
+        #: binning work-items per triangle (raster.cl): 1 on a CPU, 256 on a GPU
+        self._bin_split = 1 if self.device.type & cl.device_type.CPU else 256
         self._kernels: dict = {}
         self._buffers: dict = {}
         self._geometry_key = None
@@ -341,7 +343,7 @@ class Renderer:
             ev["bin"].append(cl.enqueue_fill_buffer(q, tile_counts, np.uint32(0), 0,
                                                         4 * ntiles))
             k = self._kernel("raster.cl", "bin_count")
-            ev["bin"].append(k(q, (nsetup,), None, setup, np.uint32(nsetup),
+            ev["bin"].append(k(q, (nsetup, self._bin_split), None, setup, np.uint32(nsetup),
                                    np.int32(tiles_x), tile_counts))
             q.finish()
             t0 = time.perf_counter()
@@ -357,7 +359,7 @@ class Renderer:
             host_ms[hm["bin"]] += (time.perf_counter() - t0) * 1e3
             tile_tris = b("tile_tris", 4 * total)
             k = self._kernel("raster.cl", "bin_write")
-            ev["bin"].append(k(q, (nsetup,), None, setup, np.uint32(nsetup),
+            ev["bin"].append(k(q, (nsetup, self._bin_split), None, setup, np.uint32(nsetup),
                                    np.int32(tiles_x), cursor, tile_tris))
         else:
             ev["bin"].append(cl.enqueue_fill_buffer(q, tile_counts, np.uint32(0), 0,

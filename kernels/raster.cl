@@ -14,6 +14,10 @@
  * Kernels
  *   bin_count(tris, ntris, tiles_x, tile_counts)        atomic count per tile
  *   bin_write(tris, ntris, tiles_x, tile_cursor, tile_tris)
+ *     both 2-D: (ntris, split).  Work-item (i, k) visits the tiles k, k + split, k + 2 split,
+ *     ... of triangle i's bounding box (row-major), so one big triangle's thousands of tiles
+ *     spread over `split` work-items (1 on a CPU, where each work-item is a loop anyway;
+ *     256 on a GPU, where a lone work-item walking 10^5 tiles takes 100 ms).
  *   fine_raster(tris, tile_offsets, tile_counts, tile_tris, tiles_x, width, height,
  *               vis_depth, vis_id)
  * Buffers
@@ -46,30 +50,44 @@ inline bool touches_tile(const TriSetup t, const int tx, const int ty)
     return true;
 }
 
+/* the k-th, (k + split)-th, ... tile of triangle t's bounding box, calling BODY(tx, ty) */
+#define FOR_TILES(t, k, split, BODY)                                                       \
+    do {                                                                                   \
+        const int x0_ = (t).bbox.x >> TILE_SHIFT, y0_ = (t).bbox.y >> TILE_SHIFT;           \
+        const int bw_ = ((t).bbox.z >> TILE_SHIFT) - x0_ + 1;                               \
+        const int n_ = bw_ * (((t).bbox.w >> TILE_SHIFT) - y0_ + 1);                        \
+        for (int j_ = (k); j_ < n_; j_ += (split)) {                                        \
+            const int tx = x0_ + j_ % bw_, ty = y0_ + j_ / bw_;                             \
+            BODY                                                                           \
+        }                                                                                  \
+    } while (0)
+
 __kernel void bin_count(__global const TriSetup *tris, const uint ntris, const int tiles_x,
                         volatile __global uint *tile_counts)
 {
     const uint i = get_global_id(0);
+    const int k = get_global_id(1), split = get_global_size(1);
     if (i >= ntris)
         return;
     const TriSetup t = tris[i];
-    for (int ty = t.bbox.y >> TILE_SHIFT; ty <= (t.bbox.w >> TILE_SHIFT); ++ty)
-        for (int tx = t.bbox.x >> TILE_SHIFT; tx <= (t.bbox.z >> TILE_SHIFT); ++tx)
-            if (touches_tile(t, tx, ty))
-                atomic_inc(&tile_counts[ty * tiles_x + tx]);
+    FOR_TILES(t, k, split, {
+        if (touches_tile(t, tx, ty))
+            atomic_inc(&tile_counts[ty * tiles_x + tx]);
+    });
 }
 
 __kernel void bin_write(__global const TriSetup *tris, const uint ntris, const int tiles_x,
                         volatile __global uint *tile_cursor, __global uint *tile_tris)
 {
     const uint i = get_global_id(0);
+    const int k = get_global_id(1), split = get_global_size(1);
     if (i >= ntris)
         return;
     const TriSetup t = tris[i];
-    for (int ty = t.bbox.y >> TILE_SHIFT; ty <= (t.bbox.w >> TILE_SHIFT); ++ty)
-        for (int tx = t.bbox.x >> TILE_SHIFT; tx <= (t.bbox.z >> TILE_SHIFT); ++tx)
-            if (touches_tile(t, tx, ty))
-                tile_tris[atomic_inc(&tile_cursor[ty * tiles_x + tx])] = i;
+    FOR_TILES(t, k, split, {
+        if (touches_tile(t, tx, ty))
+            tile_tris[atomic_inc(&tile_cursor[ty * tiles_x + tx])] = i;
+    });
 }
 
 __kernel void fine_raster(__global const TriSetup *tris, __global const uint *tile_offsets,

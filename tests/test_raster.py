@@ -141,3 +141,24 @@ def test_stage_list_names_what_ran(renderer):
     names = [s.name for s in renderer.stages]
     assert names == ["vertex", "setup", "bin", "raster", "gbuffer", "shade", "resolve"]
     assert all(s.ms >= 0 for s in renderer.stages)
+
+
+def test_binning_spread_over_work_items_gives_the_same_pixels(renderer):
+    """On a GPU each triangle's tiles are spread over 256 work-items (raster.cl bin_*); the
+    lists then come in another order, and the pixels must not change."""
+    rng = np.random.default_rng(3)
+    n = 80
+    sx, sy = random_triangles(rng, n)
+    sx[:4] *= 3  # a few huge ones, spanning most tiles
+    depth = rng.permutation(n) / n * 0.9 + 0.05
+    clip = np.concatenate([clip_from_subpixel(sx[i], sy[i], depth[i]) for i in range(n)])
+    tris = np.arange(3 * n).reshape(n, 3)
+    one = renderer.rasterize(clip, tris, W, H)
+    saved = renderer._bin_split
+    try:
+        renderer._bin_split = 7
+        spread = renderer.rasterize(clip, tris, W, H)
+    finally:
+        renderer._bin_split = saved
+    assert np.array_equal(one[0], spread[0]) and np.array_equal(one[1], spread[1])
+    assert (one[0] >= 0).mean() > 0.5
