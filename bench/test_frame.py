@@ -46,3 +46,20 @@ def test_frame_triangles(benchmark, renderer, segments):
     tris = scene.objects[0].mesh.triangle_count
     benchmark.extra_info["triangles"] = tris
     benchmark.extra_info["stages_ms"] = {s.name: round(s.ms, 3) for s in renderer.stages}
+
+
+@pytest.mark.parametrize("count", [1, 8, 32])
+def test_frame_lights(benchmark, renderer, demo, count):
+    """1, 8 and 32 point lights on the demo scene (no shadows): the shading kernel is
+    specialised for the count, so the cost per light is what the rows show."""
+    import dataclasses
+
+    lights = [clshade.Light(type="point", position=(4.0 * (i % 8) / 7 - 2.0, 3.0,
+                                                    2.0 * (i // 8) - 3.0),
+                            diffuse=(0.8 / count,) * 3, specular=(0.5 / count,) * 3,
+                            attenuation=(1.0, 0.1, 0.02)) for i in range(count)]
+    scene = dataclasses.replace(demo, lights=lights)
+    renderer.render(scene, width=640, height=360, supersample=1)
+    benchmark(renderer.render, scene, width=640, height=360, supersample=1)
+    benchmark.extra_info["lights"] = count
+    benchmark.extra_info["stages_ms"] = {s.name: round(s.ms, 3) for s in renderer.stages}
