@@ -261,7 +261,8 @@ def _figures(args) -> int:
 
     if args.list:
         for fig in FIGURES.values():
-            print(f"{fig.name:<20} {fig.caption}  [scenes/{fig.scene}]")
+            where = f"scenes/{fig.scene}" if fig.scene else "benchmark results"
+            print(f"{fig.name:<20} {fig.caption}  [{where}]")
         return 0
     size = validate.size(args.size, "--size")
     if not all(16 <= n <= 4096 for n in size):

@@ -29,7 +29,10 @@ class Figure:
     name: str  # file stem: fig10-components
     caption: str
     scene: str  # the scene file in scenes/ that reproduces it
-    panels: Callable[[Renderer, Scene, dict], list[Panel]]
+    panels: Callable[[Renderer, Scene, dict], list[Panel]] | None = None
+    #: a figure drawn from data rather than rendered: returns the whole 8-bit sheet, or None
+    #: where its data is missing (then the figure is skipped)
+    sheet: Callable[[], np.ndarray | None] | None = None
 
 
 def _lights(scene: Scene, **changes) -> Scene:
@@ -144,6 +147,32 @@ def _blur_methods(r, s, kw):
                                                         motion_blur_method="reference", **kw))]
 
 
+# ------------------------------------------------------------------ accuracy against time
+
+def _accuracy_sheet() -> np.ndarray | None:
+    """The accuracy-versus-time curves from the kept CPU benchmark results (bench/report.py);
+    needs a source checkout, where bench/ is."""
+    import importlib.util
+    import tempfile
+
+    from PIL import Image
+
+    from .paths import bench_dir
+
+    bench = bench_dir()
+    results = bench / "results" / "cpu-pocl-2core.json" if bench else None
+    if results is None or not results.is_file():
+        return None
+    spec = importlib.util.spec_from_file_location("clshade_bench_report", bench / "report.py")
+    report = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(report)
+    _, curves, _ = report.load(results)
+    with tempfile.TemporaryDirectory() as d:
+        out = Path(d) / "curves.png"
+        report.picture(curves, out)
+        return np.asarray(Image.open(out).convert("RGB"))
+
+
 FIGURES: dict[str, Figure] = {f.name: f for f in [
     Figure("fig10-components", "Fig. 10: the ambient, diffuse and specular terms alone",
            "demo.toml", _components),
@@ -168,6 +197,8 @@ FIGURES: dict[str, Figure] = {f.name: f for f in [
            "blur, 8 and 16 samples", "motion.toml", _blur_samples),
     Figure("blur-methods", "Motion blur: the thesis's method sees the camera only; "
            "per-object velocities blur the ball and cube too", "motion.toml", _blur_methods),
+    Figure("accuracy-vs-time", "Accuracy against time per frame, one curve per technique "
+           "(bench/results/cpu-pocl-2core.json)", "", sheet=_accuracy_sheet),
 ]}
 
 
@@ -226,6 +257,16 @@ def make_figures(out: Path, size: tuple[int, int] = (480, 270), only: list[str] 
             bar = "#" * (20 * i // len(names))
             print(f"\r[{bar:<20}] {i}/{len(names)} {name:<24}", end="", file=sys.stderr,
                   flush=True)
+        if fig.sheet is not None:
+            img = fig.sheet()
+            if img is None:
+                print(f"\n{name}: skipped (needs a source checkout's bench/results)",
+                      file=sys.stderr)
+                continue
+            path = out / f"{name}.png"
+            save_atomic(img, path)
+            written.append(path)
+            continue
         if fig.scene not in scenes:
             scenes[fig.scene] = load_scene(scene_dir() / fig.scene)
         kw = {"width": size[0], "height": size[1], "supersample": supersample}

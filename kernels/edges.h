@@ -28,6 +28,7 @@ inline Edges edges_at(const TriSetup t, const int ox, const int oy)
     const long px = (long)ox * SUBPIXEL_ONE + SUBPIXEL_HALF;
     const long py = (long)oy * SUBPIXEL_ONE + SUBPIXEL_HALF;
     Edges g;
+    /* excerpt: edge-functions */
     for (int k = 0; k < 3; ++k) {
         const int j = (k + 1) % 3;
         g.dx[k] = x[j] - x[k];
@@ -36,6 +37,7 @@ inline Edges edges_at(const TriSetup t, const int ox, const int oy)
         const bool top_left = g.dy[k] < 0 || (g.dy[k] == 0 && g.dx[k] > 0);
         g.min[k] = top_left ? 0 : 1;
     }
+    /* end excerpt */
     return g;
 }
 

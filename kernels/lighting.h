@@ -84,6 +84,7 @@ inline float3 shade_point(const float3 P, const float3 N, const Material m,
         const Light l = lights[i];
         float3 L;
         float factor = 1.0f;
+        /* excerpt: phong-light */
         if (kind == LIGHT_DIRECTIONAL) {
             L = -l.direction.xyz;
         } else {
@@ -135,6 +136,7 @@ inline float3 shade_point(const float3 P, const float3 N, const Material m,
         }
 #endif
         c += factor * (t + vis * lit);
+        /* end excerpt */
     }
 #if SHADOW_ONLY
     return (float3)(NUM_LIGHTS > 0 ? vis_sum / (float)NUM_LIGHTS : 1.0f);

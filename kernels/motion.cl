@@ -98,6 +98,7 @@ __kernel void camera_blur(__global const float4 *color, __global const int *gb_o
     const int i = get_global_id(0);
     const int x = i % width, y = i / width;
     const float2 p = (float2)((float)x + 0.5f, (float)y + 0.5f);
+    /* excerpt: camera-blur */
     const float4 h = (float4)(p.x / (float)width * 2.0f - 1.0f, 1.0f - p.y / (float)height * 2.0f,
                               gb_depth[i], 1.0f);
     const float2 v = limit(ndc_to_samples(mat4_mul(reproject[1], h), width, height)
@@ -108,6 +109,7 @@ __kernel void camera_blur(__global const float4 *color, __global const int *gb_o
         sum += bilinear(color, gb_obj, background, p + v * t, width, height);
     }
     out[i] = (float4)(sum / (float)samples, 1.0f);
+    /* end excerpt */
 }
 
 /* ------------------------------------------------------------------ McGuire et al. 2012 */
@@ -219,6 +221,7 @@ __kernel void reconstruct(__global const float4 *packed, __global const float *s
     const float g = 52.9829189f * (u - floor(u));
     const float j = (g - floor(g)) - 0.5f;
     const float2 px = (float2)((float)x, (float)y);
+    /* excerpt: reconstruct-layers */
     for (int k = 0; k < samples; ++k) {
         const float t = -1.0f + 2.0f * ((float)k + j + 1.0f) / ((float)samples + 1.0f);
         /* bilinear colour at q; depth and speed from the nearest of the four samples */
@@ -256,4 +259,5 @@ __kernel void reconstruct(__global const float4 *packed, __global const float *s
     const float af = fmin(a_front, 1.0f), as = fmin(a_same, 1.0f);
     const float3 c = af * cf + (1.0f - af) * (as * cs + (1.0f - as) * cb);
     out[i] = (float4)(c, 1.0f);
+        /* end excerpt */
 }

@@ -116,6 +116,7 @@ __kernel void fine_raster(__global const TriSetup *tris, __global const uint *ti
         const Edges g = edges_at(t, ox, oy);
         const int r0 = max(0, t.bbox.y - oy), r1 = min(TILE_SIZE - 1, t.bbox.w - oy);
         const float inv_area = t.depth.w;
+        /* excerpt: fine-raster-row */
         for (int r = r0; r <= r1; ++r) {
             const long rowy = (long)r * SUBPIXEL_ONE;
             const long8 e0 = g.e[0] + g.dx[0] * rowy - g.dy[0] * col;
@@ -133,6 +134,7 @@ __kernel void fine_raster(__global const TriSetup *tris, __global const uint *ti
             best_d[r] = select(best_d[r], d, take);
             best_i[r] = select(best_i[r], (uint8)(id), as_uint8(take));
         }
+        /* end excerpt */
     }
 
     for (int r = 0; r < TILE_SIZE; ++r) {

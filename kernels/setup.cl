@@ -56,6 +56,7 @@ inline float plane_dist(const float4 c, const int k)
 }
 
 /* Sutherland-Hodgman against one plane; returns the new vertex count. */
+/* excerpt: clip-plane */
 inline int clip_plane(ClipVert *in, const int n, ClipVert *out, const int k)
 {
     int m = 0;
@@ -82,6 +83,7 @@ inline int clip_plane(ClipVert *in, const int n, ClipVert *out, const int k)
     }
     return m;
 }
+/* end excerpt */
 
 inline long floor_div(const long a, const long b)
 {

@@ -144,6 +144,7 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
             }
         }
     }
+    /* excerpt: shadow-lookup */
     const ShadowFace f = faces[fi];
     const float4 c0 = mat4_mul(f.eye_to_clip, (float4)(P, 1.0f));
     const float texel = f.range.z * (f.map.w ? 1.0f : c0.w);
@@ -152,6 +153,7 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
     const float3 Q = P + N * (l.shadow.z * texel);  /* moved along the normal */
     const float3 q = face_point(f, Q);
     Receiver rc = {q.x, q.y, q.z - texel * (l.shadow.x + l.shadow.y * tan_t), (float2)(0.0f)};
+    /* end excerpt */
 #if SHADOW_FILTER != 0
     {
         /* two tangent directions through the face give the plane's depth per texel step */
@@ -170,6 +172,7 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
     const float x = rc.x, y = rc.y, d = q.z;
 #if SHADOW_FILTER == 0
     return sm_tap(atlas, f.map, x, y, rp_z(f, rc, 0.0f, 0.0f));
+/* excerpt: pcf-grid */
 #elif SHADOW_FILTER == 1
     float lit = 0.0f;
     for (int j = 0; j < SHADOW_TAPS; ++j)
@@ -179,6 +182,7 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
             lit += sm_tap(atlas, f.map, x + ox, y + oy, rp_z(f, rc, ox, oy));
         }
     return lit / (float)(SHADOW_TAPS * SHADOW_TAPS);
+/* end excerpt */
 #elif SHADOW_FILTER == 2
     float lit = 0.0f;
     for (int j = 0; j < SHADOW_TAPS; ++j)

@@ -75,6 +75,7 @@ __kernel void build_velocity(__global const uint *vis_id, __global const TriSetu
     const int i = get_global_id(0);
     const int x = i % width, y = i / width;
     const uint id = vis_id[i];
+    /* excerpt: velocity-sample */
     float4 cs, ce;
     if (id == NO_TRIANGLE) {
         /* the far plane (reversed z = 0) along this sample's ray */
@@ -90,4 +91,5 @@ __kernel void build_velocity(__global const uint *vis_id, __global const TriSetu
         ce = b.x * clip_end[s.x] + b.y * clip_end[s.y] + b.z * clip_end[s.z];
     }
     gb_vel[i] = clamp_length(to_samples(ce, width, height) - to_samples(cs, width, height), vmax);
+    /* end excerpt */
 }

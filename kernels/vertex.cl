@@ -32,6 +32,7 @@ __kernel void transform_vertices(__global const float4 *positions,
     const uint i = get_global_id(0);
     if (i >= count)
         return;
+    /* excerpt: vertex-transform */
     const ObjectXform x = xforms[vertex_obj[i]];
     const float4 p = (float4)(positions[i].xyz, 1.0f);
     const float4 n = (float4)(normals[i].xyz, 0.0f);
@@ -39,4 +40,5 @@ __kernel void transform_vertices(__global const float4 *positions,
     eye_pos[i] = (float4)(e.xyz, 1.0f);
     eye_nrm[i] = (float4)(mat4_mul(x.normal, n).xyz, 0.0f);
     clip[i] = mat4_mul(projection[0], (float4)(e.xyz, 1.0f));
+    /* end excerpt */
 }

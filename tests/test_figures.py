@@ -17,7 +17,10 @@ def figures(tmp_path_factory):
     return out
 
 
-@pytest.mark.parametrize("name", list(FIGURES))
+RENDERED = [n for n, f in FIGURES.items() if f.sheet is None]
+
+
+@pytest.mark.parametrize("name", RENDERED)
 def test_each_figure_is_written_with_distinct_panels(figures, name):
     img = np.asarray(Image.open(figures / f"{name}.png").convert("RGB")).astype(float)
     n = img.shape[1] // W  # panels are W wide with small gaps
@@ -40,3 +43,10 @@ def test_figure_options_are_checked(tmp_path, capsys):
     assert not (tmp_path / "f").exists()
     assert main(["figures", "--list"]) == 0
     assert "fig19-pcf" in capsys.readouterr().out
+
+
+def test_the_accuracy_curves_are_drawn_from_the_kept_results(figures):
+    img = np.asarray(Image.open(figures / "accuracy-vs-time.png").convert("RGB"))
+    assert img.shape[0] > 400 and img.shape[1] > 600
+    coloured = (img.max(-1).astype(int) - img.min(-1)) > 60  # the curves, not grey axes
+    assert coloured.mean() > 0.005
