@@ -67,7 +67,10 @@ def _first_error(log: str) -> str:
 
 
 def define_flags(defines: dict | None) -> list[str]:
-    return [f"-D{k}={v}" for k, v in sorted((defines or {}).items())]
+    """-D flags for ``defines``, then any options in $CLSHADE_CL_OPTIONS (e.g.
+    -cl-opt-disable, which the Oclgrind checks use)."""
+    extra = os.environ.get("CLSHADE_CL_OPTIONS", "").split()
+    return [f"-D{k}={v}" for k, v in sorted((defines or {}).items())] + extra
 
 
 def build(ctx, name: str | Path, defines: dict | None = None, extra_source: str = ""):

@@ -38,6 +38,8 @@ class GBuffer:
                          exposure, in samples (+x right, +y down); where no surface, the far
                          plane's motion under the camera's.  None unless velocities were
                          computed (motion blur by the velocity method, or asked for)
+    color     (H, W, 3)  the lit samples before motion blur and resolve (not clamped; where
+                         no surface, whatever shading left there: use ``object`` to mask)
     """
 
     depth: np.ndarray
@@ -46,6 +48,7 @@ class GBuffer:
     object: np.ndarray
     triangle: np.ndarray
     velocity: np.ndarray | None = None
+    color: np.ndarray | None = None
 
 
 @dataclass
@@ -483,11 +486,12 @@ class Renderer:
         gb_vel = None
         final, composited = color, 0
         if mp is not None and (mp.velocity or mp.method == "camera"):
-            vp = proj @ view
-            inv_vp = np.linalg.inv(vp)
+            from .kernels import reprojection
+
             a, e = source.at(mp.exposure.start), source.at(mp.exposure.end)
             vp_a, vp_e = proj @ a.camera.view(), proj @ e.camera.view()
-            reproject = self._upload("reproject", _mats(vp_a @ inv_vp, vp_e @ inv_vp))
+            reproject = self._upload("reproject", reprojection(scene.camera, a.camera,
+                                                               e.camera, st.width / st.height))
         if mp is not None and mp.velocity:
             motions = np.zeros(max(1, len(scene.objects)), structs.OBJECT_MOTION)
             for i, (oa, oe) in enumerate(zip(a.objects, e.objects, strict=True)):
@@ -550,6 +554,7 @@ class Renderer:
                 position=self._read(gb_pos, np.float32, 4 * n).reshape(h, w, 4)[..., :3].copy(),
                 object=self._read(gb_obj, np.int32, n).reshape(h, w),
                 triangle=self._read(gb_tri, np.int32, n).reshape(h, w),
+                color=self._read(color, np.float32, 4 * n).reshape(h, w, 4)[..., :3].copy(),
                 velocity=None if gb_vel is None
                 else self._read(gb_vel, np.float32, 2 * n).reshape(h, w, 2))
         q.finish()

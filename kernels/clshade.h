@@ -1,8 +1,8 @@
 /* clshade.h — the structs and constants every clshade kernel exchanges.
  *
- * Kernel ABI version 1.  Every struct is built from 16-byte vectors only, so its size and
- * member offsets are the same on every OpenCL device and in the numpy structured dtypes that
- * mirror it (clshade/structs.py; tests/test_structs.py checks both against the device).
+ * Kernel ABI version 2 (CHANGELOG.md).  Every struct is built from 16-byte vectors only, so
+ * its size and member offsets are the same on every OpenCL device and in the numpy
+ * structured dtypes that mirror it (clshade/structs.py; tests/test_structs.py checks both against the device).
  *
  * Coordinate conventions
  *   eye space     right-handed, camera at the origin looking down -z, +y up (as OpenGL).
@@ -16,7 +16,7 @@
 #ifndef CLSHADE_H
 #define CLSHADE_H
 
-#define CLSHADE_ABI_VERSION 1
+#define CLSHADE_ABI_VERSION 2
 
 #define SUBPIXEL_BITS 8
 #define SUBPIXEL_ONE (1 << SUBPIXEL_BITS)
