@@ -21,10 +21,15 @@ from .paths import kernel_dir
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
 
 
-def assemble(name: str | Path, extra: str = "") -> str:
+_INSERT = re.compile(r"^\s*/\*\s*@user:\s*(\w+)\s*\*/\s*$")
+
+
+def assemble(name: str | Path, extra: str = "", inserts: dict | None = None) -> str:
     """The source of kernels/``name`` (or of the file at path ``name``), includes inlined.
 
-    An include is looked up beside the including file, then in kernels/.
+    An include is looked up beside the including file, then in kernels/.  A line
+    ``/* @user: NAME */`` is replaced by the file ``inserts[NAME]`` (a user's shader), with
+    #line directives so the compiler's messages name that file and line.
     """
     root = kernel_dir()
     seen: set[Path] = set()
@@ -37,6 +42,11 @@ def assemble(name: str | Path, extra: str = "") -> str:
             raise KernelBuildError(f"kernel source not found: {path}")
         out = [f'#line 1 "{path}"']
         for n, line in enumerate(path.read_text().splitlines(), 1):
+            u = _INSERT.match(line)
+            if u and inserts and u.group(1) in inserts:
+                out += expand(Path(inserts[u.group(1)]).resolve())
+                out.append(f'#line {n + 1} "{path}"')
+                continue
             m = _INCLUDE.match(line)
             if m:
                 inc = path.parent / m.group(1)
@@ -73,11 +83,13 @@ def define_flags(defines: dict | None) -> list[str]:
     return [f"-D{k}={v}" for k, v in sorted((defines or {}).items())] + extra
 
 
-def build(ctx, name: str | Path, defines: dict | None = None, extra_source: str = ""):
-    """Build kernels/``name`` for every device of ``ctx`` with ``-D`` ``defines``."""
+def build(ctx, name: str | Path, defines: dict | None = None, extra_source: str = "",
+          inserts: dict | None = None):
+    """Build kernels/``name`` for every device of ``ctx`` with ``-D`` ``defines`` (and the
+    user files ``inserts`` at their markers)."""
     import pyopencl as cl
 
-    src = assemble(name, extra_source)
+    src = assemble(name, extra_source, inserts)
     program = cl.Program(ctx, src)
     try:
         with warnings.catch_warnings(), _quiet_stderr():
@@ -108,6 +120,20 @@ def _quiet_stderr():
             os.close(saved)
 
 
+def _fingerprint(inserts: dict | None) -> tuple:
+    """Inserted files by path and content, so an edited shader is rebuilt."""
+    import hashlib
+
+    out = []
+    for k, path in sorted((inserts or {}).items()):
+        try:
+            digest = hashlib.sha1(Path(path).read_bytes()).hexdigest()
+        except OSError:
+            digest = "missing"
+        out.append((k, str(path), digest))
+    return tuple(out)
+
+
 class ProgramCache:
     """Programs of one context, built once per (file, defines)."""
 
@@ -115,10 +141,10 @@ class ProgramCache:
         self.ctx = ctx
         self._programs: dict = {}
 
-    def get(self, name: str, defines: dict | None = None):
-        key = (name, tuple(sorted((defines or {}).items())))
+    def get(self, name: str, defines: dict | None = None, inserts: dict | None = None):
+        key = (name, tuple(sorted((defines or {}).items())), _fingerprint(inserts))
         if key not in self._programs:
-            self._programs[key] = build(self.ctx, name, defines)
+            self._programs[key] = build(self.ctx, name, defines, inserts=inserts)
         return self._programs[key]
 
     def __len__(self) -> int:

@@ -180,7 +180,7 @@ class Renderer:
             frame = self._reference(scene, st, mp, stages, want_gbuffer, want_shadow_maps)
         else:
             frame = self._run(scene.at(mp.render_time), st, stages, want_gbuffer,
-                              want_shadow_maps, mp, scene, want_linear)
+                              want_shadow_maps, mp, scene, want_linear, mp.render_time)
         self.stages = stages
         return frame
 
@@ -196,7 +196,7 @@ class Renderer:
         for i, t in enumerate(times):
             sub_stages = [dataclasses.replace(s, ms=0.0) for s in static]
             f = self._run(scene.at(t), sub, sub_stages, want_gbuffer and i == middle,
-                          want_shadow_maps and i == middle)
+                          want_shadow_maps and i == middle, time_s=t)
             for s in sub_stages:
                 ms[s.name] += s.ms
             t0 = time.perf_counter()
@@ -216,10 +216,14 @@ class Renderer:
 
     # ------------------------------------------------------------------ device plumbing
 
-    def _kernel(self, name: str, entry: str, defines: dict | None = None):
-        key = (name, entry, tuple(sorted((defines or {}).items())))
+    def _kernel(self, name: str, entry: str, defines: dict | None = None,
+                inserts: dict | None = None):
+        from .programs import _fingerprint
+
+        key = (name, entry, tuple(sorted((defines or {}).items())), _fingerprint(inserts))
         if key not in self._kernels:
-            self._kernels[key] = self._cl.Kernel(self.programs.get(name, defines), entry)
+            self._kernels[key] = self._cl.Kernel(self.programs.get(name, defines, inserts),
+                                                 entry)
         return self._kernels[key]
 
     def _buffer(self, name: str, nbytes: int):
@@ -414,7 +418,8 @@ class Renderer:
 
     def _run(self, scene: Scene, st: RenderSettings, stages: list[Stage],
              want_gbuffer: bool, want_shadow_maps: bool = False, mp: MotionPlan | None = None,
-             source: Scene | None = None, want_linear: bool = True) -> Frame:
+             source: Scene | None = None, want_linear: bool = True,
+             time_s: float | None = None) -> Frame:
         """One frame of the still ``scene``; ``mp`` and ``source`` (the scene with its
         motion) drive the velocity and blur stages."""
         q = self.queue
@@ -431,8 +436,10 @@ class Renderer:
         proj = scene.camera.projection(st.width / st.height)
         self._upload("xforms", self._xforms(scene, view))
         lights = active_lights(scene)
+        t_now = np.float32(st.time if time_s is None else time_s)
+        vdef, vins = self._vertex_shader(st)
         face_info, shadow_maps = self._shadow_passes(scene, st, stages, view, nv, events,
-                                                     host_ms)
+                                                     host_ms, t_now)
         self._upload("lights", structs.pack_lights(lights, view, face_info))
         mats = structs.pack_materials([o.material for o in scene.objects])
         self._upload("materials", structs.pack_receive(mats, [o.receive_shadows
@@ -442,25 +449,26 @@ class Renderer:
         b = self._buffer
         eye_pos, eye_nrm, clip = b("eye_pos", 16 * nv), b("eye_nrm", 16 * nv), b("clip", 16 * nv)
         if nv:
-            k = self._kernel("vertex.cl", "transform_vertices")
+            k = self._kernel("vertex.cl", "transform_vertices", vdef, vins)
             events["vertex"].append(k(q, (nv,), None, b("positions", 0), b("normals", 0),
                                       b("vertex_obj", 0), b("xforms", 0),
                                       self._upload("projection", _mats(proj)), eye_pos,
-                                      eye_nrm, clip, np.uint32(nv)))
+                                      eye_nrm, clip, np.uint32(nv), t_now))
+        pins = {"pixel_shader": st.pixel_shader} if st.pixel_shader else None
 
         color_mode, vcolor = 0, b("vcolor", 16)
         if "light" in by_name:
             s = by_name["light"]
             if st.shading == "gouraud" and nv:
                 vcolor = b("vcolor", 16 * nv)
-                k = self._kernel("shade.cl", "light_vertices", s.defines)
+                k = self._kernel("shade.cl", "light_vertices", s.defines, pins)
                 events["light"].append(k(q, (nv,), None, eye_pos, eye_nrm, b("vertex_obj", 0),
                                          b("materials", 0), b("lights", 0), amb,
                                          b("shadow_faces", 0), b("shadow_atlas", 0),
                                          np.uint32(nv), vcolor))
             elif nt:
                 vcolor = b("vcolor", 16 * nt)
-                k = self._kernel("shade.cl", "light_faces", s.defines)
+                k = self._kernel("shade.cl", "light_faces", s.defines, pins)
                 events["light"].append(k(q, (nt,), None, b("tris", 0), eye_pos,
                                          b("materials", 0), b("lights", 0), amb,
                                          b("shadow_faces", 0), b("shadow_atlas", 0),
@@ -477,7 +485,7 @@ class Renderer:
                                    vcolor, np.int32(color_mode), np.int32(w), gb_depth,
                                    gb_normal, gb_pos, gb_obj, gb_tri, color))
         if "shade" in by_name:
-            k = self._kernel("shade.cl", "shade_pixels", by_name["shade"].defines)
+            k = self._kernel("shade.cl", "shade_pixels", by_name["shade"].defines, pins)
             events["shade"].append(k(q, (n,), None, gb_normal, gb_pos, gb_obj,
                                      b("materials", 0), b("lights", 0), amb,
                                      b("shadow_faces", 0), b("shadow_atlas", 0), np.int32(w),
@@ -572,7 +580,14 @@ class Renderer:
             xf[i]["normal"] = mu.normal_matrix(mv).reshape(16)
         return xf
 
-    def _shadow_passes(self, scene, st, stages, view, nv, events, host_ms):
+    @staticmethod
+    def _vertex_shader(st: RenderSettings):
+        """Defines and inserts for vertex.cl: the scene's vertex shader, if it has one."""
+        if not st.vertex_shader:
+            return None, None
+        return {"USER_VERTEX_SHADER": 1}, {"vertex_shader": st.vertex_shader}
+
+    def _shadow_passes(self, scene, st, stages, view, nv, events, host_ms, t_now=0.0):
         """Render every shadow stage's depth maps into the atlas; return the lights' face
         ranges for pack_lights and the faces (for reading maps back)."""
         b, q = self._buffer, self.queue
@@ -611,11 +626,11 @@ class Renderer:
             ev = events[s.name]
             if nv and self._ncasters:
                 self._upload("sm_xforms", self._xforms(scene, f.view))
-                k = self._kernel("vertex.cl", "transform_vertices")
+                k = self._kernel("vertex.cl", "transform_vertices", *self._vertex_shader(st))
                 ev.append(k(q, (nv,), None, b("positions", 0), b("normals", 0),
                             b("vertex_obj", 0), b("sm_xforms", 0),
                             self._upload("sm_projection", _mats(f.proj)), sm_pos,
-                            sm_nrm, sm_clip, np.uint32(nv)))
+                            sm_nrm, sm_clip, np.uint32(nv), np.float32(t_now)))
             self._rasterize(sm_clip, self._ncasters if nv else 0, f.width, f.height, "none",
                             events, host_ms, "caster_tris", s.name)
             ev.append(self._cl.enqueue_copy(q, atlas, self._buffers["vis_depth"],

@@ -34,6 +34,17 @@ def _check(obj, checks: dict) -> None:
             object.__setattr__(obj, f.name, checks[f.name](getattr(obj, f.name), f.name))
 
 
+def _shader_file(x, key):
+    if x is None:
+        return None
+    if not isinstance(x, (str, Path)):
+        raise SceneError(f"expected a path to an OpenCL C file, got {x!r}", key)
+    path = Path(x)
+    if not path.is_file():
+        raise SceneError(f"no such shader file: {path}", key)
+    return str(path.resolve())
+
+
 @dataclass(frozen=True)
 class RenderSettings:
     """How to render: image size, background, shading mode, supersampling, output encoding.
@@ -59,6 +70,10 @@ class RenderSettings:
                     does) | velocity (per-pixel velocities, McGuire et al. 2012) | camera (the
                     thesis: depth reprojected with the camera's matrices; sees camera motion
                     only) | reference (the average of N rendered sub-frames)
+    pixel_shader    a file of OpenCL C defining pixel_shader() (docs/shaders.md), which
+                    replaces the lighting equation; a scene file's path is relative to it
+    vertex_shader   a file defining vertex_shader(), run on every vertex before the
+                    model-view transform (camera and shadow passes alike)
     """
 
     width: int = 640
@@ -76,6 +91,8 @@ class RenderSettings:
     shutter: float = 0.5
     fps: float = 30.0
     motion_blur_method: str = "auto"
+    pixel_shader: str | None = None
+    vertex_shader: str | None = None
 
     def __post_init__(self) -> None:
         from .shadows import parse_filter, parse_map_size
@@ -96,6 +113,8 @@ class RenderSettings:
             "shutter": lambda x, k: v.number(x, k, lo=0.0, hi=1.0),
             "fps": lambda x, k: v.number(x, k, lo=0.0, hi=100000.0, lo_open=True),
             "motion_blur_method": parse_method,
+            "pixel_shader": _shader_file,
+            "vertex_shader": _shader_file,
         })
         for name, n in (("width", self.width), ("height", self.height)):
             if n * self.supersample > MAX_SIZE:

@@ -62,7 +62,11 @@ def scene_from_dict(data: dict, base: Path = Path("."), source: str = "<scene>")
         for k in data:
             if k not in TOP_LEVEL:
                 raise SceneError(f"unknown table (expected {', '.join(TOP_LEVEL)})", k)
-        render = _build(RenderSettings, _table(data.get("render", {}), "render"), "render")
+        render_in = dict(_table(data.get("render", {}), "render"))
+        for k in ("pixel_shader", "vertex_shader"):  # paths relative to the scene file
+            if isinstance(render_in.get(k), str):
+                render_in[k] = str(base / render_in[k])
+        render = _build(RenderSettings, render_in, "render")
         camera = _build(Camera, _table(data.get("camera", {}), "camera"), "camera")
         amb = _table(data.get("ambient", {}), "ambient")
         for k in amb:

@@ -8,6 +8,7 @@ the scene chose.  ``plan()`` decides the list without touching a device, so test
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -84,6 +85,8 @@ def lighting_defines(scene: Scene, shading: str, settings: RenderSettings | None
             defines["SHADOW_RADIUS"] = f"{(settings or scene.render).shadow_radius!r}f"
     if shading == "shadow":
         defines["SHADOW_ONLY"] = 1
+    if (settings or scene.render).pixel_shader:
+        defines["USER_PIXEL_SHADER"] = 1
     return defines, lights
 
 
@@ -163,10 +166,15 @@ def plan(scene: Scene, settings: RenderSettings, motion: MotionPlan | None = Non
     w, h = settings.width * ss, settings.height * ss
     tris = sum(o.mesh.triangle_count for o in scene.objects)
     verts = sum(len(o.mesh.positions) for o in scene.objects)
-    stages = [Stage("vertex", "vertex.cl", ("transform_vertices",), f"{verts} vertices")]
+    vs = settings.vertex_shader
+    stages = [Stage("vertex", "vertex.cl", ("transform_vertices",), f"{verts} vertices"
+                    + (f"; vertex shader {Path(vs).name}" if vs else ""),
+                    {"USER_VERTEX_SHADER": 1} if vs else {})]
     shading = settings.shading
     defines, lights = lighting_defines(scene, shading, settings)
     lit = _describe_lighting(defines, lights, shading)
+    if settings.pixel_shader:
+        lit = f"pixel shader {Path(settings.pixel_shader).name} with " + lit
     for i in shadow_lights(scene):
         lt = lights[i]
         size = lt.shadow_map_size or settings.shadow_map_size

@@ -23,6 +23,11 @@
  *                   looking at shadows alone (the thesis's Fig. 20a); a surface facing
  *                   away from a light (N.L <= 0) counts as shadowed from it
  *   SHADOW_FILTER, SHADOW_TAPS, SHADOW_RADIUS   see shadow.h
+ *   USER_PIXEL_SHADER  1: the scene's pixel shader file (docs/shaders.md) is compiled in at
+ *                   the @user marker below and its pixel_shader() replaces the equation
+ *
+ * For user shaders: light_at() and light_visibility() are one light's geometry and shadow,
+ * with its kind read at run time from Light.kind.x.
  */
 #ifndef CLSHADE_LIGHTING_H
 #define CLSHADE_LIGHTING_H
@@ -47,6 +52,9 @@
 #ifndef SHADOW_ONLY
 #define SHADOW_ONLY 0
 #endif
+#ifndef USER_PIXEL_SHADER
+#define USER_PIXEL_SHADER 0
+#endif
 
 #if SHADOW_MASK
 #include "shadow.h"
@@ -64,11 +72,54 @@ inline float spec_pow(const float x, const float s)
     return (x > 0.0f) ? exp2(s * log2(x)) : (s == 0.0f ? 1.0f : 0.0f);
 }
 
+/* Light l at eye-space point P with unit normal N: writes the unit vector to the light to *L
+ * and returns att * spot (1 for a directional light). */
+inline float light_at(const Light l, const float3 P, const float3 N, float3 *L)
+{
+    if (l.kind.x == LIGHT_DIRECTIONAL) {
+        *L = -l.direction.xyz;
+        return 1.0f;
+    }
+    const float3 to = l.position.xyz - P;
+    const float d = length(to);
+    *L = (d > 0.0f) ? to / d : N;
+    const float den = l.attenuation.x + (l.attenuation.y + l.attenuation.z * d) * d;
+    float factor = 1.0f / fmax(den, 1e-30f);
+    if (l.kind.x == LIGHT_SPOT) {
+        const float cos_a = dot(-*L, l.direction.xyz);
+        const float ci = l.spot.x, co = l.spot.y;
+        factor *= (ci > co) ? clamp((cos_a - co) / (ci - co), 0.0f, 1.0f)
+                            : (cos_a >= co ? 1.0f : 0.0f);
+    }
+    return factor;
+}
+
+/* Visibility (0 .. 1) of light i from P, if it casts shadows and material m receives them;
+ * 1 otherwise.  faces, atlas, rot: as shade_point receives them. */
+inline float light_visibility(const int i, const Light l, const Material m, const float3 P,
+                              const float3 N, const float3 L, __global const ShadowFace *faces,
+                              __global const float *atlas, const float rot)
+{
+#if SHADOW_MASK
+    if ((((ulong)(SHADOW_MASK) >> i) & 1UL) && m.params.y > 0.5f && dot(N, L) > 0.0f)
+        return shadow_visibility(P, N, L, l, faces, atlas, rot);
+#endif
+    return 1.0f;
+}
+
+#if USER_PIXEL_SHADER
+/* @user: pixel_shader */
+#endif
+
 inline float3 shade_point(const float3 P, const float3 N, const Material m,
                           __global const Light *lights, const float3 global_ambient,
                           __global const ShadowFace *faces, __global const float *atlas,
                           const float rot)
 {
+#if USER_PIXEL_SHADER && !SHADOW_ONLY
+    return clamp(pixel_shader(P, N, m, lights, NUM_LIGHTS, global_ambient, faces, atlas, rot),
+                 0.0f, 1.0f);
+#endif
     float3 c = (float3)(0.0f);
 #if SHADOW_ONLY
     float vis_sum = 0.0f;

@@ -11,13 +11,20 @@
  *                             per pixel, as GLSL's varyings are), w = 0
  *   clip        float4[V]     out: clip-space position
  *   count       uint          V
- * Defines: none.
+ *   time        float         the scene time of the frame, seconds (for a vertex shader)
+ * Defines: USER_VERTEX_SHADER 1: the scene's vertex shader file (docs/shaders.md) is compiled
+ * in at the @user marker, and vertex_shader(&position, &normal, time, object) runs on each
+ * model-space vertex before the model-view transform.
  * Follows the fixed pipeline of OpenGL 2.1 (the thesis, part 1): gl_ModelViewMatrix,
  * gl_NormalMatrix, gl_ProjectionMatrix.  Eye-space positions are camera-relative, so world
  * coordinates far from the origin lose no precision here (the modelview is composed in
  * float64 on the host).
  */
 #include "clshade.h"
+
+#if USER_VERTEX_SHADER
+/* @user: vertex_shader */
+#endif
 
 __kernel void transform_vertices(__global const float4 *positions,
                                  __global const float4 *normals,
@@ -27,15 +34,20 @@ __kernel void transform_vertices(__global const float4 *positions,
                                  __global float4 *eye_pos,
                                  __global float4 *eye_nrm,
                                  __global float4 *clip,
-                                 const uint count)
+                                 const uint count, const float time)
 {
     const uint i = get_global_id(0);
     if (i >= count)
         return;
     /* excerpt: vertex-transform */
     const ObjectXform x = xforms[vertex_obj[i]];
-    const float4 p = (float4)(positions[i].xyz, 1.0f);
-    const float4 n = (float4)(normals[i].xyz, 0.0f);
+    float4 p = (float4)(positions[i].xyz, 1.0f);
+    float4 n = (float4)(normals[i].xyz, 0.0f);
+#if USER_VERTEX_SHADER
+    vertex_shader(&p, &n, time, vertex_obj[i]);
+    p.w = 1.0f;
+    n.w = 0.0f;
+#endif
     const float4 e = mat4_mul(x.modelview, p);
     eye_pos[i] = (float4)(e.xyz, 1.0f);
     eye_nrm[i] = (float4)(mat4_mul(x.normal, n).xyz, 0.0f);

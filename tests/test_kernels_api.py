@@ -32,7 +32,8 @@ def test_build_in_your_own_context(renderer):
     pos = np.array([[1.0, 2.0, -3.0, 1.0]], np.float32)
     outs = [cl.Buffer(ctx, mf.WRITE_ONLY, 16) for _ in range(3)]
     k(q, (1,), None, buf(pos), buf(np.array([[0, 0, 1, 0]], np.float32)),
-      buf(np.zeros(1, np.uint32)), buf(xf), buf(K.mat4(np.eye(4))), *outs, np.uint32(1))
+      buf(np.zeros(1, np.uint32)), buf(xf), buf(K.mat4(np.eye(4))), *outs, np.uint32(1),
+      np.float32(0.0))
     clip = np.empty(4, np.float32)
     cl.enqueue_copy(q, clip, outs[2])
     assert np.allclose(clip, [1, 2, -3, 1])
