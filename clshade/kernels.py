@@ -38,8 +38,9 @@ from .structs import (
 )
 
 __all__ = ["ABI_VERSION", "LIGHT", "MATERIAL", "OBJECT_MOTION", "OBJECT_XFORM", "SHADOW_FACE",
-           "TRI_SETUP", "build", "entry_points", "files", "mat4", "pack_lights",
-           "pack_materials", "reference", "reprojection", "source"]
+           "TRI_SETUP", "build", "entry_points", "files", "lighting_defines", "mat4",
+           "pack_lights", "pack_materials", "pack_shadows", "reference", "reprojection",
+           "source"]
 
 #: the struct of clshade.h each dtype mirrors
 STRUCTS = {"Light": LIGHT, "Material": MATERIAL, "ObjectXform": OBJECT_XFORM,
@@ -81,6 +82,30 @@ def reprojection(frame_camera, start_camera, end_camera, aspect: float) -> np.nd
     inv = np.linalg.inv(vp)
     return mat4(start_camera.projection(aspect) @ start_camera.view() @ inv,
                 end_camera.projection(aspect) @ end_camera.view() @ inv)
+
+
+def lighting_defines(scene, shading: str = "phong", settings=None) -> dict:
+    """The defines clshade builds shade.cl with for ``scene`` (light count and kinds, terms,
+    shadow filter): pass them to build() to run shade_pixels as clshade does."""
+    from .stages import lighting_defines as _defines
+
+    return _defines(scene, shading, settings)[0]
+
+
+def pack_shadows(scene, shadow_maps, view: np.ndarray):
+    """Everything shade_pixels needs for shadows, from ``Renderer.shadow_maps(scene)``:
+    (lights, faces, atlas) — Light[] in eye space with their face ranges, ShadowFace[], and
+    the maps' depths laid out face after face (float32)."""
+    from .stages import active_lights
+    from .structs import pack_shadow_faces, shadow_size_term
+
+    lights = active_lights(scene)
+    recs, spans = pack_shadow_faces([m.faces for m in shadow_maps], np.linalg.inv(view))
+    info = {m.light: (first, count, shadow_size_term(lights[m.light]))
+            for m, (first, count, _) in zip(shadow_maps, spans, strict=True)}
+    atlas = (np.concatenate([m.depth.reshape(-1) for m in shadow_maps]).astype(np.float32)
+             if shadow_maps else np.zeros(4, np.float32))
+    return pack_lights(lights, view, info), recs, atlas
 
 
 def _header(path: Path) -> str:

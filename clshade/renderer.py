@@ -600,22 +600,17 @@ class Renderer:
         reach = filt.reach(st.shadow_radius)
         aspect = st.width / st.height
         inv_view = np.linalg.inv(view)
-        plan_faces, info, offset = [], {}, 0
-        for s in shadow_stages:
-            lt = lights[s.light]
-            faces = light_faces(scene, lt, lt.shadow_map_size or st.shadow_map_size, reach,
-                                aspect)
-            size_term = (np.tan(np.radians(lt.light_size)) if lt.type == "directional"
-                         else lt.light_size)
-            info[s.light] = (len(plan_faces), len(faces), size_term)
+        face_lists = [light_faces(scene, lights[s.light],
+                                  lights[s.light].shadow_map_size or st.shadow_map_size,
+                                  reach, aspect) for s in shadow_stages]
+        rec, spans = structs.pack_shadow_faces(face_lists, inv_view)
+        plan_faces, info = [], {}
+        for s, faces, (first, count, off) in zip(shadow_stages, face_lists, spans, strict=True):
+            info[s.light] = (first, count, structs.shadow_size_term(lights[s.light]))
             for f in faces:
-                plan_faces.append((s, f, offset))
-                offset += f.width * f.height
-        rec = np.zeros(max(1, len(plan_faces)), structs.SHADOW_FACE)
-        for i, (_, f, off) in enumerate(plan_faces):
-            rec[i]["eye_to_clip"] = (f.proj @ f.view @ inv_view).reshape(16)
-            rec[i]["map"] = [off, f.width, f.height, 1 if f.ortho else 0]
-            rec[i]["range"] = [f.near, f.far, f.texel_scale(), 0.0]
+                plan_faces.append((s, f, off))
+                off += f.width * f.height
+        offset = sum(f.width * f.height for faces in face_lists for f in faces)
         self._upload("shadow_faces", rec)
         if offset * 4 > self.memory_budget:
             raise DeviceError(f"shadow maps need {offset * 4 / 2**20:.0f} MiB, more than this "

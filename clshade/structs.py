@@ -66,3 +66,28 @@ def pack_receive(materials: np.ndarray, receive: list[bool]) -> np.ndarray:
     for i, flag in enumerate(receive):
         materials[i]["params"][1] = 1.0 if flag else 0.0
     return materials
+
+
+def shadow_size_term(light) -> float:
+    """Light.shadow.w: the PCSS light size, a diameter (point, spot) or tan(angular
+    diameter) (directional)."""
+    return float(np.tan(np.radians(light.light_size)) if light.type == "directional"
+                 else light.light_size)
+
+
+def pack_shadow_faces(face_lists, inv_view: np.ndarray):
+    """ShadowFace[] for lists of shadow-map faces (clshade.shadows.ShadowFace, one list per
+    shadow-casting light, in order), the atlas laid out face after face.  Returns the records
+    and, per list, (first record, record count, first texel)."""
+    flat, spans, offset = [], [], 0
+    for faces in face_lists:
+        spans.append((len(flat), len(faces), offset))
+        for f in faces:
+            flat.append((f, offset))
+            offset += f.width * f.height
+    rec = np.zeros(max(1, len(flat)), SHADOW_FACE)
+    for i, (f, off) in enumerate(flat):
+        rec[i]["eye_to_clip"] = (f.proj @ f.view @ inv_view).reshape(16)
+        rec[i]["map"] = [off, f.width, f.height, 1 if f.ortho else 0]
+        rec[i]["range"] = [f.near, f.far, f.texel_scale(), 0.0]
+    return rec, spans

@@ -70,3 +70,12 @@ def test_python_example_matches_clshade_bit_for_bit(tmp_path):
     assert p.returncode == 0, (p.stdout + p.stderr)[-2000:]
     assert "bit for bit equal to clshade's frame: True" in p.stdout
     assert out.is_file()
+
+
+def test_pcf_example_matches_clshade_bit_for_bit(tmp_path):
+    out = tmp_path / "pcf.png"
+    p = subprocess.run([sys.executable, str(ROOT / "examples" / "python" / "pcf_shading.py"),
+                        str(out)], capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert p.returncode == 0, (p.stdout + p.stderr)[-2000:]
+    assert "bit for bit equal to clshade's samples: True" in p.stdout
+    assert out.is_file()
