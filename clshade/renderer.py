@@ -117,6 +117,9 @@ class Renderer:
         if width is not None or height is not None:
             RenderSettings(width=width or 1, height=height or 1)  # validate early
         self.programs = ProgramCache(self.ctx)
+        #: work-group size of the per-sample and per-tile kernels (None: the driver's choice);
+        #: used where it divides the work (the kernels have no bounds checks to pad for)
+        self.work_group: int | None = None
         #: binning work-items per triangle (raster.cl): 1 on a CPU, 256 on a GPU
         self._bin_split = 1 if self.device.type & cl.device_type.CPU else 256
         self._kernels: dict = {}
@@ -225,6 +228,10 @@ class Renderer:
             self._kernels[key] = self._cl.Kernel(self.programs.get(name, defines, inserts),
                                                  entry)
         return self._kernels[key]
+
+    def _local(self, n: int):
+        g = self.work_group
+        return (g,) if g and n % g == 0 and g <= self.device.max_work_group_size else None
 
     def _buffer(self, name: str, nbytes: int):
         """A named device buffer of at least ``nbytes``, reused across frames."""
@@ -374,7 +381,7 @@ class Renderer:
 
         vis_depth, vis_id = b("vis_depth", 4 * n), b("vis_id", 4 * n)
         k = self._kernel("raster.cl", "fine_raster")
-        ev["raster"].append(k(q, (ntiles,), None, setup, tile_offsets, tile_counts,
+        ev["raster"].append(k(q, (ntiles,), self._local(ntiles), setup, tile_offsets, tile_counts,
                                   tile_tris, np.int32(tiles_x), np.int32(w), np.int32(h),
                                   vis_depth, vis_id))
         return setup, vis_id, nsetup
@@ -481,12 +488,12 @@ class Renderer:
         gb_pos, gb_obj, color = b("gb_pos", 16 * n), b("gb_obj", 4 * n), b("color", 16 * n)
         gb_tri = b("gb_tri", 4 * n)
         k = self._kernel("gbuffer.cl", "build_gbuffer")
-        events["gbuffer"].append(k(q, (n,), None, vis_id, setup, b("tris", 0), eye_pos, eye_nrm,
-                                   vcolor, np.int32(color_mode), np.int32(w), gb_depth,
-                                   gb_normal, gb_pos, gb_obj, gb_tri, color))
+        events["gbuffer"].append(k(q, (n,), self._local(n), vis_id, setup, b("tris", 0),
+                                   eye_pos, eye_nrm, vcolor, np.int32(color_mode), np.int32(w),
+                                   gb_depth, gb_normal, gb_pos, gb_obj, gb_tri, color))
         if "shade" in by_name:
             k = self._kernel("shade.cl", "shade_pixels", by_name["shade"].defines, pins)
-            events["shade"].append(k(q, (n,), None, gb_normal, gb_pos, gb_obj,
+            events["shade"].append(k(q, (n,), self._local(n), gb_normal, gb_pos, gb_obj,
                                      b("materials", 0), b("lights", 0), amb,
                                      b("shadow_faces", 0), b("shadow_atlas", 0), np.int32(w),
                                      color))
@@ -514,7 +521,7 @@ class Renderer:
                             b("motions", 0), cs, ce, np.uint32(nv)))
             gb_vel = b("gb_vel", 8 * n)
             k = self._kernel("velocity.cl", "build_velocity")
-            ev.append(k(q, (n,), None, vis_id, setup, b("tris", 0), cs, ce, reproject,
+            ev.append(k(q, (n,), self._local(n), vis_id, setup, b("tris", 0), cs, ce, reproject,
                         np.int32(w), np.int32(h), np.float32(2 * max(w, h)), gb_vel))
         if mp is not None and mp.method == "velocity":
             tile = blur_tile(w, h)
@@ -529,25 +536,25 @@ class Renderer:
             final, composited = b("blurred", 16 * n), 1
             packed, speed = b("packed", 16 * n), b("speed", 4 * n)
             k = self._kernel("motion.cl", "pack_samples")
-            events["blur"].append(k(q, (n,), None, color, gb_obj, gb_pos, gb_vel,
+            events["blur"].append(k(q, (n,), self._local(n), color, gb_obj, gb_pos, gb_vel,
                                     _f4(st.background), np.float32(2.0 * scene.camera.far),
                                     np.int32(tile), packed, speed))
             k = self._kernel("motion.cl", "reconstruct")
-            events["blur"].append(k(q, (n,), None, packed, speed, nmax, np.int32(w),
+            events["blur"].append(k(q, (n,), self._local(n), packed, speed, nmax, np.int32(w),
                                     np.int32(h), np.int32(tile), np.int32(tx),
                                     np.int32(st.motion_blur), final))
         elif mp is not None and mp.method == "camera":
             final, composited = b("blurred", 16 * n), 1
             k = self._kernel("motion.cl", "camera_blur")
-            events["blur"].append(k(q, (n,), None, color, gb_obj, gb_depth, _f4(st.background),
-                                    reproject, np.int32(w), np.int32(h),
+            events["blur"].append(k(q, (n,), self._local(n), color, gb_obj, gb_depth,
+                                    _f4(st.background), reproject, np.int32(w), np.int32(h),
                                     np.int32(st.motion_blur),
                                     np.float32(2 * blur_tile(w, h)), final))
 
         no = st.width * st.height
         out_f, out_u8 = b("out_f", 12 * no), b("out_u8", 3 * no)
         k = self._kernel("resolve.cl", "resolve")
-        events["resolve"].append(k(q, (no,), None, final, gb_obj, _f4(st.background),
+        events["resolve"].append(k(q, (no,), self._local(no), final, gb_obj, _f4(st.background),
                                    np.int32(composited), np.int32(ss),
                                    np.int32(1 if st.srgb else 0), np.int32(st.width), out_f,
                                    out_u8))

@@ -1,0 +1,39 @@
+"""Work-group sizes of the per-sample and per-tile kernels (Renderer.work_group; None lets the
+driver choose), on scenes/motion.toml (camera and objects moving, 16-sample blur) at 640x360,
+whose sample count every size here divides.  The rows are the same image: the work-group size
+changes the cost, never the bytes."""
+
+from pathlib import Path
+
+import accuracy as acc
+import numpy as np
+import pytest
+
+import clshade
+
+MOTION = Path(__file__).resolve().parent.parent / "scenes" / "motion.toml"
+SIZES = [None, 64] if acc.QUICK else [None, 8, 16, 32, 64, 128, 256]
+
+
+@pytest.fixture(scope="module")
+def scene():
+    return clshade.load_scene(MOTION)
+
+
+@pytest.fixture(scope="module")
+def reference_image(renderer, scene):
+    renderer.work_group = None
+    return renderer.render(scene, width=640, height=360)
+
+
+@pytest.mark.parametrize("group", SIZES, ids=lambda g: f"wg{g or 'auto'}")
+def test_work_group_size(benchmark, renderer, scene, reference_image, group):
+    renderer.work_group = group
+    try:
+        img = renderer.render(scene, width=640, height=360)
+        benchmark(renderer.render, scene, width=640, height=360)
+        stages = {s.name: round(s.ms, 3) for s in renderer.stages}
+    finally:
+        renderer.work_group = None
+    assert np.array_equal(img, reference_image)
+    benchmark.extra_info.update(work_group=group or "auto", stages_ms=stages)
