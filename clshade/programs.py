@@ -31,33 +31,42 @@ def assemble(name: str | Path, extra: str = "", inserts: dict | None = None) -> 
     ``/* @user: NAME */`` is replaced by the file ``inserts[NAME]`` (a user's shader), with
     #line directives so the compiler's messages name that file and line.
     """
+    return assemble_mapped(name, extra, inserts)[0]
+
+
+def assemble_mapped(name: str | Path, extra: str = "", inserts: dict | None = None
+                    ) -> tuple[str, list]:
+    """assemble(), and for each line of the result the (file, line) it came from (None for
+    directives), for compilers that ignore #line (NVIDIA's reports "<kernel>:LINE")."""
     root = kernel_dir()
     seen: set[Path] = set()
 
-    def expand(path: Path) -> list[str]:
+    def expand(path: Path) -> list[tuple[str, tuple | None]]:
         if path in seen:
             return []
         seen.add(path)
         if not path.is_file():
             raise KernelBuildError(f"kernel source not found: {path}")
-        out = [f'#line 1 "{path}"']
+        out = [(f'#line 1 "{path}"', None)]
         for n, line in enumerate(path.read_text().splitlines(), 1):
             u = _INSERT.match(line)
             if u and inserts and u.group(1) in inserts:
                 out += expand(Path(inserts[u.group(1)]).resolve())
-                out.append(f'#line {n + 1} "{path}"')
+                out.append((f'#line {n + 1} "{path}"', None))
                 continue
             m = _INCLUDE.match(line)
             if m:
                 inc = path.parent / m.group(1)
                 out += expand(inc if inc.is_file() else root / m.group(1))
-                out.append(f'#line {n + 1} "{path}"')
+                out.append((f'#line {n + 1} "{path}"', None))
             else:
-                out.append(line)
+                out.append((line, (str(path), n)))
         return out
 
     path = Path(name)
-    return extra + "\n".join(expand(path if path.is_absolute() else root / path)) + "\n"
+    lines = expand(path if path.is_absolute() else root / path)
+    origin = [None] * extra.count("\n") + [o for _, o in lines]
+    return extra + "\n".join(text for text, _ in lines) + "\n", origin
 
 
 # clang writes "file:line:col: error: msg"; PoCL's log "error: file:line:col: msg"
@@ -67,11 +76,14 @@ _ERRORS = (
 )
 
 
-def _first_error(log: str) -> str:
+def _first_error(log: str, origin: list | None = None) -> str:
     hits = [m for rx in _ERRORS for m in [rx.search(log)] if m]
     if hits:
         m = min(hits, key=lambda h: h.start())
-        return f"{m.group('file')}:{m.group('line')}: error: {m.group('msg').strip()}"
+        file, line = m.group("file"), int(m.group("line"))
+        if file.startswith("<") and origin and 0 < line <= len(origin) and origin[line - 1]:
+            file, line = origin[line - 1]  # "<kernel>": the compiler ignored #line
+        return f"{file}:{line}: error: {m.group('msg').strip()}"
     lines = [ln for ln in log.splitlines() if ln.strip()]
     return lines[0] if lines else "unknown build error"
 
@@ -89,7 +101,7 @@ def build(ctx, name: str | Path, defines: dict | None = None, extra_source: str 
     user files ``inserts`` at their markers)."""
     import pyopencl as cl
 
-    src = assemble(name, extra_source, inserts)
+    src, origin = assemble_mapped(name, extra_source, inserts)
     program = cl.Program(ctx, src)
     try:
         with warnings.catch_warnings(), _quiet_stderr():
@@ -97,7 +109,7 @@ def build(ctx, name: str | Path, defines: dict | None = None, extra_source: str 
             return program.build(options=define_flags(defines))
     except cl.RuntimeError as exc:
         log = str(exc)
-        raise KernelBuildError(f"building {name} failed: {_first_error(log)}") from None
+        raise KernelBuildError(f"building {name} failed: {_first_error(log, origin)}") from None
 
 
 @contextlib.contextmanager

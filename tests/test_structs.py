@@ -1,5 +1,7 @@
 """The kernel ABI: numpy dtypes agree with the OpenCL compiler; build errors name file:line."""
 
+from pathlib import Path
+
 import numpy as np
 import pyopencl as cl
 import pytest
@@ -78,3 +80,17 @@ def test_error_in_an_included_header_names_the_header(renderer, tmp_path):
     src.write_text('#include "bad.h"\n__kernel void k(__global float *a) { a[0] = 1.0f; }\n')
     with pytest.raises(KernelBuildError, match=r"bad\.h:2:"):
         build(renderer.ctx, src)
+
+
+def test_errors_map_back_where_the_compiler_ignores_line_directives():
+    """NVIDIA's compiler reports '<kernel>:LINE' of the assembled source; the map built while
+    inlining includes names the real file and line."""
+    from clshade.programs import _first_error, assemble_mapped
+
+    src, origin = assemble_mapped("motion.cl")
+    k = next(i for i, ln in enumerate(src.split("\n"), 1) if "inline float3 sample_color" in ln)
+    msg = _first_error(f"<kernel>:{k}:10: error: use of undeclared identifier 'x'", origin)
+    want = next(n for n, ln in enumerate(
+        (Path(__file__).parent.parent / "kernels" / "motion.cl").read_text().splitlines(), 1)
+        if "inline float3 sample_color" in ln)
+    assert msg.endswith(f"motion.cl:{want}: error: use of undeclared identifier 'x'"), msg
