@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import sys
 import tempfile
 from pathlib import Path
@@ -57,6 +58,13 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--frames", metavar="A:B",
                    help="render frames A..B (inclusive) at t = frame / fps to numbered files "
                    "(OUT_0001.png, or OUT with #### in it) or to an .mp4")
+    r.add_argument("--ray", nargs="?", const="local", metavar="ADDRESS",
+                   help="render the --frames range as tasks on a Ray cluster (a local one "
+                   "when no address is given); needs clshade[ray]")
+    r.add_argument("--ray-workers", type=int, metavar="N",
+                   help="CPUs (worker processes) of the local Ray cluster (default: all)")
+    r.add_argument("--timings", metavar="FILE",
+                   help="with --ray: write per-frame timings (pytest-benchmark JSON)")
     r.add_argument("--device", help="OpenCL device: index, P:D, or part of a name "
                    "(default: $CLSHADE_DEVICE, else PoCL's CPU device)")
     r.add_argument("--explain", action="store_true",
@@ -118,8 +126,12 @@ def _frames(text: str) -> range:
 
 
 def frame_path(output: Path, frame: int) -> Path:
-    """OUT with its run of '#' replaced by the zero-padded frame, else OUT_0001.ext."""
+    """OUT with its run of '#' (or a printf field such as %05d) replaced by the zero-padded
+    frame, else OUT_0001.ext."""
     name = output.name
+    m = re.search(r"%0?\d*d", name)
+    if m:
+        return output.with_name(name[:m.start()] + m.group(0) % frame + name[m.end():])
     if "#" in name:
         start = name.index("#")
         end = start
@@ -163,8 +175,22 @@ def _render(args) -> int:
             raise SceneError(f"expected 1 .. {MAX_MOTION_SAMPLES} sub-frames, got "
                              f"{args.motion_blur_reference}", "--motion-blur-reference")
         motion_blur, method = args.motion_blur_reference, "reference"
-    scene = load_scene(args.scene if args.scene else scene_dir() / "demo.toml")
-    renderer = Renderer(device=args.device)
+    scene_file = args.scene if args.scene else scene_dir() / "demo.toml"
+    scene = load_scene(scene_file)
+    args.scene_file = str(scene_file)
+    if args.ray is not None:  # Ray's workers build their own renderers
+        from .batch import ray_module
+
+        if frames is None:
+            raise SceneError("--ray renders a frame range: give --frames A:B", "--ray")
+        if video:
+            raise SceneError("--ray writes numbered images, not a video", f"-o {output}")
+        if args.ray_workers is not None and args.ray_workers < 1:
+            raise SceneError(f"expected at least 1, got {args.ray_workers}", "--ray-workers")
+        ray_module()
+        renderer = None
+    else:
+        renderer = Renderer(device=args.device)
     overrides = dict(width=width, height=height, shading=args.shading,
                      supersample=args.supersample, srgb=args.srgb, cull=args.cull,
                      shadow_filter=args.shadow_filter, shadow_map_size=args.shadow_map_size,
@@ -181,6 +207,8 @@ def _render(args) -> int:
                 flag = "--motion-blur-reference"
             raise SceneError(exc.message, flag) from None
 
+    if args.ray is not None:
+        return _ray(args, scene, frames, output, video, overrides)
     if frames is not None:
         return _sequence(args, renderer, scene, render, frames, output, video)
     frame = render()
@@ -188,6 +216,33 @@ def _render(args) -> int:
     if args.explain:
         _explain(renderer, frame)
     print(f"wrote {output} ({frame.image.shape[1]}x{frame.image.shape[0]})")
+    return 0
+
+
+def _ray(args, scene, frames, output: Path, video: bool, overrides: dict) -> int:
+    from .batch import render_on_ray, write_timings
+
+    if args.time is not None:
+        raise SceneError("--frames sets each frame's time; leave --time out", "--time")
+    import dataclasses
+
+    # settings are checked here, once, rather than in every task
+    try:
+        dataclasses.replace(scene.render, **{k: v for k, v in overrides.items() if v is not None})
+    except SceneError as exc:
+        raise SceneError(exc.message, f"--{(exc.key or '').replace('_', '-')}") from None
+    fps = args.fps if args.fps is not None else scene.render.fps
+    paths = {f: frame_path(output, f) for f in frames}
+    summary = render_on_ray(args.scene_file, frames, paths, fps,
+                            {k: v for k, v in overrides.items() if v is not None},
+                            address=None if args.ray == "local" else args.ray,
+                            device=args.device, progress=True, workers=args.ray_workers)
+    if args.timings:
+        write_timings(summary, Path(args.timings), " ".join(sys.argv))
+    print(f"frames {frames[0]}..{frames[-1]}: {summary.line()}")
+    if summary.missing:
+        sys.stderr.write(f"clshade: frames missing: {summary.missing[:20]}\n")
+        return 1
     return 0
 
 

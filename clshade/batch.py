@@ -1,0 +1,152 @@
+"""Frame ranges on a Ray cluster: ``clshade render SCENE --frames A:B -o OUT --ray [ADDRESS]``.
+
+Each frame is a Ray task.  A worker process builds its OpenCL context and programs once (the
+Renderer is cached in the worker) and renders the frames it is given; every frame is written
+to a temporary file beside its output and renamed into place, so a file that exists is
+complete.  A rerun skips those; a task whose worker dies is submitted again (up to
+``retries`` times); the summary counts rendered, skipped and retried frames, and the exit
+status is non-zero when any frame is missing at the end.
+
+Fault injection for tests: with $CLSHADE_FAULT_KILL_FRAME=N and $CLSHADE_FAULT_MARKER=PATH,
+the first attempt at frame N (while PATH does not exist) creates PATH and kills its worker.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .errors import SceneError
+
+_WORKER: dict = {}  # per worker process: the Renderer and the scenes it loaded
+
+
+def ray_module():
+    try:
+        import ray
+    except ImportError:
+        raise SceneError("--ray needs Ray (pip install 'clshade[ray]' or pip install ray)",
+                         "--ray") from None
+    return ray
+
+
+def render_frame_file(scene_path: str, frame: int, t: float, out: str, overrides: dict,
+                      device: str | None) -> dict:
+    """Render frame ``frame`` (scene time t) of the scene file to ``out``; runs in a worker."""
+    from .cli import save_atomic
+    from .renderer import Renderer
+    from .scene_io import load_scene
+
+    kill = os.environ.get("CLSHADE_FAULT_KILL_FRAME")
+    marker = os.environ.get("CLSHADE_FAULT_MARKER")
+    if kill is not None and marker and int(kill) == frame and not Path(marker).exists():
+        Path(marker).write_text(str(os.getpid()))
+        os._exit(1)  # the worker dies mid-task
+    if "renderer" not in _WORKER:
+        _WORKER["renderer"] = Renderer(device=device)
+        _WORKER["scenes"] = {}
+    r = _WORKER["renderer"]
+    scenes = _WORKER["scenes"]
+    if scene_path not in scenes:
+        scenes[scene_path] = load_scene(scene_path)
+    t0 = time.perf_counter()
+    f = r.render_frame(scenes[scene_path], want_linear=False, time=t, **overrides)
+    ms = (time.perf_counter() - t0) * 1e3
+    save_atomic(f.image, Path(out))
+    return {"frame": frame, "ms": ms, "worker": f"{platform.node()}:{os.getpid()}",
+            "stages_ms": {s.name: round(s.ms, 3) for s in f.stages}}
+
+
+@dataclass
+class Summary:
+    rendered: int = 0
+    skipped: int = 0
+    retried: int = 0
+    missing: list[int] = field(default_factory=list)
+    timings: list[dict] = field(default_factory=list)
+
+    def line(self) -> str:
+        return (f"{self.rendered} rendered, {self.skipped} skipped (already complete), "
+                f"{self.retried} retried, {len(self.missing)} missing")
+
+
+def render_on_ray(scene_path: str | Path, frames, paths: dict[int, Path], fps: float,
+                  overrides: dict, address: str | None = None, device: str | None = None,
+                  retries: int = 3, progress: bool = True, workers: int | None = None
+                  ) -> Summary:
+    """Render ``frames`` (frame -> output path in ``paths``) at t = frame / fps on Ray; a local
+    cluster (``workers`` CPUs) when ``address`` is None."""
+    ray = ray_module()
+    started = False
+    if not ray.is_initialized():
+        env = {k: v for k, v in os.environ.items()
+               if k.startswith(("CLSHADE_", "OCL_", "POCL_", "PYOPENCL_"))}
+        ray.init(address=address, num_cpus=workers if address is None else None,
+                 include_dashboard=False, log_to_driver=False, logging_level="ERROR",
+                 runtime_env={"env_vars": env} if env else None)
+        started = True
+    task = ray.remote(max_retries=0, num_cpus=1)(render_frame_file)
+    summary = Summary()
+    todo = []
+    for f in frames:
+        if paths[f].exists():
+            summary.skipped += 1
+        else:
+            todo.append(f)
+    scene_path = str(Path(scene_path).resolve())
+
+    def submit(f):
+        return task.remote(scene_path, f, f / fps, str(paths[f]), overrides, device)
+
+    pending = {submit(f): (f, 0) for f in todo}
+    done = 0
+    try:
+        while pending:
+            ready, _ = ray.wait(list(pending), num_returns=1)
+            ref = ready[0]
+            f, attempt = pending.pop(ref)
+            try:
+                summary.timings.append(ray.get(ref))
+                summary.rendered += 1
+                done += 1
+            except (ray.exceptions.WorkerCrashedError, ray.exceptions.RayTaskError,
+                    ray.exceptions.NodeDiedError, ray.exceptions.ObjectLostError) as exc:
+                if isinstance(exc, ray.exceptions.RayTaskError) and isinstance(
+                        getattr(exc, "cause", None), SceneError):
+                    raise exc.cause from None  # bad input: the same on every retry
+                if attempt < retries:
+                    summary.retried += 1
+                    pending[submit(f)] = (f, attempt + 1)
+                else:
+                    done += 1
+            if progress:
+                n = len(todo)
+                bar = "#" * (24 * done // max(1, n))
+                sys.stderr.write(f"\r[{bar:<24}] {done}/{n} frames on Ray")
+                sys.stderr.flush()
+        if progress and todo:
+            sys.stderr.write("\n")
+    finally:
+        if started:
+            ray.shutdown()
+    summary.missing = [f for f in frames if not paths[f].exists()]
+    return summary
+
+
+def write_timings(summary: Summary, path: Path, command: str) -> None:
+    """Per-frame timings in pytest-benchmark's JSON layout (one 'benchmark' per frame)."""
+    benches = [{"name": f"frame_{t['frame']:05d}", "fullname": f"frame {t['frame']}",
+                "stats": {"median": t["ms"] / 1e3, "mean": t["ms"] / 1e3, "min": t["ms"] / 1e3,
+                          "max": t["ms"] / 1e3, "rounds": 1},
+                "extra_info": {"worker": t["worker"], "stages_ms": t["stages_ms"]}}
+               for t in sorted(summary.timings, key=lambda t: t["frame"])]
+    data = {"machine_info": {"node": platform.node(), "python": platform.python_version()},
+            "commit_info": {}, "command": command, "benchmarks": benches,
+            "summary": {"rendered": summary.rendered, "skipped": summary.skipped,
+                        "retried": summary.retried, "missing": summary.missing}}
+    path.write_text(json.dumps(data, indent=1))
