@@ -21,7 +21,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import SceneError
+from .errors import ClshadeError, SceneError
 
 _WORKER: dict = {}  # per worker process: the Renderer and the scenes it loaded
 
@@ -114,11 +114,13 @@ def render_on_ray(scene_path: str | Path, frames, paths: dict[int, Path], fps: f
                 summary.timings.append(ray.get(ref))
                 summary.rendered += 1
                 done += 1
-            except (ray.exceptions.WorkerCrashedError, ray.exceptions.RayTaskError,
-                    ray.exceptions.NodeDiedError, ray.exceptions.ObjectLostError) as exc:
-                if isinstance(exc, ray.exceptions.RayTaskError) and isinstance(
-                        getattr(exc, "cause", None), SceneError):
-                    raise exc.cause from None  # bad input: the same on every retry
+            except ray.exceptions.RayTaskError as exc:
+                cause = getattr(exc, "cause", None)
+                if isinstance(cause, ClshadeError):
+                    raise cause from None  # bad input or a bad shader: the same on any retry
+                raise
+            except (ray.exceptions.WorkerCrashedError, ray.exceptions.NodeDiedError,
+                    ray.exceptions.ObjectLostError):
                 if attempt < retries:
                     summary.retried += 1
                     pending[submit(f)] = (f, attempt + 1)

@@ -76,3 +76,18 @@ def test_printf_frame_patterns():
     assert frame_path(Path("out/frame_%05d.png"), 7).name == "frame_00007.png"
     assert frame_path(Path("out/f%d.png"), 12).name == "f12.png"
     assert frame_path(Path("out/shot.png"), 3).name == "shot_0003.png"
+
+
+@pytest.mark.skipif(not HAVE_RAY, reason="needs ray (pip install 'clshade[ray]')")
+def test_a_bad_shader_on_ray_is_one_clear_error(tmp_path):
+    bad = tmp_path / "bad.cl"
+    bad.write_text("float3 pixel_shader() { return nope; }\n")
+    scene = tmp_path / "s.toml"
+    scene.write_text((ROOT / "scenes" / "toon.toml").read_text().replace(
+        '"shaders/toon.cl"', f'"{bad}"'))
+    p = cli("render", scene, "--size", "32x24", "--frames", "0:1", "-o", tmp_path / "f.png",
+            "--ray", "--ray-workers", "1")
+    assert p.returncode == 2
+    err = [ln for ln in p.stderr.splitlines() if ln.startswith("clshade:")]
+    assert len(err) == 1 and "bad.cl:1" in err[0] and "nope" in err[0], p.stderr[-2000:]
+    assert not list(tmp_path.glob("f_*.png"))
