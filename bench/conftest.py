@@ -44,3 +44,9 @@ def renderer():
     import clshade
 
     return clshade.Renderer()
+
+
+def pytest_benchmark_update_json(config, benchmarks, output_json):
+    import sys
+
+    output_json["command"] = " ".join(["pytest", *sys.argv[1:]])
