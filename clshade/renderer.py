@@ -323,7 +323,7 @@ class Renderer:
         ev = {k: events[stage or k] for k in ("setup", "bin", "raster")}
         hm = {k: stage or k for k in ("setup", "bin", "raster")}
         tris = self._buffer(tris_name, 0)
-        cl, q, b = self._cl, self.queue, self._buffer
+        q, b = self.queue, self._buffer
         n = w * h
         # clipping and setup: count, scan, write
         nsetup = 0
@@ -353,9 +353,9 @@ class Renderer:
         tile_counts = b("tile_counts", 4 * ntiles)
         tile_offsets = b("tile_offsets", 4 * ntiles)
         tile_tris = b("tile_tris", 4)
+        clear = self._kernel("raster.cl", "clear_counts")
+        ev["bin"].append(clear(q, (ntiles,), None, tile_counts, np.uint32(ntiles)))
         if nsetup:
-            ev["bin"].append(cl.enqueue_fill_buffer(q, tile_counts, np.uint32(0), 0,
-                                                        4 * ntiles))
             k = self._kernel("raster.cl", "bin_count")
             ev["bin"].append(k(q, (nsetup, self._bin_split), None, setup, np.uint32(nsetup),
                                    np.int32(tiles_x), tile_counts))
@@ -375,9 +375,8 @@ class Renderer:
             k = self._kernel("raster.cl", "bin_write")
             ev["bin"].append(k(q, (nsetup, self._bin_split), None, setup, np.uint32(nsetup),
                                    np.int32(tiles_x), cursor, tile_tris))
-        else:
-            ev["bin"].append(cl.enqueue_fill_buffer(q, tile_counts, np.uint32(0), 0,
-                                                        4 * ntiles))
+        else:  # empty lists: every tile's offset 0 (read, though no entry is)
+            ev["bin"].append(clear(q, (ntiles,), None, tile_offsets, np.uint32(ntiles)))
 
         vis_depth, vis_id = b("vis_depth", 4 * n), b("vis_id", 4 * n)
         k = self._kernel("raster.cl", "fine_raster")

@@ -18,6 +18,7 @@
  *     ... of triangle i's bounding box (row-major), so one big triangle's thousands of tiles
  *     spread over `split` work-items (1 on a CPU, where each work-item is a loop anyway;
  *     256 on a GPU, where a lone work-item walking 10^5 tiles takes 100 ms).
+ *   clear_counts(counts, n)                             counts[0..n) = 0 (one per item)
  *   fine_raster(tris, tile_offsets, tile_counts, tile_tris, tiles_x, width, height,
  *               vis_depth, vis_id)
  * Buffers
@@ -61,6 +62,13 @@ inline bool touches_tile(const TriSetup t, const int tx, const int ty)
             BODY                                                                           \
         }                                                                                  \
     } while (0)
+
+__kernel void clear_counts(__global uint *counts, const uint n)
+{
+    const uint i = get_global_id(0);
+    if (i < n)
+        counts[i] = 0u;
+}
 
 __kernel void bin_count(__global const TriSetup *tris, const uint ntris, const int tiles_x,
                         volatile __global uint *tile_counts)
