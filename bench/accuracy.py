@@ -104,21 +104,11 @@ def shadow_errors(vis: np.ndarray, size=(320, 240)) -> dict:
     lit, grown by 3 pixels): the fraction whose lit/shadowed call (visibility > 0.5) differs
     from the point light's rays, and the mean absolute error against the area light."""
     ground, pv, av = shadow_truth(size)
-    region = _grow((pv < 0.5) | (av < 0.999), 3) & ground
+    region = ref.grow((pv < 0.5) | (av < 0.999), 3) & ground
     v = vis[..., 0] if vis.ndim == 3 else vis
     return {"mismatch_point": float(((v > 0.5) != (pv > 0.5))[region].mean()),
             "mae_area": float(np.abs(v - av)[region].mean())}
 
-
-def _grow(m: np.ndarray, n: int) -> np.ndarray:
-    for _ in range(n):
-        g = m.copy()
-        g[1:] |= m[:-1]
-        g[:-1] |= m[1:]
-        g[:, 1:] |= m[:, :-1]
-        g[:, :-1] |= m[:, 1:]
-        m = g
-    return m
 
 
 # ------------------------------------------------------------------ motion blur

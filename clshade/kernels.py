@@ -33,6 +33,7 @@ from .structs import (
     OBJECT_XFORM,
     SHADOW_FACE,
     TRI_SETUP,
+    mat4,
     pack_lights,
     pack_materials,
 )
@@ -67,12 +68,6 @@ def build(ctx, name: str, defines: dict | None = None):
 def entry_points(name: str) -> list[str]:
     """The ``__kernel`` functions defined in kernels/``name``."""
     return re.findall(r"__kernel\s+void\s+(\w+)", (kernel_dir() / name).read_text())
-
-
-def mat4(*matrices) -> np.ndarray:
-    """Row-major 4x4 matrices as float32[n, 16]: the layout of ``Mat4`` (clshade.h), for a
-    ``__global const Mat4 *`` argument."""
-    return np.stack([np.asarray(m, np.float64).reshape(16) for m in matrices]).astype(np.float32)
 
 
 def reprojection(frame_camera, start_camera, end_camera, aspect: float) -> np.ndarray:

@@ -20,6 +20,7 @@ from .programs import ProgramCache
 from .scene import RenderSettings, Scene
 from .shadows import filter_of, light_faces
 from .stages import MotionPlan, Stage, active_lights, blur_tile, motion_plan, plan
+from .structs import mat4
 
 CULL = {"none": 0, "back": 1, "front": 2}
 
@@ -83,12 +84,6 @@ def _f4(v) -> np.ndarray:
     a = np.zeros(4, np.float32)
     a[: len(v)] = v
     return a.view(ct.float4)[0]
-
-
-def _mats(*ms: np.ndarray) -> np.ndarray:
-    """Row-major 4x4 matrices as float32[n, 16], for a `__global const Mat4 *` argument
-    (clshade.h: four float4 rows; Oclgrind's uninitialised-value check misreads float16)."""
-    return np.stack([np.asarray(m, np.float64).reshape(16) for m in ms]).astype(np.float32)
 
 
 class Renderer:
@@ -458,7 +453,7 @@ class Renderer:
             k = self._kernel("vertex.cl", "transform_vertices", vdef, vins)
             events["vertex"].append(k(q, (nv,), None, b("positions", 0), b("normals", 0),
                                       b("vertex_obj", 0), b("xforms", 0),
-                                      self._upload("projection", _mats(proj)), eye_pos,
+                                      self._upload("projection", mat4(proj)), eye_pos,
                                       eye_nrm, clip, np.uint32(nv), t_now))
         pins = {"pixel_shader": st.pixel_shader} if st.pixel_shader else None
 
@@ -630,7 +625,7 @@ class Renderer:
                 k = self._kernel("vertex.cl", "transform_vertices", *self._vertex_shader(st))
                 ev.append(k(q, (nv,), None, b("positions", 0), b("normals", 0),
                             b("vertex_obj", 0), b("sm_xforms", 0),
-                            self._upload("sm_projection", _mats(f.proj)), sm_pos,
+                            self._upload("sm_projection", mat4(f.proj)), sm_pos,
                             sm_nrm, sm_clip, np.uint32(nv), np.float32(t_now)))
             self._rasterize(sm_clip, self._ncasters if nv else 0, f.width, f.height, "none",
                             events, host_ms, "caster_tris", s.name)

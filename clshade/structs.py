@@ -91,3 +91,9 @@ def pack_shadow_faces(face_lists, inv_view: np.ndarray):
         rec[i]["map"] = [off, f.width, f.height, 1 if f.ortho else 0]
         rec[i]["range"] = [f.near, f.far, f.texel_scale(), 0.0]
     return rec, spans
+
+
+def mat4(*matrices) -> np.ndarray:
+    """Row-major 4x4 matrices as float32[n, 16]: the layout of ``Mat4`` (clshade.h), for a
+    ``__global const Mat4 *`` argument."""
+    return np.stack([np.asarray(m, np.float64).reshape(16) for m in matrices]).astype(np.float32)

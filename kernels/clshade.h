@@ -2,7 +2,8 @@
  *
  * Kernel ABI version 2 (CHANGELOG.md).  Every struct is built from 16-byte vectors only, so
  * its size and member offsets are the same on every OpenCL device and in the numpy
- * structured dtypes that mirror it (clshade/structs.py; tests/test_structs.py checks both against the device).
+ * structured dtypes that mirror it (clshade/structs.py; tests/test_structs.py checks both
+ * against the device).
  *
  * Coordinate conventions
  *   eye space     right-handed, camera at the origin looking down -z, +y up (as OpenGL).
@@ -109,6 +110,24 @@ typedef struct {
     float4 bary1;  /* ... of vertex 1 */
     float4 bary2;  /* ... of vertex 2 */
 } TriSetup;
+
+/* Sample coordinates (x right, y down) of clip-space point c on a width x height grid; w is
+ * clamped to a small positive value, so a point behind the eye still gives finite numbers. */
+inline float2 clip_to_samples(const float4 c, const int width, const int height)
+{
+    const float w = fmax(c.w, 1e-6f);
+    return (float2)((c.x / w * 0.5f + 0.5f) * (float)width,
+                    (0.5f - c.y / w * 0.5f) * (float)height);
+}
+
+/* v shortened to at most vmax; a non-finite length gives 0. */
+inline float2 clamp_length(const float2 v, const float vmax)
+{
+    const float l = length(v);
+    if (!isfinite(l))
+        return (float2)(0.0f);
+    return l > vmax ? v * (vmax / l) : v;
+}
 
 /* Row-major 4x4 matrix times column vector. */
 inline float4 mat4_mul(const Mat4 m, const float4 v)

@@ -74,21 +74,6 @@ inline float3 bilinear(__global const float4 *color, __global const int *gb_obj,
     return mix(mix(a, b, ax), mix(c, d, ax), ay);
 }
 
-inline float2 ndc_to_samples(const float4 c, const int width, const int height)
-{
-    const float w = fmax(c.w, 1e-6f);
-    return (float2)((c.x / w * 0.5f + 0.5f) * (float)width,
-                    (0.5f - c.y / w * 0.5f) * (float)height);
-}
-
-inline float2 limit(const float2 v, const float vmax)
-{
-    const float l = length(v);
-    if (!isfinite(l))
-        return (float2)(0.0f);
-    return l > vmax ? v * (vmax / l) : v;
-}
-
 __kernel void camera_blur(__global const float4 *color, __global const int *gb_obj,
                           __global const float *gb_depth, const float4 background,
                           __global const Mat4 *reproject, const int width,
@@ -101,8 +86,9 @@ __kernel void camera_blur(__global const float4 *color, __global const int *gb_o
     /* excerpt: camera-blur */
     const float4 h = (float4)(p.x / (float)width * 2.0f - 1.0f, 1.0f - p.y / (float)height * 2.0f,
                               gb_depth[i], 1.0f);
-    const float2 v = limit(ndc_to_samples(mat4_mul(reproject[1], h), width, height)
-                           - ndc_to_samples(mat4_mul(reproject[0], h), width, height), vmax);
+    const float2 v = clamp_length(clip_to_samples(mat4_mul(reproject[1], h), width, height)
+                                  - clip_to_samples(mat4_mul(reproject[0], h), width, height),
+                                  vmax);
     float3 sum = (float3)(0.0f);
     for (int k = 0; k < samples; ++k) {
         const float t = samples > 1 ? (float)k / (float)(samples - 1) - 0.5f : 0.0f;
@@ -116,7 +102,7 @@ __kernel void camera_blur(__global const float4 *color, __global const int *gb_o
 
 inline float2 half_velocity(__global const float2 *gb_vel, const int i, const float tile)
 {
-    return limit(0.5f * gb_vel[i], tile);
+    return clamp_length(0.5f * gb_vel[i], tile);
 }
 
 __kernel void tile_max(__global const float2 *gb_vel, const int width, const int height,

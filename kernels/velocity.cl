@@ -33,8 +33,6 @@
  */
 #include "edges.h"
 
-#define MIN_W 1e-6f
-
 __kernel void motion_vertices(__global const float4 *positions, __global const uint *vertex_obj,
                               __global const ObjectMotion *motions,
                               __global float4 *clip_start, __global float4 *clip_end,
@@ -47,22 +45,6 @@ __kernel void motion_vertices(__global const float4 *positions, __global const u
     const float4 p = (float4)(positions[i].xyz, 1.0f);
     clip_start[i] = mat4_mul(m.clip_start, p);
     clip_end[i] = mat4_mul(m.clip_end, p);
-}
-
-/* sample coordinates of a clip-space point (y down), w clamped positive */
-inline float2 to_samples(const float4 c, const int width, const int height)
-{
-    const float w = fmax(c.w, MIN_W);
-    return (float2)((c.x / w * 0.5f + 0.5f) * (float)width,
-                    (0.5f - c.y / w * 0.5f) * (float)height);
-}
-
-inline float2 clamp_length(const float2 v, const float vmax)
-{
-    const float l = length(v);
-    if (!isfinite(l))
-        return (float2)(0.0f);
-    return l > vmax ? v * (vmax / l) : v;
 }
 
 __kernel void build_velocity(__global const uint *vis_id, __global const TriSetup *tris,
@@ -90,6 +72,7 @@ __kernel void build_velocity(__global const uint *vis_id, __global const TriSetu
         cs = b.x * clip_start[s.x] + b.y * clip_start[s.y] + b.z * clip_start[s.z];
         ce = b.x * clip_end[s.x] + b.y * clip_end[s.y] + b.z * clip_end[s.z];
     }
-    gb_vel[i] = clamp_length(to_samples(ce, width, height) - to_samples(cs, width, height), vmax);
+    gb_vel[i] = clamp_length(clip_to_samples(ce, width, height)
+                             - clip_to_samples(cs, width, height), vmax);
     /* end excerpt */
 }

@@ -40,6 +40,18 @@ def coverage(s: np.ndarray, width: int, height: int) -> np.ndarray:
     return inside
 
 
+def grow(mask: np.ndarray, n: int) -> np.ndarray:
+    """``mask`` dilated by ``n`` pixels (4-neighbourhood, n times)."""
+    for _ in range(n):
+        g = mask.copy()
+        g[1:] |= mask[:-1]
+        g[:-1] |= mask[1:]
+        g[:, 1:] |= mask[:, :-1]
+        g[:, :-1] |= mask[:, 1:]
+        mask = g
+    return mask
+
+
 def coverage_counts(clip, tris, width, height):
     """Per pixel, how many of the triangles cover it; and the lowest-index owner."""
     s = snap(np.asarray(clip), width, height)

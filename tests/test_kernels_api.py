@@ -63,19 +63,13 @@ def test_reference_page_is_current():
     assert f"Kernel ABI version {K.ABI_VERSION}" in text
 
 
-def test_python_example_matches_clshade_bit_for_bit(tmp_path):
-    out = tmp_path / "blur.png"
-    p = subprocess.run([sys.executable, str(ROOT / "examples" / "python" / "camera_blur.py"),
-                        str(out)], capture_output=True, text=True, timeout=300, cwd=tmp_path)
+@pytest.mark.parametrize("example,says", [
+    ("camera_blur.py", "bit for bit equal to clshade's frame: True"),
+    ("pcf_shading.py", "bit for bit equal to clshade's samples: True")])
+def test_python_examples_match_clshade_bit_for_bit(tmp_path, example, says):
+    out = tmp_path / "out.png"
+    p = subprocess.run([sys.executable, str(ROOT / "examples" / "python" / example), str(out)],
+                       capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert p.returncode == 0, (p.stdout + p.stderr)[-2000:]
-    assert "bit for bit equal to clshade's frame: True" in p.stdout
-    assert out.is_file()
-
-
-def test_pcf_example_matches_clshade_bit_for_bit(tmp_path):
-    out = tmp_path / "pcf.png"
-    p = subprocess.run([sys.executable, str(ROOT / "examples" / "python" / "pcf_shading.py"),
-                        str(out)], capture_output=True, text=True, timeout=300, cwd=tmp_path)
-    assert p.returncode == 0, (p.stdout + p.stderr)[-2000:]
-    assert "bit for bit equal to clshade's samples: True" in p.stdout
+    assert says in p.stdout
     assert out.is_file()

@@ -5,6 +5,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+import reference as ref
 
 import clshade
 from clshade.motion import Exposure
@@ -233,14 +234,7 @@ def swept_mask(renderer, scene, n=33, grow=2):
     m = np.zeros((H, W), bool)
     for t in np.linspace(ex.start, ex.end, n):
         m |= renderer.gbuffer(scene.at(t), motion_blur=0).object == ball
-    for _ in range(grow):
-        g = m.copy()
-        g[1:] |= m[:-1]
-        g[:-1] |= m[1:]
-        g[:, 1:] |= m[:, :-1]
-        g[:, :-1] |= m[:, 1:]
-        m = g
-    return m
+    return ref.grow(m, grow)
 
 
 def test_moving_object_velocity_method_beats_the_thesis(renderer, object_moving):

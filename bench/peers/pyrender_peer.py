@@ -29,19 +29,13 @@ import pyrender  # noqa: E402
 import trimesh  # noqa: E402
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", ".."))
+from clshade.mathutil import look_at  # noqa: E402  (numpy only)
 from clshade.scene_io import load_scene  # noqa: E402  (numpy + trimesh only, no OpenCL)
 
 
 def pose(eye, target, up):
-    eye, target, up = (np.asarray(v, float) for v in (eye, target, up))
-    f = target - eye
-    f /= np.linalg.norm(f)
-    s = np.cross(f, up)
-    s /= np.linalg.norm(s)
-    u = np.cross(s, f)
-    m = np.eye(4)
-    m[:3, 0], m[:3, 1], m[:3, 2], m[:3, 3] = s, u, -f, eye
-    return m
+    """Camera-to-world: the inverse of clshade's look_at (the view matrix)."""
+    return np.linalg.inv(look_at(eye, target, up))
 
 
 def light_pose(position, direction):
