@@ -117,6 +117,10 @@ class Renderer:
         self.work_group: int | None = None
         #: binning work-items per triangle (raster.cl): 1 on a CPU, 256 on a GPU
         self._bin_split = 1 if self.device.type & cl.device_type.CPU else 256
+        # Oclgrind's uninitialised-value check keeps a freed buffer's shadow memory for the
+        # next buffer that takes its slot, so a larger one reads as unwritten past the old
+        # size.  Under Oclgrind outgrown buffers are kept, not freed (tests only).
+        self._outgrown = [] if self.device.platform.name == "Oclgrind" else None
         self._kernels: dict = {}
         self._buffers: dict = {}
         self._geometry_key = None
@@ -240,7 +244,10 @@ class Renderer:
                               f"device's largest allocation ({limit:.0f} MiB); "
                               "render smaller or with less supersampling")
         if buf is not None:
-            buf.release()
+            if self._outgrown is None:
+                buf.release()
+            else:
+                self._outgrown.append(buf)
         try:
             buf = self._cl.Buffer(self.ctx, self._cl.mem_flags.READ_WRITE, nbytes)
         except self._cl.Error as exc:
@@ -629,9 +636,10 @@ class Renderer:
                             sm_nrm, sm_clip, np.uint32(nv), np.float32(t_now)))
             self._rasterize(sm_clip, self._ncasters if nv else 0, f.width, f.height, "none",
                             events, host_ms, "caster_tris", s.name)
-            ev.append(self._cl.enqueue_copy(q, atlas, self._buffers["vis_depth"],
-                                            byte_count=4 * f.width * f.height,
-                                            dst_offset=4 * off))
+            npix = f.width * f.height
+            k = self._kernel("raster.cl", "place_map")
+            ev.append(k(q, (npix,), None, self._buffers["vis_depth"], atlas, np.uint32(off),
+                        np.uint32(npix)))
         return info, plan_faces
 
     def _read_shadow_maps(self, plan_faces) -> list[ShadowMap]:

@@ -19,6 +19,9 @@
  *     spread over `split` work-items (1 on a CPU, where each work-item is a loop anyway;
  *     256 on a GPU, where a lone work-item walking 10^5 tiles takes 100 ms).
  *   clear_counts(counts, n)                             counts[0..n) = 0 (one per item)
+ *   place_map(vis_depth, atlas, offset, n)              atlas[offset + i] = vis_depth[i],
+ *     i < n: a shadow map's depth into its place in the atlas (shadow.h).  A kernel, not
+ *     clEnqueueCopyBuffer, so that Oclgrind's uninitialised-value check follows the copy.
  *   fine_raster(tris, tile_offsets, tile_counts, tile_tris, tiles_x, width, height,
  *               vis_depth, vis_id)
  * Buffers
@@ -68,6 +71,14 @@ __kernel void clear_counts(__global uint *counts, const uint n)
     const uint i = get_global_id(0);
     if (i < n)
         counts[i] = 0u;
+}
+
+__kernel void place_map(__global const float *vis_depth, __global float *atlas,
+                        const uint offset, const uint n)
+{
+    const uint i = get_global_id(0);
+    if (i < n)
+        atlas[offset + i] = vis_depth[i];
 }
 
 __kernel void bin_count(__global const TriSetup *tris, const uint ntris, const int tiles_x,

@@ -83,7 +83,8 @@ inline float sm_ndc(const ShadowFace f, const float d)
 }
 
 /* Vogel disk taps: tap i at radius sqrt((i + 0.5) / n), angle i * golden angle + rot.  The
- * angle advances by a fixed rotation, so a filter costs one sincos per pixel, not per tap. */
+ * angle advances by a fixed rotation, so a filter costs one sine and one cosine per pixel, not
+ * per tap. */
 #define VOGEL_COS_G (-0.73736888f) /* cos(golden angle) */
 #define VOGEL_SIN_G 0.67549029f    /* sin(golden angle) */
 
@@ -104,8 +105,7 @@ inline float disk_filter(__global const float *atlas, const ShadowFace f, const 
                          const float radius, const float rot, const int n)
 {
     float lit = 0.0f;
-    float cs;
-    float sn = sincos(rot, &cs);
+    float cs = cos(rot), sn = sin(rot); /* not sincos: see docs/precision.md */
     for (int i = 0; i < n; ++i) {
         const float r = radius * sqrt(((float)i + 0.5f) / (float)n);
         const float ox = r * cs, oy = r * sn;
@@ -203,8 +203,7 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
                                1.0f, PCSS_MAX_RADIUS);
     float sum = 0.0f;
     int found = 0;
-    float cs;
-    float sn = sincos(rot, &cs);
+    float cs = cos(rot), sn = sin(rot); /* not sincos: see docs/precision.md */
     for (int i = 0; i < PCSS_SEARCH_TAPS; ++i) {
         const float r = search * sqrt(((float)i + 0.5f) / (float)PCSS_SEARCH_TAPS);
         const float ox = r * cs, oy = r * sn;
