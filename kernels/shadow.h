@@ -88,17 +88,27 @@ inline float sm_ndc(const ShadowFace f, const float d)
 #define VOGEL_COS_G (-0.73736888f) /* cos(golden angle) */
 #define VOGEL_SIN_G 0.67549029f    /* sin(golden angle) */
 
-/* A receiver's tangent plane in one face: linear depth `d` at map position (x, y), changing by
- * `g` per texel step (receiver-plane depth bias, Isidoro 2006), so each offset tap compares
- * against the receiver's own plane there instead of its centre's depth. */
+/* A receiver's tangent plane in one face (receiver-plane depth bias, Isidoro 2006): its biased
+ * depth `z` in the map's z_ndc at map position (x, y), changing by `g` per texel step, so each
+ * offset tap compares against the receiver's own plane there instead of its centre's depth.
+ * A plane's z_ndc is an affine function of map position under a perspective projection as
+ * under an orthographic one (z_ndc is affine in 1/w, and 1/w is affine across a projected
+ * plane), so a tap's depth is one multiply-add away, exact for flat receivers. */
 typedef struct {
-    float x, y, d;
+    float x, y, z;
     float2 g;
 } Receiver;
 
-inline float rp_z(const ShadowFace f, const Receiver r, const float ox, const float oy)
+inline float rp_z(const Receiver r, const float ox, const float oy)
 {
-    return sm_ndc(f, r.d + r.g.x * ox + r.g.y * oy);
+    return r.z + r.g.x * ox + r.g.y * oy;
+}
+
+/* d z_ndc / d linear depth at linear depth d (negative: reversed z) */
+inline float sm_ndc_slope(const ShadowFace f, const float d)
+{
+    const float n = f.range.x, fa = f.range.y;
+    return f.map.w ? -1.0f / (fa - n) : -n * fa / (fmax(d * d, 1e-30f) * (fa - n));
 }
 
 inline float disk_filter(__global const float *atlas, const ShadowFace f, const Receiver rc,
@@ -109,7 +119,7 @@ inline float disk_filter(__global const float *atlas, const ShadowFace f, const 
     for (int i = 0; i < n; ++i) {
         const float r = radius * sqrt(((float)i + 0.5f) / (float)n);
         const float ox = r * cs, oy = r * sn;
-        lit += sm_tap(atlas, f.map, rc.x + ox, rc.y + oy, rp_z(f, rc, ox, oy));
+        lit += sm_tap(atlas, f.map, rc.x + ox, rc.y + oy, rp_z(rc, ox, oy));
         const float c2 = cs * VOGEL_COS_G - sn * VOGEL_SIN_G;
         sn = sn * VOGEL_COS_G + cs * VOGEL_SIN_G;
         cs = c2;
@@ -117,13 +127,13 @@ inline float disk_filter(__global const float *atlas, const ShadowFace f, const 
     return lit / (float)n;
 }
 
-/* map x, y (texels) and linear depth of eye-space point p in face f */
-inline float3 face_point(const ShadowFace f, const float3 p)
+/* map x, y (texels), linear depth and z_ndc of eye-space point p in face f */
+inline float4 face_point(const ShadowFace f, const float3 p)
 {
     const float4 c = mat4_mul(f.eye_to_clip, (float4)(p, 1.0f));
-    return (float3)((c.x / c.w * 0.5f + 0.5f) * (float)f.map.y,
+    return (float4)((c.x / c.w * 0.5f + 0.5f) * (float)f.map.y,
                     (0.5f - c.y / c.w * 0.5f) * (float)f.map.z,
-                    f.map.w ? sm_linear(f, c.z) : c.w);
+                    f.map.w ? sm_linear(f, c.z) : c.w, c.z / c.w);
 }
 
 /* Visibility of light l (0 shadowed .. 1 lit) at eye-space P with unit normal N, L the unit
@@ -151,36 +161,39 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
     const float ndl = clamp(dot(N, L), 0.0f, 1.0f);
     const float tan_t = fmin(sqrt(1.0f - ndl * ndl) / fmax(ndl, 1e-4f), 10.0f);
     const float3 Q = P + N * (l.shadow.z * texel);  /* moved along the normal */
-    const float3 q = face_point(f, Q);
-    Receiver rc = {q.x, q.y, q.z - texel * (l.shadow.x + l.shadow.y * tan_t), (float2)(0.0f)};
+    const float4 q = face_point(f, Q);
+    const float d = q.z - texel * (l.shadow.x + l.shadow.y * tan_t);  /* biased, linear */
+    Receiver rc = {q.x, q.y, sm_ndc(f, d), (float2)(0.0f)};
     /* end excerpt */
 #if SHADOW_FILTER != 0
     {
-        /* two tangent directions through the face give the plane's depth per texel step */
+        /* two tangent directions through the face give the plane's z_ndc per texel step */
         const float3 t1 = normalize(cross(N, fabs(N.x) < 0.9f ? (float3)(1.0f, 0.0f, 0.0f)
                                                                : (float3)(0.0f, 1.0f, 0.0f)));
-        const float3 a = face_point(f, Q + t1 * texel) - q;
-        const float3 b = face_point(f, Q + cross(N, t1) * texel) - q;
+        const float4 a = face_point(f, Q + t1 * texel) - q;
+        const float4 b = face_point(f, Q + cross(N, t1) * texel) - q;
         const float det = a.x * b.y - a.y * b.x;
         if (fabs(det) > 1e-6f) {
-            float2 g = (float2)(a.z * b.y - a.y * b.z, a.x * b.z - a.z * b.x) / det;
-            const float gl = length(g), cap = 10.0f * texel;  /* tan(theta) <= 10, as above */
+            float2 g = (float2)(a.w * b.y - a.y * b.w, a.x * b.w - a.w * b.x) / det;
+            /* tan(theta) <= 10, as above: at most 10 texels of linear depth per texel */
+            const float gl = length(g), cap = 10.0f * texel * fabs(sm_ndc_slope(f, d));
             rc.g = gl > cap ? g * (cap / gl) : g;
         }
     }
 #endif
-    const float x = rc.x, y = rc.y, d = q.z;
+    const float x = rc.x, y = rc.y;
 #if SHADOW_FILTER == 0
-    return sm_tap(atlas, f.map, x, y, rp_z(f, rc, 0.0f, 0.0f));
+    return sm_tap(atlas, f.map, x, y, rp_z(rc, 0.0f, 0.0f));
 /* excerpt: pcf-grid */
 #elif SHADOW_FILTER == 1
+    /* tap (i, j) is at offset (i - (K-1)/2, j - (K-1)/2): texel (x0 + i, y0 + j) */
+    const float o0 = -0.5f * (SHADOW_TAPS - 1);
+    const int x0 = (int)floor(x + o0), y0 = (int)floor(y + o0);
     float lit = 0.0f;
     for (int j = 0; j < SHADOW_TAPS; ++j)
-        for (int i = 0; i < SHADOW_TAPS; ++i) {
-            const float ox = (float)i - 0.5f * (SHADOW_TAPS - 1);
-            const float oy = (float)j - 0.5f * (SHADOW_TAPS - 1);
-            lit += sm_tap(atlas, f.map, x + ox, y + oy, rp_z(f, rc, ox, oy));
-        }
+        for (int i = 0; i < SHADOW_TAPS; ++i)
+            lit += sm_fetch(atlas, f.map, x0 + i, y0 + j)
+                   <= rp_z(rc, o0 + (float)i, o0 + (float)j) ? 1.0f : 0.0f;
     return lit / (float)(SHADOW_TAPS * SHADOW_TAPS);
 /* end excerpt */
 #elif SHADOW_FILTER == 2
@@ -189,7 +202,7 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
         for (int i = 0; i < SHADOW_TAPS; ++i) {
             const float ox = (float)i - 0.5f * (SHADOW_TAPS - 1);
             const float oy = (float)j - 0.5f * (SHADOW_TAPS - 1);
-            lit += sm_bilinear(atlas, f.map, x + ox, y + oy, rp_z(f, rc, ox, oy));
+            lit += sm_bilinear(atlas, f.map, x + ox, y + oy, rp_z(rc, ox, oy));
         }
     return lit / (float)(SHADOW_TAPS * SHADOW_TAPS);
 #elif SHADOW_FILTER == 3
@@ -199,8 +212,8 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
      * a diameter in world units (perspective) or tan(angular diameter) (orthographic). */
     const float ls = l.shadow.w;
     /* blockers up to 4x nearer the light than the receiver (perspective) are searched for */
-    const float search = clamp(f.map.w ? 0.5f * (d - f.range.x) * ls / texel : 1.5f * ls / texel,
-                               1.0f, PCSS_MAX_RADIUS);
+    const float search = clamp(f.map.w ? 0.5f * (q.z - f.range.x) * ls / texel
+                                        : 1.5f * ls / texel, 1.0f, PCSS_MAX_RADIUS);
     float sum = 0.0f;
     int found = 0;
     float cs = cos(rot), sn = sin(rot); /* not sincos: see docs/precision.md */
@@ -208,7 +221,7 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
         const float r = search * sqrt(((float)i + 0.5f) / (float)PCSS_SEARCH_TAPS);
         const float ox = r * cs, oy = r * sn;
         const float z = sm_fetch(atlas, f.map, (int)floor(x + ox), (int)floor(y + oy));
-        if (z > rp_z(f, rc, ox, oy)) {
+        if (z > rp_z(rc, ox, oy)) {
             sum += sm_linear(f, z);
             ++found;
         }
@@ -219,7 +232,7 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
     if (found == 0)
         return 1.0f;
     const float db = sum / (float)found;
-    const float penumbra = f.map.w ? (d - db) * ls : (d - db) * ls / fmax(db, 1e-30f);
+    const float penumbra = f.map.w ? (q.z - db) * ls : (q.z - db) * ls / fmax(db, 1e-30f);
     const float radius = clamp(0.5f * penumbra / texel, 1.0f, PCSS_MAX_RADIUS);
     return disk_filter(atlas, f, rc, radius, rot, SHADOW_TAPS);
 #endif
