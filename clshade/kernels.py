@@ -48,6 +48,9 @@ STRUCTS = {"Light": LIGHT, "Material": MATERIAL, "ObjectXform": OBJECT_XFORM,
            "ObjectMotion": OBJECT_MOTION, "ShadowFace": SHADOW_FACE, "TriSetup": TRI_SETUP}
 
 
+_ENTRY = re.compile(r"__kernel\s+(?:__attribute__\(\(.*?\)\)\s+)?void\s+(\w+)")
+
+
 def files() -> list[str]:
     """The kernel sources and headers, by name (``vertex.cl``, ``clshade.h``, ...)."""
     d = kernel_dir()
@@ -67,7 +70,7 @@ def build(ctx, name: str, defines: dict | None = None):
 
 def entry_points(name: str) -> list[str]:
     """The ``__kernel`` functions defined in kernels/``name``."""
-    return re.findall(r"__kernel\s+void\s+(\w+)", (kernel_dir() / name).read_text())
+    return _ENTRY.findall((kernel_dir() / name).read_text())
 
 
 def reprojection(frame_camera, start_camera, end_camera, aspect: float) -> np.ndarray:

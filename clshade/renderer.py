@@ -117,6 +117,12 @@ class Renderer:
         self.work_group: int | None = None
         #: binning work-items per triangle (raster.cl): 1 on a CPU, 256 on a GPU
         self._bin_split = 1 if self.device.type & cl.device_type.CPU else 256
+        #: prefix sums of the rasteriser's counts on the device (scan.cl) rather than on the
+        #: host: on a GPU only the totals travel; on a CPU the host's cumsum is as fast
+        self.device_scan = not self.device.type & cl.device_type.CPU
+        #: fine-raster work-items per 8x8 tile (raster.cl): 1 on a CPU, 8 (a row each) on a GPU
+        self._raster_split = 1 if self.device.type & cl.device_type.CPU else 8
+        self._scan_group = 256  # work-group size of scan.cl (SCAN_GROUP)
         # Oclgrind's uninitialised-value check keeps a freed buffer's shadow memory for the
         # next buffer that takes its slot, so a larger one reads as unwritten past the old
         # size.  Under Oclgrind outgrown buffers are kept, not freed (tests only).
@@ -257,10 +263,12 @@ class Renderer:
         return buf
 
     def _upload(self, name: str, array: np.ndarray):
+        """Copy ``array`` into the buffer ``name`` without waiting (pyopencl keeps the array
+        alive until the copy is done; the queue is in order, so kernels see it)."""
         a = np.ascontiguousarray(array)
         buf = self._buffer(name, a.nbytes)
         if a.nbytes:
-            self._cl.enqueue_copy(self.queue, buf, a)
+            self._cl.enqueue_copy(self.queue, buf, a, is_blocking=False)
         return buf
 
     def _read(self, buf, dtype, count: int) -> np.ndarray:
@@ -335,14 +343,8 @@ class Renderer:
             k = self._kernel("setup.cl", "count_triangles")
             ev["setup"].append(k(q, (nt,), None, clip, tris, np.uint32(nt),
                                      np.int32(w), np.int32(h), cull, counts))
-            q.finish()  # what is queued before belongs to earlier stages' times
-            t0 = time.perf_counter()
-            c = self._read(counts, np.uint32, nt)
-            offsets = np.zeros(nt, np.uint32)
-            np.cumsum(c[:-1], out=offsets[1:])
-            nsetup = int(c.sum(dtype=np.uint64))
-            self._upload("tri_offsets", offsets)
-            host_ms[hm["setup"]] += (time.perf_counter() - t0) * 1e3
+            _, nsetup = self._exclusive_scan(counts, nt, "tri_offsets", ev["setup"], host_ms,
+                                             hm["setup"])
         setup = b("setup", structs.TRI_SETUP.itemsize * nsetup)
         if nsetup:
             k = self._kernel("setup.cl", "setup_triangles")
@@ -361,18 +363,14 @@ class Renderer:
             k = self._kernel("raster.cl", "bin_count")
             ev["bin"].append(k(q, (nsetup, self._bin_split), None, setup, np.uint32(nsetup),
                                    np.int32(tiles_x), tile_counts))
-            q.finish()
-            t0 = time.perf_counter()
-            tc = self._read(tile_counts, np.uint32, ntiles)
-            toff = np.zeros(ntiles, np.uint32)
-            np.cumsum(tc[:-1], out=toff[1:])
-            total = int(tc.sum(dtype=np.uint64))
+            tile_offsets, total = self._exclusive_scan(tile_counts, ntiles, "tile_offsets",
+                                                       ev["bin"], host_ms, hm["bin"])
             if total >= 2**32:
                 raise DeviceError(f"{total} triangle-tile pairs overflow the bin lists; "
                                   "render smaller or with fewer triangles")
-            self._upload("tile_offsets", toff)
-            cursor = self._upload("tile_cursor", toff)
-            host_ms[hm["bin"]] += (time.perf_counter() - t0) * 1e3
+            cursor = b("tile_cursor", 4 * ntiles)
+            ev["bin"].append(self._cl.enqueue_copy(q, cursor, tile_offsets,
+                                                   byte_count=4 * ntiles))
             tile_tris = b("tile_tris", 4 * total)
             k = self._kernel("raster.cl", "bin_write")
             ev["bin"].append(k(q, (nsetup, self._bin_split), None, setup, np.uint32(nsetup),
@@ -382,10 +380,48 @@ class Renderer:
 
         vis_depth, vis_id = b("vis_depth", 4 * n), b("vis_id", 4 * n)
         k = self._kernel("raster.cl", "fine_raster")
-        ev["raster"].append(k(q, (ntiles,), self._local(ntiles), setup, tile_offsets, tile_counts,
-                                  tile_tris, np.int32(tiles_x), np.int32(w), np.int32(h),
-                                  vis_depth, vis_id))
+        split = self._raster_split
+        local = (self._local(ntiles)[0], 1) if self._local(ntiles) else None
+        ev["raster"].append(k(q, (ntiles, split), local, setup, tile_offsets, tile_counts,
+                              tile_tris, np.int32(tiles_x), np.int32(w), np.int32(h),
+                              vis_depth, vis_id))
         return setup, vis_id, nsetup
+
+    def _exclusive_scan(self, counts, n: int, name: str, events: list, host_ms: dict,
+                        stage: str):
+        """Exclusive prefix sums of the uint ``counts[0..n)`` into the buffer ``name``; returns
+        it and the total (an int, read back: the host sizes the next buffer by it)."""
+        q, b = self.queue, self._buffer
+        out = b(name, 4 * n)
+        if not self.device_scan:
+            q.finish()  # what is queued before belongs to earlier stages' times
+            t0 = time.perf_counter()
+            c = self._read(counts, np.uint32, n)
+            offsets = np.zeros(n, np.uint32)
+            np.cumsum(c[:-1], out=offsets[1:])
+            self._cl.enqueue_copy(q, out, offsets)
+            host_ms[stage] += (time.perf_counter() - t0) * 1e3
+            return out, int(c.sum(dtype=np.uint64))
+        g = self._scan_group
+        defines = {"SCAN_GROUP": g}
+
+        def scan(src, m, dst, entry, add_entry, level):
+            blocks = -(-m // (4 * g))
+            sums = b(f"scan_sums{level}", 8 * blocks)
+            k = self._kernel("scan.cl", entry, defines)
+            events.append(k(q, (g * blocks,), (g,), src, np.uint32(m), dst, sums))
+            if blocks == 1:
+                return sums
+            offsets = b(f"scan_offsets{level}", 8 * blocks)
+            total = scan(sums, blocks, offsets, "scan_sums", "add_sum_offsets", level + 1)
+            k = self._kernel("scan.cl", add_entry, defines)
+            events.append(k(q, (m,), None, dst, np.uint32(m), offsets))
+            return total
+
+        total_buf = scan(counts, n, out, "scan_counts", "add_offsets", 0)
+        total = np.zeros(1, np.uint64)
+        self._cl.enqueue_copy(q, total, total_buf)
+        return out, int(total[0])
 
     def rasterize(self, clip: np.ndarray, triangles: np.ndarray, width: int, height: int,
                   cull: str = "none") -> tuple[np.ndarray, np.ndarray]:
@@ -528,9 +564,13 @@ class Renderer:
             tile = blur_tile(w, h)
             tx, ty = -(-w // tile), -(-h // tile)
             tmax, nmax = b("tile_max", 8 * tx * ty), b("neighbor_max", 8 * tx * ty)
+            rows = b("tile_rows", 8 * tx * h)
+            k = self._kernel("motion.cl", "tile_max_rows")
+            events["tiles"].append(k(q, (tx * h,), None, gb_vel, np.int32(w), np.int32(h),
+                                     np.int32(tile), np.int32(tx), rows))
             k = self._kernel("motion.cl", "tile_max")
-            events["tiles"].append(k(q, (tx * ty,), None, gb_vel, np.int32(w), np.int32(h),
-                                     np.int32(tile), np.int32(tx), tmax))
+            events["tiles"].append(k(q, (tx * ty,), None, rows, np.int32(h), np.int32(tile),
+                                     np.int32(tx), tmax))
             k = self._kernel("motion.cl", "neighbor_max")
             events["tiles"].append(k(q, (tx * ty,), None, tmax, np.int32(tx), np.int32(ty),
                                      nmax))

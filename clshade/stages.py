@@ -213,7 +213,7 @@ def plan(scene: Scene, settings: RenderSettings, motion: MotionPlan | None = Non
                             f"{', '.join(what)}; {span}"))
     if mp.method == "velocity":
         k = blur_tile(w, h)
-        stages.append(Stage("tiles", "motion.cl", ("tile_max", "neighbor_max"),
+        stages.append(Stage("tiles", "motion.cl", ("tile_max_rows", "tile_max", "neighbor_max"),
                             f"{-(-w // k)}x{-(-h // k)} tiles of {k}x{k}"))
         stages.append(Stage("blur", "motion.cl", ("pack_samples", "reconstruct"),
                             f"tile-max reconstruction (McGuire 2012), coverage-weighted, "

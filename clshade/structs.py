@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-ABI_VERSION = 2
+ABI_VERSION = 3
 
 _v4 = (np.float32, 4)
 LIGHT = np.dtype([("position", *_v4), ("direction", *_v4), ("ambient", *_v4),

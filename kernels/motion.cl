@@ -23,7 +23,10 @@
  *
  * Kernels tile_max, neighbor_max, reconstruct — McGuire et al. 2012, with velocities V as the
  * half-displacement over the exposure (velocity.cl's value / 2), clamped to `tile` samples:
- *   tile_max      one work-item per tile x tile block: the longest V in it
+ *   tile_max_rows one work-item per sample row of each tile column: the longest V of the
+ *                 row's `tile` samples in that column (rows: float2[height * tiles_x])
+ *   tile_max      one work-item per tile x tile block: the longest of its rows' maxima, the
+ *                 longest V in it (two passes, so a 4K frame has 10^5 work-items, not 2000)
  *   neighbor_max  one work-item per tile: the longest tile_max of its 3 x 3 neighbourhood,
  *                 the dominant motion that can reach any sample of the tile
  *   reconstruct   one work-item per sample: where the neighbourhood moves less than half a
@@ -45,6 +48,7 @@
  *   gb_vel      float2[N]   velocity.cl
  *   gb_pos      float4[N]   eye-space position (gbuffer.cl); its -z is the linear depth
  *   far         float       the linear depth given to samples with no surface
+ *   rows        float2[height * tiles_x]  tile_max_rows output, tile_max input
  *   tmax, nmax  float2[tiles]  tile_max / neighbor_max outputs
  *   packed      float4[N], speed float[N]   pack_samples outputs, reconstruct inputs
  *   out         float4[N]   out: blurred colour, w = 1
@@ -105,22 +109,41 @@ inline float2 half_velocity(__global const float2 *gb_vel, const int i, const fl
     return clamp_length(0.5f * gb_vel[i], tile);
 }
 
-__kernel void tile_max(__global const float2 *gb_vel, const int width, const int height,
-                       const int tile, const int tiles_x, __global float2 *tmax)
+__kernel void tile_max_rows(__global const float2 *gb_vel, const int width, const int height,
+                            const int tile, const int tiles_x, __global float2 *rows)
 {
-    const int t = get_global_id(0);
-    const int x0 = (t % tiles_x) * tile, y0 = (t / tiles_x) * tile;
+    const int i = get_global_id(0);
+    const int y = i / tiles_x, x0 = (i % tiles_x) * tile;
+    if (y >= height)
+        return;
     float2 best = (float2)(0.0f);
     float bl = 0.0f;
-    for (int y = y0; y < min(y0 + tile, height); ++y)
-        for (int x = x0; x < min(x0 + tile, width); ++x) {
-            const float2 v = half_velocity(gb_vel, y * width + x, (float)tile);
-            const float l = dot(v, v);
-            if (l > bl) {
-                bl = l;
-                best = v;
-            }
+    for (int x = x0; x < min(x0 + tile, width); ++x) {
+        const float2 v = half_velocity(gb_vel, y * width + x, (float)tile);
+        const float l = dot(v, v);
+        if (l > bl) {  /* the first longest, left to right */
+            bl = l;
+            best = v;
         }
+    }
+    rows[i] = best;
+}
+
+__kernel void tile_max(__global const float2 *rows, const int height, const int tile,
+                       const int tiles_x, __global float2 *tmax)
+{
+    const int t = get_global_id(0);
+    const int tx = t % tiles_x, y0 = (t / tiles_x) * tile;
+    float2 best = (float2)(0.0f);
+    float bl = 0.0f;
+    for (int y = y0; y < min(y0 + tile, height); ++y) {
+        const float2 v = rows[y * tiles_x + tx];
+        const float l = dot(v, v);
+        if (l > bl) {  /* the first longest, top to bottom: row-major first over the tile */
+            bl = l;
+            best = v;
+        }
+    }
     tmax[t] = best;
 }
 

@@ -24,6 +24,10 @@
  *     clEnqueueCopyBuffer, so that Oclgrind's uninitialised-value check follows the copy.
  *   fine_raster(tris, tile_offsets, tile_counts, tile_tris, tiles_x, width, height,
  *               vis_depth, vis_id)
+ *     2-D: (tiles, split), split 1, 2, 4 or 8.  Work-item (t, k) keeps the nearest triangle of
+ *     rows k, k + split, ... of tile t: one work-item per tile on a CPU (each row an 8-wide
+ *     vector), one per row on a GPU (a 1024^2 shadow map has only 16384 tiles, too few
+ *     work-items to fill one).
  * Buffers
  *   tris          TriSetup[ntris]    setup.cl
  *   tile_counts   uint[tiles]        number of triangles binned into each tile
@@ -115,6 +119,7 @@ __kernel void fine_raster(__global const TriSetup *tris, __global const uint *ti
                           __global float *vis_depth, __global uint *vis_id)
 {
     const int tile = get_global_id(0);
+    const int row0 = get_global_id(1), split = get_global_size(1);
     const int tx = tile % tiles_x, ty = tile / tiles_x;
     const int ox = tx * TILE_SIZE, oy = ty * TILE_SIZE;
     if (oy >= height)
@@ -122,7 +127,7 @@ __kernel void fine_raster(__global const TriSetup *tris, __global const uint *ti
 
     float8 best_d[TILE_SIZE];
     uint8 best_i[TILE_SIZE];
-    for (int r = 0; r < TILE_SIZE; ++r) {
+    for (int r = row0; r < TILE_SIZE; r += split) {
         best_d[r] = (float8)(-1.0f);
         best_i[r] = (uint8)(NO_TRIANGLE);
     }
@@ -133,10 +138,13 @@ __kernel void fine_raster(__global const TriSetup *tris, __global const uint *ti
         const uint id = tile_tris[first + k];
         const TriSetup t = tris[id];
         const Edges g = edges_at(t, ox, oy);
-        const int r0 = max(0, t.bbox.y - oy), r1 = min(TILE_SIZE - 1, t.bbox.w - oy);
+        const int r1 = min(TILE_SIZE - 1, t.bbox.w - oy);
+        int r0 = max(0, t.bbox.y - oy);
+        if (split > 1)  /* the first of this item's rows at or after r0 */
+            r0 += (row0 - r0 % split + split) % split;
         const float inv_area = t.depth.w;
         /* excerpt: fine-raster-row */
-        for (int r = r0; r <= r1; ++r) {
+        for (int r = r0; r <= r1; r += split) {
             const long rowy = (long)r * SUBPIXEL_ONE;
             const long8 e0 = g.e[0] + g.dx[0] * rowy - g.dy[0] * col;
             const long8 e1 = g.e[1] + g.dx[1] * rowy - g.dy[1] * col;
@@ -156,7 +164,14 @@ __kernel void fine_raster(__global const TriSetup *tris, __global const uint *ti
         /* end excerpt */
     }
 
-    for (int r = 0; r < TILE_SIZE; ++r) {
+    if (ox + TILE_SIZE <= width && oy + TILE_SIZE <= height) {  /* a whole tile: rows */
+        for (int r = row0; r < TILE_SIZE; r += split) {
+            vstore8(best_d[r], 0, vis_depth + (oy + r) * width + ox);
+            vstore8(best_i[r], 0, vis_id + (oy + r) * width + ox);
+        }
+        return;
+    }
+    for (int r = row0; r < TILE_SIZE; r += split) {
         const int y = oy + r;
         if (y >= height)
             break;

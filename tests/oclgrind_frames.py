@@ -11,7 +11,7 @@ W, H = 24, 16
 MAT = clshade.Material(diffuse=(0.7, 0.6, 0.5), specular=(0.5, 0.5, 0.5), shininess=16.0)
 
 
-def scene(**render):
+def scene(segments=8, **render):
     settings = dict(width=W, height=H, shadow_map_size=16)
     settings.update(render)
     return clshade.Scene(
@@ -29,7 +29,7 @@ def scene(**render):
             clshade.Object(mesh=clshade.cube(), translate=(0.0, 0.5, 0.0), material=MAT,
                            motion=clshade.Motion(velocity=(20.0, 0.0, 0.0),
                                                  spin=(0.0, 90.0, 0.0))),
-            clshade.Object(mesh=clshade.sphere(0.4, segments=8, rings=4),
+            clshade.Object(mesh=clshade.sphere(0.4, segments=segments, rings=segments // 2),
                            translate=(-1.0, 0.4, 0.5), material=MAT),
             clshade.Object(mesh=clshade.plane(size=6.0), material=MAT),
         ])
@@ -43,6 +43,12 @@ def main() -> None:
              supersample=2, srgb=True)
     r.render(s, shading="gouraud", shadow_filter="hard")
     r.render(s, shading="flat", shadow_filter="hard")
+    # a GPU's paths: prefix sums on the device (blocks of 16, so three levels run), binning
+    # and fine raster split over several work-items per triangle and tile
+    g = clshade.Renderer()
+    g.device_scan, g._scan_group, g._bin_split, g._raster_split = True, 4, 3, 8
+    g.render(scene(segments=20), shadow_filter="pcf:2", motion_blur=4)
+    r._kernels.update(g._kernels)
     print("device:", r.device_entry.label)
     print("kernels:")
     for entry in sorted({k[1] for k in r._kernels}):

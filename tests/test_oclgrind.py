@@ -46,10 +46,9 @@ def _under_oclgrind(args, **env):
 
 
 def _entry_points() -> set[str]:
-    names = set()
-    for f in (ROOT / "kernels").glob("*.cl"):
-        names |= set(re.findall(r"__kernel\s+void\s+(\w+)", f.read_text()))
-    return names
+    import clshade.kernels as K
+
+    return {e for f in K.files() if f.endswith(".cl") for e in K.entry_points(f)}
 
 
 @pytest.mark.parametrize("check", ["bounds-races", "uninitialised"])

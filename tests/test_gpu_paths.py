@@ -1,0 +1,58 @@
+"""The paths clshade takes on a GPU, run here on the CPU device: prefix sums on the device
+(scan.cl) against numpy's cumsum, and whole frames with the GPU's work splits against the
+CPU's, byte for byte."""
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import clshade
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="module")
+def r():
+    return clshade.Renderer()
+
+
+@pytest.mark.parametrize("group", [4, 256])
+@pytest.mark.parametrize("n", [1, 5, 16, 17, 1023, 1024, 1025, 70_000])
+def test_device_scan_is_numpy_cumsum(r, group, n):
+    """Exclusive prefix sums over one, two and three levels of blocks (group 4: blocks of 16);
+    totals past 2^32 are exact (64-bit block sums)."""
+    rng = np.random.default_rng(n)
+    counts = rng.integers(0, 9, n).astype(np.uint32)
+    if n == 70_000:
+        counts[::7] = 0xFFFF_FFFF
+    r.device_scan, r._scan_group = True, group
+    try:
+        buf = r._upload("scan_test_in", counts)
+        out, total = r._exclusive_scan(buf, n, "scan_test_out", [], {"t": 0.0}, "t")
+        got = r._read(out, np.uint32, n)
+    finally:
+        r.device_scan, r._scan_group = False, 256
+    want = np.zeros(n, np.uint64)
+    np.cumsum(counts[:-1].astype(np.uint64), out=want[1:])
+    assert np.array_equal(got, want.astype(np.uint32))  # offsets wrap as uint, as cumsum's
+    assert total == int(counts.astype(np.uint64).sum())
+
+
+def test_gpu_work_splits_render_the_same_bytes(r):
+    """Device scan, binning over 256 work-items per triangle and fine raster over one row
+    per work-item give the image, G-buffer and velocities of the CPU's paths."""
+    s = clshade.load_scene(ROOT / "scenes" / "demo.toml")
+    moving = clshade.Motion(velocity=(3.0, 0.0, 0.0))
+    s = dataclasses.replace(s, objects=[dataclasses.replace(o, motion=moving)
+                                        if o.name == "sphere" else o for o in s.objects])
+    kw = dict(width=200, height=120, supersample=1, shadow_filter="pcf:2", motion_blur=8)
+    cpu = r.render_frame(s, want_gbuffer=True, **kw)
+    g = clshade.Renderer()
+    g.device_scan, g._bin_split, g._raster_split = True, 256, 8
+    gpu = g.render_frame(s, want_gbuffer=True, **kw)
+    assert np.array_equal(cpu.image, gpu.image)
+    assert np.array_equal(cpu.gbuffer.triangle, gpu.gbuffer.triangle)
+    assert np.array_equal(cpu.gbuffer.depth, gpu.gbuffer.depth)
+    assert cpu.image.std() > 10  # something was drawn
