@@ -1,6 +1,8 @@
 """The issue's targets as benchmarks: the full frame (Phong, 8 lights, two of them casting
 shadows with 8x8 PCF, 16-sample motion blur) from scenes/motion.toml with six more point
-lights, at 640x360 and 3840x2160 (the GPU target: under 5 ms), 8-bit image read back."""
+lights, at 640x360 and 3840x2160 (the GPU target: under 5 ms), 8-bit image read back: into a
+new numpy array each frame ("new"), or into one page-locked array from Renderer.host_array()
+reused frame after frame ("host_array", what a program rendering a sequence would do)."""
 
 import dataclasses
 from pathlib import Path
@@ -25,11 +27,14 @@ def full_scene():
     return dataclasses.replace(s, lights=lights)
 
 
+@pytest.mark.parametrize("into", ["new", "host_array"])
 @pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
-def test_full_frame(benchmark, renderer, full_scene, size):
+def test_full_frame(benchmark, renderer, full_scene, size, into):
     kw = dict(width=size[0], height=size[1], supersample=1, shadow_filter="pcf:8",
               motion_blur=16)
+    if into == "host_array":
+        kw["out"] = renderer.host_array((size[1], size[0], 3))
     renderer.render(full_scene, **kw)
     benchmark(renderer.render, full_scene, **kw)
-    benchmark.extra_info.update(target="full frame", stages_ms={
+    benchmark.extra_info.update(target="full frame", read_into=into, stages_ms={
         s.name: round(s.ms, 3) for s in renderer.stages})

@@ -43,6 +43,15 @@ class Mesh:
         for name, a in (("positions", p), ("normals", n), ("faces", f.astype(np.uint32))):
             a.setflags(write=False)
             object.__setattr__(self, name, a)
+        # the arrays are read-only, so the bounds are computed once (renderers ask per frame)
+        b = (np.stack([p.min(0), p.max(0)]).astype(float) if len(p) else np.zeros((2, 3)))
+        b.setflags(write=False)
+        object.__setattr__(self, "_bounds", b)
+
+    @property
+    def bounds(self) -> np.ndarray:
+        """(2, 3) [min, max] of the positions, in the mesh's own frame (zeros if empty)."""
+        return self._bounds
 
     @property
     def triangle_count(self) -> int:

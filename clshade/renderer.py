@@ -150,11 +150,28 @@ class Renderer:
 
     # ------------------------------------------------------------------ public rendering
 
-    def render(self, scene: Scene, **overrides) -> np.ndarray:
+    def render(self, scene: Scene, out: np.ndarray | None = None, **overrides) -> np.ndarray:
         """The image as (H, W, 3) uint8.  Overrides: any [render] setting (width, height,
         shading, supersample, srgb, background, cull, shadow_*, time, motion_blur, shutter,
-        fps, motion_blur_method)."""
-        return self.render_frame(scene, want_linear=False, **overrides).image
+        fps, motion_blur_method).
+
+        ``out``: an (H, W, 3) uint8 C-contiguous array to read the image into (and return)
+        instead of a new one; from host_array() it is page-locked, which a GPU copies into
+        about four times as fast as into ordinary memory."""
+        return self.render_frame(scene, want_linear=False, out=out, **overrides).image
+
+    def host_array(self, shape, dtype=np.uint8) -> np.ndarray:
+        """A numpy array in host memory the device can copy into directly (an OpenCL buffer
+        allocated with ALLOC_HOST_PTR and mapped: page-locked on GPU drivers), e.g. for
+        render(out=...) over many frames.  It stays valid while the array lives."""
+        cl = self._cl
+        shape = tuple(int(v) for v in np.atleast_1d(shape))
+        nbytes = int(np.prod(shape)) * np.dtype(dtype).itemsize
+        buf = cl.Buffer(self.ctx, cl.mem_flags.READ_WRITE | cl.mem_flags.ALLOC_HOST_PTR,
+                        max(nbytes, 1))
+        arr, _ = cl.enqueue_map_buffer(self.queue, buf, cl.map_flags.READ | cl.map_flags.WRITE,
+                                       0, shape, dtype, is_blocking=True)
+        return arr
 
     def render_float(self, scene: Scene, **overrides) -> np.ndarray:
         """The image as (H, W, 3) float32 in [0, 1], before rounding to 8 bits."""
@@ -178,17 +195,27 @@ class Renderer:
 
     def render_frame(self, scene: Scene, want_gbuffer: bool = False,
                      want_shadow_maps: bool = False, want_velocity: bool = False,
-                     want_linear: bool = True, **overrides) -> Frame:
+                     want_linear: bool = True, out: np.ndarray | None = None,
+                     **overrides) -> Frame:
         """Render one frame; the image, its float values, the stages that ran, and the
         buffers asked for."""
         st = self.settings(scene, **overrides)
+        if out is not None and (not isinstance(out, np.ndarray) or out.dtype != np.uint8
+                                or out.shape != (st.height, st.width, 3)
+                                or not out.flags.c_contiguous or not out.flags.writeable):
+            raise ValueError(f"out must be a writeable C-contiguous ({st.height}, {st.width}, 3)"
+                             f" uint8 array, got {getattr(out, 'dtype', type(out).__name__)} "
+                             f"{getattr(out, 'shape', '')}")
         mp = motion_plan(scene, st, want_velocity)
         stages = plan(scene, st, mp)
         if mp.method == "reference":
             frame = self._reference(scene, st, mp, stages, want_gbuffer, want_shadow_maps)
+            if out is not None:
+                out[...] = frame.image
+                frame.image = out
         else:
             frame = self._run(scene.at(mp.render_time), st, stages, want_gbuffer,
-                              want_shadow_maps, mp, scene, want_linear, mp.render_time)
+                              want_shadow_maps, mp, scene, want_linear, mp.render_time, out)
         self.stages = stages
         return frame
 
@@ -463,7 +490,7 @@ class Renderer:
     def _run(self, scene: Scene, st: RenderSettings, stages: list[Stage],
              want_gbuffer: bool, want_shadow_maps: bool = False, mp: MotionPlan | None = None,
              source: Scene | None = None, want_linear: bool = True,
-             time_s: float | None = None) -> Frame:
+             time_s: float | None = None, out: np.ndarray | None = None) -> Frame:
         """One frame of the still ``scene``; ``mp`` and ``source`` (the scene with its
         motion) drive the velocity and blur stages."""
         q = self.queue
@@ -599,7 +626,11 @@ class Renderer:
                                    np.int32(composited), np.int32(ss),
                                    np.int32(1 if st.srgb else 0), np.int32(st.width), out_f,
                                    out_u8))
-        img = self._read(out_u8, np.uint8, 3 * no).reshape(st.height, st.width, 3)
+        if out is None:
+            img = self._read(out_u8, np.uint8, 3 * no).reshape(st.height, st.width, 3)
+        else:
+            self._cl.enqueue_copy(q, out, out_u8)
+            img = out
         lin = (self._read(out_f, np.float32, 3 * no).reshape(st.height, st.width, 3)
                if want_linear else None)
         gbuf = None

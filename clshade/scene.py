@@ -312,17 +312,28 @@ class Object:
 
     def world_bounds(self) -> np.ndarray:
         """(2, 3) world-space axis-aligned bounds [min, max] (zeros for an empty mesh)."""
-        p = self.mesh.positions
-        if len(p) == 0:
-            return np.zeros((2, 3))
-        lo, hi = p.min(0).astype(float), p.max(0).astype(float)
-        corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                            for z in (lo[2], hi[2])])
-        w = (self.model_matrix() @ corners.T).T[:, :3]
-        return np.stack([w.min(0), w.max(0)])
+        cached = self.__dict__.get("_world_bounds")
+        if cached is not None:
+            return cached
+        if len(self.mesh.positions) == 0:
+            b = np.zeros((2, 3))
+        else:
+            lo, hi = self.mesh.bounds
+            corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                                for z in (lo[2], hi[2])])
+            w = (self.model_matrix() @ corners.T).T[:, :3]
+            b = np.stack([w.min(0), w.max(0)])
+        b.setflags(write=False)
+        object.__setattr__(self, "_world_bounds", b)  # an Object never changes: keep it
+        return b
 
     def model_matrix(self) -> np.ndarray:
-        return mu.translate(self.translate) @ mu.rotate_xyz(self.rotate) @ mu.scale(self.scale)
+        m = self.__dict__.get("_model_matrix")
+        if m is None:
+            m = mu.translate(self.translate) @ mu.rotate_xyz(self.rotate) @ mu.scale(self.scale)
+            m.setflags(write=False)
+            object.__setattr__(self, "_model_matrix", m)
+        return m
 
     def at(self, t: float) -> Object:
         """This object as it is at time t, still."""

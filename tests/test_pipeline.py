@@ -22,6 +22,25 @@ def test_render_twice_gives_identical_bytes(renderer):
     assert fresh.tobytes() == a.tobytes()
 
 
+def test_render_into_a_host_array(renderer):
+    """render(out=...) reads the image into the caller's array, page-locked or not, and
+    returns it; the bytes are those of a plain render, also for the sub-frame reference."""
+    scene = clshade.load_scene(SCENE)
+    kw = dict(width=160, height=90)
+    want = renderer.render(scene, **kw)
+    pinned = renderer.host_array((90, 160, 3))
+    assert renderer.render(scene, out=pinned, **kw) is pinned
+    assert np.array_equal(pinned, want)
+    plain = np.zeros((90, 160, 3), np.uint8)
+    ref = dict(kw, motion_blur=2, motion_blur_method="reference")
+    assert renderer.render(scene, out=plain, **ref) is plain
+    assert np.array_equal(plain, renderer.render(scene, **ref))
+    for bad in (np.zeros((90, 160, 3), np.float32), np.zeros((90, 161, 3), np.uint8),
+                np.zeros((90, 160, 3), np.uint8)[:, ::-1], [[0]]):
+        with pytest.raises(ValueError, match=r"out must be a writeable C-contiguous \(90, 160"):
+            renderer.render(scene, out=bad, **kw)
+
+
 def _rss_kib() -> int:
     with open("/proc/self/statm") as f:
         return int(f.read().split()[1]) * resource.getpagesize() // 1024
