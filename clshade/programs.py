@@ -161,3 +161,42 @@ class ProgramCache:
 
     def __len__(self) -> int:
         return len(self._programs)
+
+
+# OpenCL C scalar types of kernel arguments -> numpy dtypes (vector types by name, below)
+_SCALARS = {"char": "int8", "uchar": "uint8", "short": "int16", "ushort": "uint16",
+            "int": "int32", "uint": "uint32", "long": "int64", "ulong": "uint64",
+            "float": "float32", "double": "float64"}
+_SIGNATURE = re.compile(r"__kernel\s+(?:__attribute__\(\(.*?\)\)\s+)?void\s+(\w+)\s*\(([^)]*)\)",
+                        re.S)
+
+
+def scalar_arg_dtypes(source: str, entry: str) -> list | None:
+    """For pyopencl's Kernel.set_scalar_arg_dtypes: per argument of ``entry`` in ``source``,
+    None for a pointer, else the numpy dtype of its by-value type (None overall if a type is
+    not known).  With them set a launch packs its scalars directly: about 5 us on a CPU
+    instead of 50-100 us for numpy scalars passed without them."""
+    import numpy as np
+    import pyopencl.cltypes as ct
+
+    for name, params in _SIGNATURE.findall(source):
+        if name != entry:
+            continue
+        out = []
+        for p in params.split(","):
+            p = re.sub(r"/\*.*?\*/", " ", p, flags=re.S).strip()
+            if not p:
+                continue
+            if "*" in p or re.search(r"\b__(?:global|local|constant)\b|\bimage\w*_t\b", p):
+                out.append(None)
+                continue
+            words = [w for w in re.findall(r"\w+", p) if w not in ("const", "__private")]
+            t = words[0] if len(words) >= 2 else ""
+            if t in _SCALARS:
+                out.append(np.dtype(_SCALARS[t]))
+            elif hasattr(ct, t):  # float4, int2, ...
+                out.append(getattr(ct, t))
+            else:
+                return None
+        return out
+    return None

@@ -253,12 +253,16 @@ class Renderer:
 
     def _kernel(self, name: str, entry: str, defines: dict | None = None,
                 inserts: dict | None = None):
-        from .programs import _fingerprint
+        from .paths import kernel_dir
+        from .programs import _fingerprint, scalar_arg_dtypes
 
         key = (name, entry, tuple(sorted((defines or {}).items())), _fingerprint(inserts))
         if key not in self._kernels:
-            self._kernels[key] = self._cl.Kernel(self.programs.get(name, defines, inserts),
-                                                 entry)
+            k = self._cl.Kernel(self.programs.get(name, defines, inserts), entry)
+            dtypes = scalar_arg_dtypes((kernel_dir() / name).read_text(), entry)
+            if dtypes is not None:
+                k.set_scalar_arg_dtypes(dtypes)  # scalars packed directly: a cheap launch
+            self._kernels[key] = k
         return self._kernels[key]
 
     def _local(self, n: int):
@@ -567,7 +571,8 @@ class Renderer:
         if mp is not None and (mp.velocity or mp.method == "camera"):
             from .kernels import reprojection
 
-            a, e = source.at(mp.exposure.start), source.at(mp.exposure.end)
+            a = mp.start_scene or source.at(mp.exposure.start)
+            e = mp.end_scene or source.at(mp.exposure.end)
             vp_a, vp_e = proj @ a.camera.view(), proj @ e.camera.view()
             reproject = self._upload("reproject", reprojection(scene.camera, a.camera,
                                                                e.camera, st.width / st.height))

@@ -171,7 +171,12 @@ class Camera:
             raise SceneError("up is parallel to the view direction", "up")
 
     def view(self) -> np.ndarray:
-        return mu.look_at(self.position, self.target, self.up)
+        v = self.__dict__.get("_view")
+        if v is None:  # a Camera never changes: its view matrix is computed once
+            v = mu.look_at(self.position, self.target, self.up)
+            v.setflags(write=False)
+            object.__setattr__(self, "_view", v)
+        return v
 
     def at(self, t: float) -> Camera:
         """This camera as it is at time t, still."""

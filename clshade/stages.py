@@ -101,6 +101,9 @@ class MotionPlan:
     exposure: Exposure
     camera_moves: bool = False
     moving: tuple[int, ...] = ()
+    #: the scene at the exposure's start and end (None when nothing is animated)
+    start_scene: Scene | None = field(default=None, repr=False, compare=False)
+    end_scene: Scene | None = field(default=None, repr=False, compare=False)
 
     @property
     def anything_moves(self) -> bool:
@@ -118,6 +121,7 @@ def motion_plan(scene: Scene, settings: RenderSettings, want_velocity: bool = Fa
     velocities are asked for."""
     ex = settings.exposure
     camera_moves, moving = False, ()
+    a = b = None
     if scene.animated and ex.length > 0.0:
         a, b = scene.at(ex.start), scene.at(ex.end)
         camera_moves = _differs(a.camera.view(), b.camera.view())
@@ -133,7 +137,7 @@ def motion_plan(scene: Scene, settings: RenderSettings, want_velocity: bool = Fa
     if method == "camera" and not camera_moves:
         method = None  # the thesis's method sees only the camera: nothing to blur
     return MotionPlan(method, method == "velocity" or want_velocity, render_time, ex,
-                      camera_moves, moving)
+                      camera_moves, moving, a, b)
 
 
 def blur_tile(w: int, h: int) -> int:

@@ -73,3 +73,25 @@ def test_python_examples_match_clshade_bit_for_bit(tmp_path, example, says):
     assert p.returncode == 0, (p.stdout + p.stderr)[-2000:]
     assert says in p.stdout
     assert out.is_file()
+
+
+def test_every_kernel_has_its_scalar_argument_types(renderer):
+    """The renderer sets each kernel's scalar argument dtypes (a launch then packs scalars
+    directly); the types parsed from the source cover every argument of every kernel, and
+    its pointers and by-value arguments are where the device says they are."""
+    from clshade.paths import kernel_dir
+    from clshade.programs import scalar_arg_dtypes
+
+    for f in K.files():
+        if not f.endswith(".cl"):
+            continue
+        prg = K.build(renderer.ctx, f)
+        for entry in K.entry_points(f):
+            dtypes = scalar_arg_dtypes((kernel_dir() / f).read_text(), entry)
+            k = cl.Kernel(prg, entry)
+            assert dtypes is not None and len(dtypes) == k.num_args, (f, entry)
+            k.set_scalar_arg_dtypes(dtypes)
+    assert scalar_arg_dtypes("__kernel void k(__global float *a, const int n, Foo f) {}",
+                             "k") is None  # an unknown by-value type: left to pyopencl
+    assert scalar_arg_dtypes("__kernel void k(const uint n, __local float *t) {}", "k") == [
+        np.dtype(np.uint32), None]
