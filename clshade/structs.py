@@ -14,7 +14,7 @@ LIGHT = np.dtype([("position", *_v4), ("direction", *_v4), ("ambient", *_v4),
                   ("diffuse", *_v4), ("specular", *_v4), ("attenuation", *_v4),
                   ("spot", *_v4), ("shadow", *_v4), ("kind", np.int32, 4)])
 SHADOW_FACE = np.dtype([("eye_to_clip", np.float32, 16), ("map", np.int32, 4), ("range", *_v4),
-                        ("reserved0", *_v4), ("reserved1", *_v4)])
+                        ("plane_to_clip", np.float32, 16)])
 MATERIAL = np.dtype([("ambient", *_v4), ("diffuse", *_v4), ("specular", *_v4),
                      ("emission", *_v4), ("params", *_v4)])
 OBJECT_XFORM = np.dtype([("modelview", np.float32, 16), ("normal", np.float32, 16)])
@@ -87,7 +87,9 @@ def pack_shadow_faces(face_lists, inv_view: np.ndarray):
             offset += f.width * f.height
     rec = np.zeros(max(1, len(flat)), SHADOW_FACE)
     for i, (f, off) in enumerate(flat):
-        rec[i]["eye_to_clip"] = (f.proj @ f.view @ inv_view).reshape(16)
+        m = f.proj @ f.view @ inv_view
+        rec[i]["eye_to_clip"] = m.reshape(16)
+        rec[i]["plane_to_clip"] = np.linalg.inv(m).T.reshape(16)  # planes go by M^-T
         rec[i]["map"] = [off, f.width, f.height, 1 if f.ortho else 0]
         rec[i]["range"] = [f.near, f.far, f.texel_scale(), 0.0]
     return rec, spans

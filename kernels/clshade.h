@@ -86,7 +86,7 @@ typedef struct {
     Mat4 clip_end;       /* ... at its end (the camera's projection x view x model then) */
 } ObjectMotion;
 
-/* One face of a light's shadow map.  128 bytes.  Maps are float z_ndc (reversed: 1 near,
+/* One face of a light's shadow map.  160 bytes.  Maps are float z_ndc (reversed: 1 near,
  * 0 far; -1 where nothing was drawn) stored row-major, one after another, in one atlas. */
 typedef struct {
     Mat4 eye_to_clip;     /* camera eye space -> this face's clip space */
@@ -94,8 +94,8 @@ typedef struct {
                              w: 1 if orthographic, 0 if perspective */
     float4 range;         /* x: near, y: far (the face's linear depth range); z: world size of a
                              texel, per unit of depth (perspective) or absolute (orthographic) */
-    float4 reserved0;
-    float4 reserved1;
+    Mat4 plane_to_clip;   /* the inverse transpose of eye_to_clip: takes an eye-space plane
+                             (a, b, c, d), a x + b y + c z + d = 0, to the face's clip space */
 } ShadowFace;
 
 /* One rasterisable triangle after clipping and setup.  128 bytes.

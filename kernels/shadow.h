@@ -167,14 +167,12 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
     /* end excerpt */
 #if SHADOW_FILTER != 0
     {
-        /* two tangent directions through the face give the plane's z_ndc per texel step */
-        const float3 t1 = normalize(cross(N, fabs(N.x) < 0.9f ? (float3)(1.0f, 0.0f, 0.0f)
-                                                               : (float3)(0.0f, 1.0f, 0.0f)));
-        const float4 a = face_point(f, Q + t1 * texel) - q;
-        const float4 b = face_point(f, Q + cross(N, t1) * texel) - q;
-        const float det = a.x * b.y - a.y * b.x;
-        if (fabs(det) > 1e-6f) {
-            float2 g = (float2)(a.w * b.y - a.y * b.w, a.x * b.w - a.w * b.x) / det;
+        /* The receiver's plane through Q in the face's clip space, p.x X + p.y Y + p.z Z +
+         * p.w W = 0, is z_ndc = -(p.x x_ndc + p.y y_ndc + p.w) / p.z: its z_ndc per texel
+         * step, with x_ndc = 2 x / width - 1 and y_ndc = 1 - 2 y / height. */
+        const float4 p = mat4_mul(f.plane_to_clip, (float4)(N, -dot(N, Q)));
+        if (fabs(p.z) > 1e-30f) {
+            float2 g = (float2)(-2.0f * p.x / (float)f.map.y, 2.0f * p.y / (float)f.map.z) / p.z;
             /* tan(theta) <= 10, as above: at most 10 texels of linear depth per texel */
             const float gl = length(g), cap = 10.0f * texel * fabs(sm_ndc_slope(f, d));
             rc.g = gl > cap ? g * (cap / gl) : g;

@@ -31,8 +31,7 @@ __kernel void probe(__global uint *out)
     out[i++] = OFF(ObjectMotion, clip_start); out[i++] = OFF(ObjectMotion, clip_end);
     out[i++] = sizeof(ShadowFace);
     out[i++] = OFF(ShadowFace, eye_to_clip); out[i++] = OFF(ShadowFace, map);
-    out[i++] = OFF(ShadowFace, range); out[i++] = OFF(ShadowFace, reserved0);
-    out[i++] = OFF(ShadowFace, reserved1);
+    out[i++] = OFF(ShadowFace, range); out[i++] = OFF(ShadowFace, plane_to_clip);
     out[i++] = sizeof(TriSetup);
     out[i++] = OFF(TriSetup, xy01); out[i++] = OFF(TriSetup, xy2f);
     out[i++] = OFF(TriSetup, bbox); out[i++] = OFF(TriSetup, depth);
