@@ -506,6 +506,9 @@ class Renderer:
         events: dict[str, list] = {s.name: [] for s in stages}
         host_ms: dict[str, float] = {s.name: 0.0 for s in stages}
 
+        # Everything the frame uploads goes first, before any kernel: a GPU driver may copy
+        # from ordinary host memory only once the queue has reached the copy, so an upload
+        # between kernels would wait for them.
         nv, nt = self._geometry(scene)
         view = scene.camera.view()
         proj = scene.camera.projection(st.width / st.height)
@@ -513,22 +516,36 @@ class Renderer:
         lights = active_lights(scene)
         t_now = np.float32(st.time if time_s is None else time_s)
         vdef, vins = self._vertex_shader(st)
-        face_info, shadow_maps = self._shadow_passes(scene, st, stages, view, nv, events,
-                                                     host_ms, t_now)
+        face_info, shadow_maps = self._shadow_plan(scene, st, stages, view)
         self._upload("lights", structs.pack_lights(lights, view, face_info))
         mats = structs.pack_materials([o.material for o in scene.objects])
         self._upload("materials", structs.pack_receive(mats, [o.receive_shadows
                                                               for o in scene.objects]))
         amb = _f4(scene.ambient)
+        self._upload("projection", mat4(proj))
+        if mp is not None and (mp.velocity or mp.method == "camera"):
+            from .kernels import reprojection
+
+            a = mp.start_scene or source.at(mp.exposure.start)
+            e = mp.end_scene or source.at(mp.exposure.end)
+            self._upload("reproject", reprojection(scene.camera, a.camera, e.camera,
+                                                   st.width / st.height))
+            if mp.velocity:
+                vp_a, vp_e = proj @ a.camera.view(), proj @ e.camera.view()
+                motions = np.zeros(max(1, len(scene.objects)), structs.OBJECT_MOTION)
+                for i, (oa, oe) in enumerate(zip(a.objects, e.objects, strict=True)):
+                    motions[i]["clip_start"] = (vp_a @ oa.model_matrix()).reshape(16)
+                    motions[i]["clip_end"] = (vp_e @ oe.model_matrix()).reshape(16)
+                self._upload("motions", motions)
 
         b = self._buffer
+        self._shadow_passes(st, shadow_maps, nv, events, host_ms, t_now)
         eye_pos, eye_nrm, clip = b("eye_pos", 16 * nv), b("eye_nrm", 16 * nv), b("clip", 16 * nv)
         if nv:
             k = self._kernel("vertex.cl", "transform_vertices", vdef, vins)
             events["vertex"].append(k(q, (nv,), None, b("positions", 0), b("normals", 0),
-                                      b("vertex_obj", 0), b("xforms", 0),
-                                      self._upload("projection", mat4(proj)), eye_pos,
-                                      eye_nrm, clip, np.uint32(nv), t_now))
+                                      b("vertex_obj", 0), b("xforms", 0), b("projection", 0),
+                                      eye_pos, eye_nrm, clip, np.uint32(nv), t_now))
         pins = {"pixel_shader": st.pixel_shader} if st.pixel_shader else None
 
         color_mode, vcolor = 0, b("vcolor", 16)
@@ -568,20 +585,8 @@ class Renderer:
 
         gb_vel = None
         final, composited = color, 0
-        if mp is not None and (mp.velocity or mp.method == "camera"):
-            from .kernels import reprojection
-
-            a = mp.start_scene or source.at(mp.exposure.start)
-            e = mp.end_scene or source.at(mp.exposure.end)
-            vp_a, vp_e = proj @ a.camera.view(), proj @ e.camera.view()
-            reproject = self._upload("reproject", reprojection(scene.camera, a.camera,
-                                                               e.camera, st.width / st.height))
+        reproject = b("reproject", 0)
         if mp is not None and mp.velocity:
-            motions = np.zeros(max(1, len(scene.objects)), structs.OBJECT_MOTION)
-            for i, (oa, oe) in enumerate(zip(a.objects, e.objects, strict=True)):
-                motions[i]["clip_start"] = (vp_a @ oa.model_matrix()).reshape(16)
-                motions[i]["clip_end"] = (vp_e @ oe.model_matrix()).reshape(16)
-            self._upload("motions", motions)
             cs, ce = b("clip_start", 16 * nv), b("clip_end", 16 * nv)
             ev = events["velocity"]
             if nv:
@@ -671,10 +676,10 @@ class Renderer:
             return None, None
         return {"USER_VERTEX_SHADER": 1}, {"vertex_shader": st.vertex_shader}
 
-    def _shadow_passes(self, scene, st, stages, view, nv, events, host_ms, t_now=0.0):
-        """Render every shadow stage's depth maps into the atlas; return the lights' face
-        ranges for pack_lights and the faces (for reading maps back)."""
-        b, q = self._buffer, self.queue
+    def _shadow_plan(self, scene, st, stages, view):
+        """The shadow stages' faces, their records and per-face transforms uploaded; returns
+        the lights' face ranges for pack_lights and the faces (stage, face, first texel)."""
+        b = self._buffer
         shadow_stages = [s for s in stages if s.name.startswith("shadow[")]
         if not shadow_stages:
             b("shadow_faces", 16), b("shadow_atlas", 16)
@@ -699,24 +704,31 @@ class Renderer:
         if offset * 4 > self.memory_budget:
             raise DeviceError(f"shadow maps need {offset * 4 / 2**20:.0f} MiB, more than this "
                               f"device's budget of {self.memory_budget / 2**20:.0f} MiB")
-        atlas = b("shadow_atlas", 4 * offset)
+        b("shadow_atlas", 4 * offset)
+        for j, (_, f, _) in enumerate(plan_faces):
+            self._upload(f"sm_xforms{j}", self._xforms(scene, f.view))
+            self._upload(f"sm_projection{j}", mat4(f.proj))
+        return info, plan_faces
+
+    def _shadow_passes(self, st, plan_faces, nv, events, host_ms, t_now=0.0):
+        """Render the planned shadow faces' depth maps into the atlas."""
+        b, q = self._buffer, self.queue
+        atlas = b("shadow_atlas", 0)
         sm_pos, sm_nrm, sm_clip = (b(f"sm_{k}", 16 * nv) for k in ("eye_pos", "eye_nrm", "clip"))
-        for s, f, off in plan_faces:
+        for j, (s, f, off) in enumerate(plan_faces):
             ev = events[s.name]
             if nv and self._ncasters:
-                self._upload("sm_xforms", self._xforms(scene, f.view))
                 k = self._kernel("vertex.cl", "transform_vertices", *self._vertex_shader(st))
                 ev.append(k(q, (nv,), None, b("positions", 0), b("normals", 0),
-                            b("vertex_obj", 0), b("sm_xforms", 0),
-                            self._upload("sm_projection", mat4(f.proj)), sm_pos,
-                            sm_nrm, sm_clip, np.uint32(nv), np.float32(t_now)))
+                            b("vertex_obj", 0), b(f"sm_xforms{j}", 0),
+                            b(f"sm_projection{j}", 0), sm_pos, sm_nrm, sm_clip,
+                            np.uint32(nv), np.float32(t_now)))
             self._rasterize(sm_clip, self._ncasters if nv else 0, f.width, f.height, "none",
                             events, host_ms, "caster_tris", s.name)
             npix = f.width * f.height
             k = self._kernel("raster.cl", "place_map")
             ev.append(k(q, (npix,), None, self._buffers["vis_depth"], atlas, np.uint32(off),
                         np.uint32(npix)))
-        return info, plan_faces
 
     def _read_shadow_maps(self, plan_faces) -> list[ShadowMap]:
         out: dict[int, list] = {}

@@ -58,12 +58,19 @@ inline bool touches_tile(const TriSetup t, const int tx, const int ty)
     return true;
 }
 
-/* the k-th, (k + split)-th, ... tile of triangle t's bounding box, calling BODY(tx, ty) */
-#define FOR_TILES(t, k, split, BODY)                                                       \
+/* the number of tiles a pixel range (xmin, ymin, xmax, ymax) touches */
+inline int tiles_in(const int4 bb)
+{
+    return ((bb.z >> TILE_SHIFT) - (bb.x >> TILE_SHIFT) + 1)
+           * ((bb.w >> TILE_SHIFT) - (bb.y >> TILE_SHIFT) + 1);
+}
+
+/* the k-th, (k + split)-th, ... tile of bounding box bb, calling BODY(tx, ty) */
+#define FOR_TILES(bb, k, split, BODY)                                                      \
     do {                                                                                   \
-        const int x0_ = (t).bbox.x >> TILE_SHIFT, y0_ = (t).bbox.y >> TILE_SHIFT;           \
-        const int bw_ = ((t).bbox.z >> TILE_SHIFT) - x0_ + 1;                               \
-        const int n_ = bw_ * (((t).bbox.w >> TILE_SHIFT) - y0_ + 1);                        \
+        const int x0_ = (bb).x >> TILE_SHIFT, y0_ = (bb).y >> TILE_SHIFT;                   \
+        const int bw_ = ((bb).z >> TILE_SHIFT) - x0_ + 1;                                   \
+        const int n_ = tiles_in(bb);                                                       \
         for (int j_ = (k); j_ < n_; j_ += (split)) {                                        \
             const int tx = x0_ + j_ % bw_, ty = y0_ + j_ / bw_;                             \
             BODY                                                                           \
@@ -92,8 +99,11 @@ __kernel void bin_count(__global const TriSetup *tris, const uint ntris, const i
     const int k = get_global_id(1), split = get_global_size(1);
     if (i >= ntris)
         return;
+    const int4 bb = tris[i].bbox;  /* the range alone says whether this item has tiles */
+    if (k >= tiles_in(bb))
+        return;
     const TriSetup t = tris[i];
-    FOR_TILES(t, k, split, {
+    FOR_TILES(bb, k, split, {
         if (touches_tile(t, tx, ty))
             atomic_inc(&tile_counts[ty * tiles_x + tx]);
     });
@@ -106,8 +116,11 @@ __kernel void bin_write(__global const TriSetup *tris, const uint ntris, const i
     const int k = get_global_id(1), split = get_global_size(1);
     if (i >= ntris)
         return;
+    const int4 bb = tris[i].bbox;  /* the range alone says whether this item has tiles */
+    if (k >= tiles_in(bb))
+        return;
     const TriSetup t = tris[i];
-    FOR_TILES(t, k, split, {
+    FOR_TILES(bb, k, split, {
         if (touches_tile(t, tx, ty))
             tile_tris[atomic_inc(&tile_cursor[ty * tiles_x + tx])] = i;
     });
