@@ -1,7 +1,8 @@
 """Work-group sizes of the per-sample and per-tile kernels (Renderer.work_group; None lets the
-driver choose), on scenes/motion.toml (camera and objects moving, 16-sample blur) at 640x360,
-whose sample count every size here divides.  The rows are the same image: the work-group size
-changes the cost, never the bytes."""
+driver choose), and the rasteriser's tile size (Renderer.tile_size: 4, 8 or 16 pixels a side),
+on scenes/motion.toml (camera and objects moving, 16-sample blur) at 640x360, whose sample
+count every size here divides.  The rows are the same image: these sizes change the cost,
+never the bytes."""
 
 from pathlib import Path
 
@@ -13,6 +14,7 @@ import clshade
 
 MOTION = Path(__file__).resolve().parent.parent / "scenes" / "motion.toml"
 SIZES = [None, 64] if acc.QUICK else [None, 8, 16, 32, 64, 128, 256]
+TILES = [8] if acc.QUICK else [4, 8, 16]
 
 
 @pytest.fixture(scope="module")
@@ -37,3 +39,16 @@ def test_work_group_size(benchmark, renderer, scene, reference_image, group):
         renderer.work_group = None
     assert np.array_equal(img, reference_image)
     benchmark.extra_info.update(work_group=group or "auto", stages_ms=stages)
+
+
+@pytest.mark.parametrize("tile", TILES, ids=lambda t: f"tile{t}")
+def test_raster_tile_size(benchmark, renderer, scene, reference_image, tile):
+    renderer.tile_size = tile
+    try:
+        img = renderer.render(scene, width=640, height=360)
+        benchmark(renderer.render, scene, width=640, height=360)
+        stages = {s.name: round(s.ms, 3) for s in renderer.stages}
+    finally:
+        renderer.tile_size = 8
+    assert np.array_equal(img, reference_image)
+    benchmark.extra_info.update(tile_size=tile, stages_ms=stages)

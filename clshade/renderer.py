@@ -120,8 +120,9 @@ class Renderer:
         #: prefix sums of the rasteriser's counts on the device (scan.cl) rather than on the
         #: host: on a GPU only the totals travel; on a CPU the host's cumsum is as fast
         self.device_scan = not self.device.type & cl.device_type.CPU
-        #: fine-raster work-items per 8x8 tile (raster.cl): 1 on a CPU, 8 (a row each) on a GPU
-        self._raster_split = 1 if self.device.type & cl.device_type.CPU else 8
+        #: fine-raster work-items per tile (raster.cl): 1 on a CPU, one a row on a GPU
+        self._raster_split = 1 if self.device.type & cl.device_type.CPU else 16
+        self._tile_size = 8
         self._scan_group = 256  # work-group size of scan.cl (SCAN_GROUP)
         # Oclgrind's uninitialised-value check keeps a freed buffer's shadow memory for the
         # next buffer that takes its slot, so a larger one reads as unwritten past the old
@@ -265,6 +266,21 @@ class Renderer:
             self._kernels[key] = k
         return self._kernels[key]
 
+    @property
+    def tile_size(self) -> int:
+        """The rasteriser's screen tiles, tile_size x tile_size pixels: 4, 8 (the default) or
+        16.  The image is the same bytes at every size; only the cost changes."""
+        return self._tile_size
+
+    @tile_size.setter
+    def tile_size(self, value: int) -> None:
+        if value not in (4, 8, 16):
+            raise ValueError(f"tile_size must be 4, 8 or 16, got {value!r}")
+        self._tile_size = int(value)
+
+    def _raster_defines(self) -> dict | None:
+        return None if self._tile_size == 8 else {"TILE_SIZE": self._tile_size}
+
     def _local(self, n: int):
         g = self.work_group
         return (g,) if g and n % g == 0 and g <= self.device.max_work_group_size else None
@@ -383,15 +399,16 @@ class Renderer:
                                      np.int32(w), np.int32(h), cull, b("tri_offsets", 0), setup))
 
         # binning: count, scan, write
-        tiles_x, tiles_y = -(-w // 8), -(-h // 8)
+        ts, rdef = self._tile_size, self._raster_defines()
+        tiles_x, tiles_y = -(-w // ts), -(-h // ts)
         ntiles = tiles_x * tiles_y
         tile_counts = b("tile_counts", 4 * ntiles)
         tile_offsets = b("tile_offsets", 4 * ntiles)
         tile_tris = b("tile_tris", 4)
-        clear = self._kernel("raster.cl", "clear_counts")
+        clear = self._kernel("raster.cl", "clear_counts", rdef)
         ev["bin"].append(clear(q, (ntiles,), None, tile_counts, np.uint32(ntiles)))
         if nsetup:
-            k = self._kernel("raster.cl", "bin_count")
+            k = self._kernel("raster.cl", "bin_count", rdef)
             ev["bin"].append(k(q, (nsetup, self._bin_split), None, setup, np.uint32(nsetup),
                                    np.int32(tiles_x), tile_counts))
             tile_offsets, total = self._exclusive_scan(tile_counts, ntiles, "tile_offsets",
@@ -403,15 +420,15 @@ class Renderer:
             ev["bin"].append(self._cl.enqueue_copy(q, cursor, tile_offsets,
                                                    byte_count=4 * ntiles))
             tile_tris = b("tile_tris", 4 * total)
-            k = self._kernel("raster.cl", "bin_write")
+            k = self._kernel("raster.cl", "bin_write", rdef)
             ev["bin"].append(k(q, (nsetup, self._bin_split), None, setup, np.uint32(nsetup),
                                    np.int32(tiles_x), cursor, tile_tris))
         else:  # empty lists: every tile's offset 0 (read, though no entry is)
             ev["bin"].append(clear(q, (ntiles,), None, tile_offsets, np.uint32(ntiles)))
 
         vis_depth, vis_id = b("vis_depth", 4 * n), b("vis_id", 4 * n)
-        k = self._kernel("raster.cl", "fine_raster")
-        split = self._raster_split
+        k = self._kernel("raster.cl", "fine_raster", rdef)
+        split = min(self._raster_split, ts)
         local = (self._local(ntiles)[0], 1) if self._local(ntiles) else None
         ev["raster"].append(k(q, (ntiles, split), local, setup, tile_offsets, tile_counts,
                               tile_tris, np.int32(tiles_x), np.int32(w), np.int32(h),

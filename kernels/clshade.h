@@ -23,10 +23,20 @@
 #define SUBPIXEL_ONE (1 << SUBPIXEL_BITS)
 #define SUBPIXEL_HALF (1 << (SUBPIXEL_BITS - 1))
 
-/* The rasteriser's screen tiles are TILE_SIZE x TILE_SIZE pixels; the fine-raster kernel
- * is written for 8 (one row of a tile is one int8/float8 vector). */
+/* The rasteriser's screen tiles are TILE_SIZE x TILE_SIZE pixels, 4, 8 (the default) or 16:
+ * one row of a tile is one TILE_SIZE-wide vector in the fine raster (raster.cl). */
+#ifndef TILE_SIZE
 #define TILE_SIZE 8
+#endif
+#if TILE_SIZE == 4
+#define TILE_SHIFT 2
+#elif TILE_SIZE == 8
 #define TILE_SHIFT 3
+#elif TILE_SIZE == 16
+#define TILE_SHIFT 4
+#else
+#error "TILE_SIZE must be 4, 8 or 16"
+#endif
 
 /* No triangle at this pixel (visibility buffer) / no object (G-buffer). */
 #define NO_TRIANGLE 0xffffffffu

@@ -4,7 +4,9 @@
  * into the screen tiles their edges touch (bin_count, then an exclusive scan of the counts on
  * the host or device, then bin_write); then one work-item per tile walks its list and keeps,
  * per pixel, the nearest triangle.  One work-item per 8x8 tile with each row as an 8-wide
- * vector is the kernel style that beats native C on PoCL (RASTER-NOTES.md).
+ * vector is the kernel style that beats native C on PoCL (RASTER-NOTES.md); TILE_SIZE 4 and
+ * 16 are there to be measured (bench/test_workgroups.py).  Below, floatT, uintT, intT and
+ * longT are the TILE_SIZE-wide vectors (float8 ... for the default 8).
  *
  * Determinism without ordered lists: the atomics of the binning make the order of a tile's
  * list vary from run to run, so the depth test is a total order, not "first wins": a sample
@@ -24,7 +26,7 @@
  *     clEnqueueCopyBuffer, so that Oclgrind's uninitialised-value check follows the copy.
  *   fine_raster(tris, tile_offsets, tile_counts, tile_tris, tiles_x, width, height,
  *               vis_depth, vis_id)
- *     2-D: (tiles, split), split 1, 2, 4 or 8.  Work-item (t, k) keeps the nearest triangle of
+ *     2-D: (tiles, split), split a divisor of TILE_SIZE.  Work-item (t, k) keeps the nearest triangle of
  *     rows k, k + split, ... of tile t: one work-item per tile on a CPU (each row an 8-wide
  *     vector), one per row on a GPU (a 1024^2 shadow map has only 16384 tiles, too few
  *     work-items to fill one).
@@ -36,10 +38,28 @@
  *   tile_tris     uint[sum]          TriSetup indices, grouped by tile
  *   vis_depth     float[height*width]  out: z_ndc of the visible surface, -1 where none
  *   vis_id        uint[height*width]   out: TriSetup index, NO_TRIANGLE where none
- * Tiles are numbered row-major, tiles_x = ceil(width / 8).
- * Defines: none.
+ * Tiles are numbered row-major, tiles_x = ceil(width / TILE_SIZE).
+ * Defines: TILE_SIZE (4, 8 or 16; default 8, clshade.h).
  */
 #include "edges.h"
+
+#define TVEC_(type, n) type##n
+#define TVEC(type, n) TVEC_(type, n)
+#define floatT TVEC(float, TILE_SIZE)
+#define uintT TVEC(uint, TILE_SIZE)
+#define intT TVEC(int, TILE_SIZE)
+#define longT TVEC(long, TILE_SIZE)
+#define convert_intT TVEC(convert_int, TILE_SIZE)
+#define convert_floatT TVEC(convert_float, TILE_SIZE)
+#define as_uintT TVEC(as_uint, TILE_SIZE)
+#define vstoreT TVEC(vstore, TILE_SIZE)
+#if TILE_SIZE == 4
+#define TILE_COLUMNS (longT)(0, 1, 2, 3)
+#elif TILE_SIZE == 8
+#define TILE_COLUMNS (longT)(0, 1, 2, 3, 4, 5, 6, 7)
+#else
+#define TILE_COLUMNS (longT)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15)
+#endif
 
 /* Does the triangle reach any pixel centre of tile (tx, ty)?  Per edge, test the tile's
  * sample that maximises E; if even that one fails, the whole tile is outside. */
@@ -138,13 +158,13 @@ __kernel void fine_raster(__global const TriSetup *tris, __global const uint *ti
     if (oy >= height)
         return;
 
-    float8 best_d[TILE_SIZE];
-    uint8 best_i[TILE_SIZE];
+    floatT best_d[TILE_SIZE];
+    uintT best_i[TILE_SIZE];
     for (int r = row0; r < TILE_SIZE; r += split) {
-        best_d[r] = (float8)(-1.0f);
-        best_i[r] = (uint8)(NO_TRIANGLE);
+        best_d[r] = (floatT)(-1.0f);
+        best_i[r] = (uintT)(NO_TRIANGLE);
     }
-    const long8 col = (long8)(0, 1, 2, 3, 4, 5, 6, 7) * SUBPIXEL_ONE;
+    const longT col = TILE_COLUMNS * SUBPIXEL_ONE;
 
     const uint first = tile_offsets[tile], n = tile_counts[tile];
     for (uint k = 0; k < n; ++k) {
@@ -159,28 +179,28 @@ __kernel void fine_raster(__global const TriSetup *tris, __global const uint *ti
         /* excerpt: fine-raster-row */
         for (int r = r0; r <= r1; r += split) {
             const long rowy = (long)r * SUBPIXEL_ONE;
-            const long8 e0 = g.e[0] + g.dx[0] * rowy - g.dy[0] * col;
-            const long8 e1 = g.e[1] + g.dx[1] * rowy - g.dy[1] * col;
-            const long8 e2 = g.e[2] + g.dx[2] * rowy - g.dy[2] * col;
-            const int8 in = convert_int8((e0 >= g.min[0]) & (e1 >= g.min[1]) & (e2 >= g.min[2]));
+            const longT e0 = g.e[0] + g.dx[0] * rowy - g.dy[0] * col;
+            const longT e1 = g.e[1] + g.dx[1] * rowy - g.dy[1] * col;
+            const longT e2 = g.e[2] + g.dx[2] * rowy - g.dy[2] * col;
+            const intT in = convert_intT((e0 >= g.min[0]) & (e1 >= g.min[1]) & (e2 >= g.min[2]));
             if (!any(in))
                 continue;
             /* weight of vertex k is the edge opposite it */
-            const float8 d = (convert_float8(e1) * t.depth.x + convert_float8(e2) * t.depth.y
-                              + convert_float8(e0) * t.depth.z) * inv_area;
-            const int8 nearer = isgreater(d, best_d[r])
-                                | (isequal(d, best_d[r]) & convert_int8(best_i[r] > id));
-            const int8 take = in & isgreaterequal(d, (float8)(0.0f)) & nearer;
+            const floatT d = (convert_floatT(e1) * t.depth.x + convert_floatT(e2) * t.depth.y
+                              + convert_floatT(e0) * t.depth.z) * inv_area;
+            const intT nearer = isgreater(d, best_d[r])
+                                | (isequal(d, best_d[r]) & convert_intT(best_i[r] > id));
+            const intT take = in & isgreaterequal(d, (floatT)(0.0f)) & nearer;
             best_d[r] = select(best_d[r], d, take);
-            best_i[r] = select(best_i[r], (uint8)(id), as_uint8(take));
+            best_i[r] = select(best_i[r], (uintT)(id), as_uintT(take));
         }
         /* end excerpt */
     }
 
     if (ox + TILE_SIZE <= width && oy + TILE_SIZE <= height) {  /* a whole tile: rows */
         for (int r = row0; r < TILE_SIZE; r += split) {
-            vstore8(best_d[r], 0, vis_depth + (oy + r) * width + ox);
-            vstore8(best_i[r], 0, vis_id + (oy + r) * width + ox);
+            vstoreT(best_d[r], 0, vis_depth + (oy + r) * width + ox);
+            vstoreT(best_i[r], 0, vis_id + (oy + r) * width + ox);
         }
         return;
     }
@@ -188,10 +208,10 @@ __kernel void fine_raster(__global const TriSetup *tris, __global const uint *ti
         const int y = oy + r;
         if (y >= height)
             break;
-        const float bd[8] = { best_d[r].s0, best_d[r].s1, best_d[r].s2, best_d[r].s3,
-                              best_d[r].s4, best_d[r].s5, best_d[r].s6, best_d[r].s7 };
-        const uint bi[8] = { best_i[r].s0, best_i[r].s1, best_i[r].s2, best_i[r].s3,
-                             best_i[r].s4, best_i[r].s5, best_i[r].s6, best_i[r].s7 };
+        float bd[TILE_SIZE];
+        uint bi[TILE_SIZE];
+        vstoreT(best_d[r], 0, bd);
+        vstoreT(best_i[r], 0, bi);
         for (int c = 0; c < TILE_SIZE && ox + c < width; ++c) {
             vis_depth[y * width + ox + c] = bd[c];
             vis_id[y * width + ox + c] = bi[c];

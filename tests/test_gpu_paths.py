@@ -56,3 +56,21 @@ def test_gpu_work_splits_render_the_same_bytes(r):
     assert np.array_equal(cpu.gbuffer.triangle, gpu.gbuffer.triangle)
     assert np.array_equal(cpu.gbuffer.depth, gpu.gbuffer.depth)
     assert cpu.image.std() > 10  # something was drawn
+
+
+@pytest.mark.parametrize("tile", [4, 16])
+def test_raster_tile_sizes_render_the_same_bytes(r, tile):
+    """The rasteriser's 4x4 and 16x16 tiles (TILE_SIZE) give the 8x8 tiles' image, on the CPU's
+    paths and the GPU's (device scan, binning split, a work-item per tile row; at 16 one per
+    tile: PoCL crashes on 16 rows of 16-lane vectors split over work-items)."""
+    s = clshade.load_scene(ROOT / "scenes" / "demo.toml")
+    kw = dict(width=203, height=117, supersample=1, shadow_filter="pcf:2")
+    want = r.render(s, **kw)
+    for gpu in (False, True):
+        g = clshade.Renderer()
+        g.tile_size = tile
+        if gpu:
+            g.device_scan, g._bin_split, g._raster_split = True, 256, 16 if tile < 16 else 1
+        assert np.array_equal(g.render(s, **kw), want), (tile, gpu)
+    with pytest.raises(ValueError, match="tile_size must be 4, 8 or 16"):
+        g.tile_size = 12
