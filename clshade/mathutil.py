@@ -25,14 +25,20 @@ def rotate_xyz(degrees) -> np.ndarray:
     return rz @ ry @ rx
 
 
+def cross3(a, b) -> np.ndarray:
+    """a x b for two 3-vectors: np.cross's result, at a tenth of its cost on one pair."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]], dtype=np.float64)
+
+
 def look_at(eye, target, up) -> np.ndarray:
     """The view matrix of gluLookAt: eye at the origin looking down -z, ``up`` towards +y."""
     eye, target, up = (np.asarray(v, dtype=np.float64) for v in (eye, target, up))
     f = target - eye
     f /= np.linalg.norm(f)
-    s = np.cross(f, up)
+    s = cross3(f, up)
     s /= np.linalg.norm(s)
-    u = np.cross(s, f)
+    u = cross3(s, f)
     m = np.eye(4)
     m[0, :3], m[1, :3], m[2, :3] = s, u, -f
     m[:3, 3] = -m[:3, :3] @ eye

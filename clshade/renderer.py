@@ -128,6 +128,7 @@ class Renderer:
         # next buffer that takes its slot, so a larger one reads as unwritten past the old
         # size.  Under Oclgrind outgrown buffers are kept, not freed (tests only).
         self._outgrown = [] if self.device.platform.name == "Oclgrind" else None
+        self._staged: list = []
         self._kernels: dict = {}
         self._buffers: dict = {}
         self._geometry_key = None
@@ -317,6 +318,34 @@ class Renderer:
         if a.nbytes:
             self._cl.enqueue_copy(self.queue, buf, a, is_blocking=False)
         return buf
+
+    def _stage(self, name: str, array: np.ndarray):
+        """Queue ``array`` for the buffer ``name`` (returned, allocated now): a frame's
+        constants reach the device in one copy, _flush_staged(), before its first kernel."""
+        a = np.ascontiguousarray(array)
+        self._staged.append((name, a))
+        return self._buffer(name, a.nbytes)
+
+    def _flush_staged(self) -> None:
+        """One host-to-device copy of every staged array, then device-side copies into their
+        buffers: a GPU driver spends 50-100 us on each copy from host memory, and a frame
+        has a dozen small ones."""
+        staged, self._staged = self._staged, []
+        offsets, total = [], 0
+        for _, a in staged:
+            offsets.append(total)
+            total += -(-a.nbytes // 256) * 256
+        if not total:
+            return
+        host = np.empty(total, np.uint8)
+        for (_, a), off in zip(staged, offsets, strict=True):
+            host[off:off + a.nbytes] = a.reshape(-1).view(np.uint8)
+        src = self._buffer("frame_constants", total)
+        self._cl.enqueue_copy(self.queue, src, host, is_blocking=False)
+        for (name, a), off in zip(staged, offsets, strict=True):
+            if a.nbytes:
+                self._cl.enqueue_copy(self.queue, self._buffers[name], src, byte_count=a.nbytes,
+                                      src_offset=off)
 
     def _read(self, buf, dtype, count: int) -> np.ndarray:
         out = np.empty(count, dtype)
@@ -523,29 +552,30 @@ class Renderer:
         events: dict[str, list] = {s.name: [] for s in stages}
         host_ms: dict[str, float] = {s.name: 0.0 for s in stages}
 
-        # Everything the frame uploads goes first, before any kernel: a GPU driver may copy
-        # from ordinary host memory only once the queue has reached the copy, so an upload
-        # between kernels would wait for them.
+        # Everything the frame uploads goes first, before any kernel, in one copy (staged,
+        # then flushed): a GPU driver may copy from ordinary host memory only once the queue
+        # has reached the copy, so an upload between kernels would wait for them.
+        self._staged = []
         nv, nt = self._geometry(scene)
         view = scene.camera.view()
         proj = scene.camera.projection(st.width / st.height)
-        self._upload("xforms", self._xforms(scene, view))
+        self._stage("xforms", self._xforms(scene, view))
         lights = active_lights(scene)
         t_now = np.float32(st.time if time_s is None else time_s)
         vdef, vins = self._vertex_shader(st)
         face_info, shadow_maps = self._shadow_plan(scene, st, stages, view)
-        self._upload("lights", structs.pack_lights(lights, view, face_info))
+        self._stage("lights", structs.pack_lights(lights, view, face_info))
         mats = structs.pack_materials([o.material for o in scene.objects])
-        self._upload("materials", structs.pack_receive(mats, [o.receive_shadows
+        self._stage("materials", structs.pack_receive(mats, [o.receive_shadows
                                                               for o in scene.objects]))
         amb = _f4(scene.ambient)
-        self._upload("projection", mat4(proj))
+        self._stage("projection", mat4(proj))
         if mp is not None and (mp.velocity or mp.method == "camera"):
             from .kernels import reprojection
 
             a = mp.start_scene or source.at(mp.exposure.start)
             e = mp.end_scene or source.at(mp.exposure.end)
-            self._upload("reproject", reprojection(scene.camera, a.camera, e.camera,
+            self._stage("reproject", reprojection(scene.camera, a.camera, e.camera,
                                                    st.width / st.height))
             if mp.velocity:
                 vp_a, vp_e = proj @ a.camera.view(), proj @ e.camera.view()
@@ -553,9 +583,10 @@ class Renderer:
                 for i, (oa, oe) in enumerate(zip(a.objects, e.objects, strict=True)):
                     motions[i]["clip_start"] = (vp_a @ oa.model_matrix()).reshape(16)
                     motions[i]["clip_end"] = (vp_e @ oe.model_matrix()).reshape(16)
-                self._upload("motions", motions)
+                self._stage("motions", motions)
 
         b = self._buffer
+        self._flush_staged()
         self._shadow_passes(st, shadow_maps, nv, events, host_ms, t_now)
         eye_pos, eye_nrm, clip = b("eye_pos", 16 * nv), b("eye_nrm", 16 * nv), b("clip", 16 * nv)
         if nv:
@@ -717,14 +748,14 @@ class Renderer:
                 plan_faces.append((s, f, off))
                 off += f.width * f.height
         offset = sum(f.width * f.height for faces in face_lists for f in faces)
-        self._upload("shadow_faces", rec)
+        self._stage("shadow_faces", rec)
         if offset * 4 > self.memory_budget:
             raise DeviceError(f"shadow maps need {offset * 4 / 2**20:.0f} MiB, more than this "
                               f"device's budget of {self.memory_budget / 2**20:.0f} MiB")
         b("shadow_atlas", 4 * offset)
         for j, (_, f, _) in enumerate(plan_faces):
-            self._upload(f"sm_xforms{j}", self._xforms(scene, f.view))
-            self._upload(f"sm_projection{j}", mat4(f.proj))
+            self._stage(f"sm_xforms{j}", self._xforms(scene, f.view))
+            self._stage(f"sm_projection{j}", mat4(f.proj))
         return info, plan_faces
 
     def _shadow_passes(self, st, plan_faces, nv, events, host_ms, t_now=0.0):

@@ -167,7 +167,7 @@ class Camera:
         n = np.linalg.norm(d)
         if n < 1e-12 * max(1.0, float(np.abs(self.position).max())):
             raise SceneError("target equals position: the camera looks nowhere", "target")
-        if np.linalg.norm(np.cross(d / n, self.up)) < 1e-6:
+        if np.linalg.norm(mu.cross3(d / n, self.up)) < 1e-6:
             raise SceneError("up is parallel to the view direction", "up")
 
     def view(self) -> np.ndarray:
