@@ -7,6 +7,7 @@ depend on the machine.
 
 from pathlib import Path
 
+import accuracy as acc
 import pytest
 
 import clshade
@@ -19,8 +20,11 @@ def demo():
     return clshade.load_scene(DEMO)
 
 
-@pytest.mark.parametrize("size", [(320, 180), (640, 360), (1280, 720)],
-                         ids=lambda s: f"{s[0]}x{s[1]}")
+SIZES = [(320, 180), (640, 360)] if acc.QUICK else [(320, 180), (640, 360), (1280, 720),
+                                                      (1920, 1080), (3840, 2160)]
+
+
+@pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
 def test_frame_resolution(benchmark, renderer, demo, size):
     w, h = size
     renderer.render(demo, width=w, height=h, supersample=1)
