@@ -347,7 +347,13 @@ class Object:
             return self
         tr = m.value("translate", t, self.translate) + np.asarray(m.velocity) * t
         rot = m.value("rotate", t, self.rotate) + np.asarray(m.spin) * t
-        return dataclasses.replace(self, translate=tuple(tr), rotate=tuple(rot), motion=None)
+        # the new placement is checked as a new Object's would be; the other fields are this
+        # one's, checked already (a frame asks for three placements of every moving object)
+        moved = object.__new__(Object)
+        moved.__dict__.update({k: self.__dict__[k] for k in _OBJECT_FIELDS})
+        moved.__dict__.update(translate=v.vec(tuple(tr), "translate"),
+                              rotate=v.vec(tuple(rot), "rotate"), motion=None)
+        return moved
 
 
 def _motion(m, key: str) -> Motion:
@@ -365,6 +371,9 @@ def _motion(m, key: str) -> Motion:
     if not isinstance(m, Motion):
         raise SceneError(f"expected a Motion, got {type(m).__name__}", key)
     return m
+
+
+_OBJECT_FIELDS = tuple(f.name for f in fields(Object))
 
 
 @dataclass(frozen=True)
