@@ -1,9 +1,16 @@
-"""Where a frame's time goes on the host: cProfile of N frames of a bench configuration.
+"""Where a frame's time goes: cProfile of N frames of a bench configuration, or (--timeline)
+one frame's host timeline, each kernel's enqueue time after render() began, beside the
+kernels' own device times and the span from the first kernel's start to the last's end.
 
-    python bench/profile_frame.py full|shadow4096 [--size WxH] [--frames N]
+    python bench/profile_frame.py full|shadow4096 [--size WxH] [--frames N] [--timeline]
+                                  [--host-array]
+
+A frame whose first kernel is enqueued late waits on the host; one whose device span is much
+longer than its kernels' sum waits between kernels (on syncs or uploads).
 """
 
 import argparse
+import collections
 import cProfile
 import dataclasses
 import pstats
@@ -11,6 +18,7 @@ import time
 from pathlib import Path
 
 import clshade
+from clshade.renderer import Renderer
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -32,11 +40,20 @@ def main():
     ap.add_argument("which", choices=["full", "shadow4096"])
     ap.add_argument("--size", default="3840x2160")
     ap.add_argument("--frames", type=int, default=10)
+    ap.add_argument("--timeline", action="store_true",
+                    help="one frame's host timeline and per-kernel device times")
+    ap.add_argument("--host-array", action="store_true",
+                    help="read the image into a page-locked Renderer.host_array()")
     a = ap.parse_args()
     size = tuple(int(v) for v in a.size.split("x"))
     r = clshade.Renderer()
     s, kw = scene_and_kw(a.which, size)
+    if a.host_array:
+        kw["out"] = r.host_array((size[1], size[0], 3))
     r.render(s, **kw)
+    if a.timeline:
+        timeline(r, s, kw)
+        return
     t0 = time.perf_counter()
     prof = cProfile.Profile()
     prof.enable()
@@ -48,6 +65,40 @@ def main():
     for st in r.stages:
         print(" ", st)
     pstats.Stats(prof).sort_stats("tottime").print_stats(18)
+
+
+def timeline(r: Renderer, s, kw) -> None:
+    marks, t0 = [], [0.0]
+    fetch = Renderer._kernel
+
+    def kernel(self, name, entry, *args, **kwargs):
+        k = fetch(self, name, entry, *args, **kwargs)
+
+        def launch(*a, **k2):
+            ev = k(*a, **k2)
+            marks.append((entry, (time.perf_counter() - t0[0]) * 1e3, ev))
+            return ev
+        return launch
+
+    Renderer._kernel = kernel
+    try:
+        for _ in range(3):  # the last of three frames
+            marks.clear()
+            t0[0] = time.perf_counter()
+            r.render(s, **kw)
+            total = (time.perf_counter() - t0[0]) * 1e3
+    finally:
+        Renderer._kernel = fetch
+    print(f"frame {total:.2f} ms on {r.device_entry.label}; kernels enqueued at (ms):")
+    print("  " + " ".join(f"{e}@{t:.2f}" for e, t, _ in marks))
+    device = collections.defaultdict(float)
+    for e, _, ev in marks:
+        device[e] += (ev.profile.end - ev.profile.start) * 1e-6
+    span = (max(ev.profile.end for *_, ev in marks)
+            - min(ev.profile.start for *_, ev in marks)) * 1e-6
+    print(f"device: kernels {sum(device.values()):.2f} ms within a span of {span:.2f} ms")
+    for e, v in sorted(device.items(), key=lambda kv: -kv[1]):
+        print(f"  {e:20s} {v:8.3f} ms")
 
 
 if __name__ == "__main__":
