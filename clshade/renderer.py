@@ -123,6 +123,7 @@ class Renderer:
         #: fine-raster work-items per tile (raster.cl): 1 on a CPU, one a row on a GPU
         self._raster_split = 1 if self.device.type & cl.device_type.CPU else 16
         self._tile_size = 8
+        self._depth_only_shadows = True  # shadow maps rasterised without triangle ids
         self._scan_group = 256  # work-group size of scan.cl (SCAN_GROUP)
         # Oclgrind's uninitialised-value check keeps a freed buffer's shadow memory for the
         # next buffer that takes its slot, so a larger one reads as unwritten past the old
@@ -402,10 +403,12 @@ class Renderer:
     # ------------------------------------------------------------------ the frame
 
     def _rasterize(self, clip, nt: int, w: int, h: int, cull_mode: str, events: dict,
-                   host_ms: dict, tris_name: str = "tris", stage: str = ""):
+                   host_ms: dict, tris_name: str = "tris", stage: str = "",
+                   depth_only: bool = False):
         """setup -> bin -> raster over clip-space vertices and a triangle buffer.
 
-        Events and host time go to ``stage`` if given, else to setup, bin and raster."""
+        Events and host time go to ``stage`` if given, else to setup, bin and raster.
+        ``depth_only``: vis_depth alone (shadow maps), vis_id left unwritten."""
         ev = {k: events[stage or k] for k in ("setup", "bin", "raster")}
         hm = {k: stage or k for k in ("setup", "bin", "raster")}
         tris = self._buffer(tris_name, 0)
@@ -456,6 +459,8 @@ class Renderer:
             ev["bin"].append(clear(q, (ntiles,), None, tile_offsets, np.uint32(ntiles)))
 
         vis_depth, vis_id = b("vis_depth", 4 * n), b("vis_id", 4 * n)
+        if depth_only and self._depth_only_shadows:
+            rdef = dict(rdef or {}, DEPTH_ONLY=1)
         k = self._kernel("raster.cl", "fine_raster", rdef)
         split = min(self._raster_split, ts)
         local = (self._local(ntiles)[0], 1) if self._local(ntiles) else None
@@ -772,7 +777,7 @@ class Renderer:
                             b(f"sm_projection{j}", 0), sm_pos, sm_nrm, sm_clip,
                             np.uint32(nv), np.float32(t_now)))
             self._rasterize(sm_clip, self._ncasters if nv else 0, f.width, f.height, "none",
-                            events, host_ms, "caster_tris", s.name)
+                            events, host_ms, "caster_tris", s.name, depth_only=True)
             npix = f.width * f.height
             k = self._kernel("raster.cl", "place_map")
             ev.append(k(q, (npix,), None, self._buffers["vis_depth"], atlas, np.uint32(off),

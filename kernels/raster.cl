@@ -39,9 +39,15 @@
  *   vis_depth     float[height*width]  out: z_ndc of the visible surface, -1 where none
  *   vis_id        uint[height*width]   out: TriSetup index, NO_TRIANGLE where none
  * Tiles are numbered row-major, tiles_x = ceil(width / TILE_SIZE).
- * Defines: TILE_SIZE (4, 8 or 16; default 8, clshade.h).
+ * Defines: TILE_SIZE (4, 8 or 16; default 8, clshade.h); DEPTH_ONLY (1: fine_raster keeps the
+ * depth alone and leaves vis_id unwritten, for shadow maps: equal depths are one value, so no
+ * tie-break is needed).
  */
 #include "edges.h"
+
+#ifndef DEPTH_ONLY
+#define DEPTH_ONLY 0
+#endif
 
 #define TVEC_(type, n) type##n
 #define TVEC(type, n) TVEC_(type, n)
@@ -159,10 +165,14 @@ __kernel void fine_raster(__global const TriSetup *tris, __global const uint *ti
         return;
 
     floatT best_d[TILE_SIZE];
+#if !DEPTH_ONLY
     uintT best_i[TILE_SIZE];
+#endif
     for (int r = row0; r < TILE_SIZE; r += split) {
         best_d[r] = (floatT)(-1.0f);
+#if !DEPTH_ONLY
         best_i[r] = (uintT)(NO_TRIANGLE);
+#endif
     }
     const longT col = TILE_COLUMNS * SUBPIXEL_ONE;
 
@@ -188,11 +198,16 @@ __kernel void fine_raster(__global const TriSetup *tris, __global const uint *ti
             /* weight of vertex k is the edge opposite it */
             const floatT d = (convert_floatT(e1) * t.depth.x + convert_floatT(e2) * t.depth.y
                               + convert_floatT(e0) * t.depth.z) * inv_area;
+#if DEPTH_ONLY
+            best_d[r] = select(best_d[r], d, in & isgreaterequal(d, (floatT)(0.0f))
+                                             & isgreater(d, best_d[r]));
+#else
             const intT nearer = isgreater(d, best_d[r])
                                 | (isequal(d, best_d[r]) & convert_intT(best_i[r] > id));
             const intT take = in & isgreaterequal(d, (floatT)(0.0f)) & nearer;
             best_d[r] = select(best_d[r], d, take);
             best_i[r] = select(best_i[r], (uintT)(id), as_uintT(take));
+#endif
         }
         /* end excerpt */
     }
@@ -200,7 +215,9 @@ __kernel void fine_raster(__global const TriSetup *tris, __global const uint *ti
     if (ox + TILE_SIZE <= width && oy + TILE_SIZE <= height) {  /* a whole tile: rows */
         for (int r = row0; r < TILE_SIZE; r += split) {
             vstoreT(best_d[r], 0, vis_depth + (oy + r) * width + ox);
+#if !DEPTH_ONLY
             vstoreT(best_i[r], 0, vis_id + (oy + r) * width + ox);
+#endif
         }
         return;
     }
@@ -209,12 +226,14 @@ __kernel void fine_raster(__global const TriSetup *tris, __global const uint *ti
         if (y >= height)
             break;
         float bd[TILE_SIZE];
-        uint bi[TILE_SIZE];
         vstoreT(best_d[r], 0, bd);
-        vstoreT(best_i[r], 0, bi);
-        for (int c = 0; c < TILE_SIZE && ox + c < width; ++c) {
+        for (int c = 0; c < TILE_SIZE && ox + c < width; ++c)
             vis_depth[y * width + ox + c] = bd[c];
+#if !DEPTH_ONLY
+        uint bi[TILE_SIZE];
+        vstoreT(best_i[r], 0, bi);
+        for (int c = 0; c < TILE_SIZE && ox + c < width; ++c)
             vis_id[y * width + ox + c] = bi[c];
-        }
+#endif
     }
 }

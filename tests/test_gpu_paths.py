@@ -74,3 +74,18 @@ def test_raster_tile_sizes_render_the_same_bytes(r, tile):
         assert np.array_equal(g.render(s, **kw), want), (tile, gpu)
     with pytest.raises(ValueError, match="tile_size must be 4, 8 or 16"):
         g.tile_size = 12
+
+
+def test_shadow_maps_without_triangle_ids_are_the_same_depths(r):
+    """Shadow maps are rasterised keeping the depth alone (DEPTH_ONLY): the maps, and so the
+    image, are the bytes of the full depth test with its triangle-id tie-break."""
+    s = clshade.load_scene(ROOT / "scenes" / "demo.toml")
+    kw = dict(width=200, height=120, supersample=1, shadow_filter="pcf:2", shadow_map_size=300)
+    fast = r.render_frame(s, want_shadow_maps=True, **kw)
+    full = clshade.Renderer()
+    full._depth_only_shadows = False
+    slow = full.render_frame(s, want_shadow_maps=True, **kw)
+    assert len(fast.shadow_maps) == len(slow.shadow_maps) == 2
+    for a, b in zip(fast.shadow_maps, slow.shadow_maps, strict=True):
+        assert np.array_equal(a.depth, b.depth) and (a.depth >= 0).mean() > 0.2
+    assert np.array_equal(fast.image, slow.image)
