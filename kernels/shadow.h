@@ -127,13 +127,13 @@ inline float disk_filter(__global const float *atlas, const ShadowFace f, const 
     return lit / (float)n;
 }
 
-/* map x, y (texels), linear depth and z_ndc of eye-space point p in face f */
-inline float4 face_point(const ShadowFace f, const float3 p)
+/* map x, y (texels) and linear depth of eye-space point p in face f */
+inline float3 face_point(const ShadowFace f, const float3 p)
 {
     const float4 c = mat4_mul(f.eye_to_clip, (float4)(p, 1.0f));
-    return (float4)((c.x / c.w * 0.5f + 0.5f) * (float)f.map.y,
+    return (float3)((c.x / c.w * 0.5f + 0.5f) * (float)f.map.y,
                     (0.5f - c.y / c.w * 0.5f) * (float)f.map.z,
-                    f.map.w ? sm_linear(f, c.z) : c.w, c.z / c.w);
+                    f.map.w ? sm_linear(f, c.z) : c.w);
 }
 
 /* Visibility of light l (0 shadowed .. 1 lit) at eye-space P with unit normal N, L the unit
@@ -161,7 +161,7 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
     const float ndl = clamp(dot(N, L), 0.0f, 1.0f);
     const float tan_t = fmin(sqrt(1.0f - ndl * ndl) / fmax(ndl, 1e-4f), 10.0f);
     const float3 Q = P + N * (l.shadow.z * texel);  /* moved along the normal */
-    const float4 q = face_point(f, Q);
+    const float3 q = face_point(f, Q);
     const float d = q.z - texel * (l.shadow.x + l.shadow.y * tan_t);  /* biased, linear */
     Receiver rc = {q.x, q.y, sm_ndc(f, d), (float2)(0.0f)};
     /* end excerpt */
