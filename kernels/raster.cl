@@ -26,10 +26,10 @@
  *     clEnqueueCopyBuffer, so that Oclgrind's uninitialised-value check follows the copy.
  *   fine_raster(tris, tile_offsets, tile_counts, tile_tris, tiles_x, width, height,
  *               vis_depth, vis_id)
- *     2-D: (tiles, split), split a divisor of TILE_SIZE.  Work-item (t, k) keeps the nearest triangle of
- *     rows k, k + split, ... of tile t: one work-item per tile on a CPU (each row an 8-wide
- *     vector), one per row on a GPU (a 1024^2 shadow map has only 16384 tiles, too few
- *     work-items to fill one).
+ *     2-D: (tiles, split), split a divisor of TILE_SIZE.  Work-item (t, k) keeps the nearest
+ *     triangle of rows k, k + split, ... of tile t: one work-item per tile on a CPU (each row
+ *     a TILE_SIZE-wide vector), one per row on a GPU (a 1024^2 shadow map has only 16384
+ *     tiles of 8x8, too few work-items to fill one).
  * Buffers
  *   tris          TriSetup[ntris]    setup.cl
  *   tile_counts   uint[tiles]        number of triangles binned into each tile
