@@ -28,27 +28,28 @@ def reference_image(renderer, scene):
     return renderer.render(scene, width=640, height=360)
 
 
-@pytest.mark.parametrize("group", SIZES, ids=lambda g: f"wg{g or 'auto'}")
-def test_work_group_size(benchmark, renderer, scene, reference_image, group):
-    renderer.work_group = group
+def _same_image_timed(benchmark, renderer, scene, reference_image, knob, value, default):
+    """Time the frame with renderer.<knob> = value (then back to default); it must be the
+    reference image's bytes.  Returns the stages' times."""
+    setattr(renderer, knob, value)
     try:
         img = renderer.render(scene, width=640, height=360)
         benchmark(renderer.render, scene, width=640, height=360)
         stages = {s.name: round(s.ms, 3) for s in renderer.stages}
     finally:
-        renderer.work_group = None
+        setattr(renderer, knob, default)
     assert np.array_equal(img, reference_image)
+    return stages
+
+
+@pytest.mark.parametrize("group", SIZES, ids=lambda g: f"wg{g or 'auto'}")
+def test_work_group_size(benchmark, renderer, scene, reference_image, group):
+    stages = _same_image_timed(benchmark, renderer, scene, reference_image, "work_group",
+                               group, None)
     benchmark.extra_info.update(work_group=group or "auto", stages_ms=stages)
 
 
 @pytest.mark.parametrize("tile", TILES, ids=lambda t: f"tile{t}")
 def test_raster_tile_size(benchmark, renderer, scene, reference_image, tile):
-    renderer.tile_size = tile
-    try:
-        img = renderer.render(scene, width=640, height=360)
-        benchmark(renderer.render, scene, width=640, height=360)
-        stages = {s.name: round(s.ms, 3) for s in renderer.stages}
-    finally:
-        renderer.tile_size = 8
-    assert np.array_equal(img, reference_image)
+    stages = _same_image_timed(benchmark, renderer, scene, reference_image, "tile_size", tile, 8)
     benchmark.extra_info.update(tile_size=tile, stages_ms=stages)
