@@ -2,7 +2,7 @@
 one frame's host timeline, each kernel's enqueue time after render() began, beside the
 kernels' own device times and the span from the first kernel's start to the last's end.
 
-    python bench/profile_frame.py full|shadow4096 [--size WxH] [--frames N] [--timeline]
+    python bench/profile_frame.py full|demo|shadow4096 [--size WxH] [--frames N] [--timeline]
                                   [--host-array]
 
 A frame whose first kernel is enqueued late waits on the host; one whose device span is much
@@ -32,12 +32,16 @@ def scene_and_kw(which, size):
                                            for lt in s.lights] + extra)
         return s, dict(width=size[0], height=size[1], shadow_filter="pcf:8", motion_blur=16)
     s = clshade.load_scene(ROOT / "scenes" / "demo.toml")
+    if which == "demo":  # the peers' scene: the spot light shadowed, PCF 4x4
+        s = dataclasses.replace(s, lights=[dataclasses.replace(lt, shadows=lt.type == "spot")
+                                           for lt in s.lights])
+        return s, dict(width=size[0], height=size[1], supersample=1, shadow_filter="pcf:4")
     return s, dict(width=size[0], height=size[1], shadow_map_size=4096)
 
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("which", choices=["full", "shadow4096"])
+    ap.add_argument("which", choices=["full", "demo", "shadow4096"])
     ap.add_argument("--size", default="3840x2160")
     ap.add_argument("--frames", type=int, default=10)
     ap.add_argument("--timeline", action="store_true",

@@ -102,6 +102,9 @@ def build(ctx, name: str | Path, defines: dict | None = None, extra_source: str 
     import pyopencl as cl
 
     src, origin = assemble_mapped(name, extra_source, inserts)
+    if any(d.platform.name == "Oclgrind" for d in ctx.devices):
+        # Oclgrind has no LLVM intrinsics for sqrt, floor, fmax...: the builtins (clshade.h)
+        defines = {"CLSHADE_LIBRARY_MATH": 1, **(defines or {})}
     program = cl.Program(ctx, src)
     try:
         with warnings.catch_warnings(), _quiet_stderr():

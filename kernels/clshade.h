@@ -19,6 +19,10 @@
 
 #define CLSHADE_ABI_VERSION 3
 
+#ifndef CLSHADE_LIBRARY_MATH
+#define CLSHADE_LIBRARY_MATH 0
+#endif
+
 #define SUBPIXEL_BITS 8
 #define SUBPIXEL_ONE (1 << SUBPIXEL_BITS)
 #define SUBPIXEL_HALF (1 << (SUBPIXEL_BITS - 1))
@@ -121,11 +125,102 @@ typedef struct {
     float4 bary2;  /* ... of vertex 2 */
 } TriSetup;
 
+/* Maths the kernels inline.  A CPU driver may link its builtin library in a form it cannot
+ * inline: pocl-binary-distribution 3.0 builds it for skylake-avx512 and the kernels for the
+ * host CPU, and where LLVM names the host otherwise (rocketlake, which lacks CLWB) it will
+ * not inline across the differing target features, so every dot(), fmax() or floor() stays
+ * a call and no loop over work-items with a call in it is vectorised (shading ran 1.5-2x
+ * slower, the fine raster 1.5x).  The f_ functions below are the same operations as
+ * arithmetic and clang's builtins, which become instructions on any target; other
+ * compilers get the OpenCL builtins.  CLSHADE_LIBRARY_MATH=1 takes the OpenCL builtins for
+ * sqrt, floor, rint, fmax and fmin under clang too: Oclgrind has no LLVM intrinsics for
+ * them (clshade/programs.py sets it there). */
+#if defined(__clang__) && !CLSHADE_LIBRARY_MATH
+#define f_sqrt(x) __builtin_sqrtf(x)
+#define f_floor(x) __builtin_floorf(x)
+#define f_fmax(a, b) __builtin_fmaxf(a, b)
+#define f_fmin(a, b) __builtin_fminf(a, b)
+#define f_rint(x) __builtin_rintf(x)
+#else
+#define f_sqrt(x) sqrt(x)
+#define f_floor(x) floor(x)
+#define f_fmax(a, b) fmax(a, b)
+#define f_fmin(a, b) fmin(a, b)
+#define f_rint(x) rint(x)
+#endif
+/* |x| by its sign bit (as fabs) */
+inline float f_fabs(const float x) { return as_float(as_int(x) & 0x7fffffff); }
+
+inline float f_clamp(const float x, const float lo, const float hi)
+{
+    return f_fmin(f_fmax(x, lo), hi);
+}
+
+inline float3 f_clamp3(const float3 v, const float lo, const float hi)
+{
+    return (float3)(f_clamp(v.x, lo, hi), f_clamp(v.y, lo, hi), f_clamp(v.z, lo, hi));
+}
+
+/* x + (y - x) a, as mix() */
+inline float f_mix(const float x, const float y, const float a) { return x + (y - x) * a; }
+
+inline float dot2(const float2 a, const float2 b) { return a.x * b.x + a.y * b.y; }
+inline float dot3(const float3 a, const float3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+inline float dot4(const float4 a, const float4 b)
+{
+    return a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w;
+}
+inline float length2(const float2 v) { return f_sqrt(dot2(v, v)); }
+inline float length3(const float3 v) { return f_sqrt(dot3(v, v)); }
+inline float3 cross3(const float3 a, const float3 b)
+{
+    return (float3)(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x);
+}
+/* v / |v|; v must not be zero (nor so small or large that |v|^2 leaves float's range) */
+inline float3 normalize3(const float3 v) { return v / length3(v); }
+
+#if defined(__clang__)
+/* log2(x) for normal x > 0: x = m 2^e with m in [sqrt(1/2), sqrt(2)), and
+ * log2(m) = 2 atanh(t) / ln 2 with t = (m - 1) / (m + 1), |t| < 0.172, whose series to t^9
+ * leaves under 1e-9; a few ulp in all (float rounding). */
+inline float f_log2(const float x)
+{
+    const int bits = as_int(x);
+    int e = ((bits >> 23) & 0xff) - 127;
+    float m = as_float((bits & 0x007fffff) | 0x3f800000); /* [1, 2) */
+    if (m > 1.41421356f) {
+        m *= 0.5f;
+        e += 1;
+    }
+    const float t = (m - 1.0f) / (m + 1.0f), t2 = t * t;
+    const float p = 1.0f + t2 * (1.0f / 3.0f + t2 * (0.2f + t2 * (1.0f / 7.0f + t2 / 9.0f)));
+    return (float)e + t * p * 2.88539008f; /* 2 / ln 2 */
+}
+
+/* 2^y: 2^n (n = y rounded) times e^(f ln 2), f = y - n in [-1/2, 1/2], by its Taylor series to
+ * degree 7 (under 6e-9 left); results below 2^-126 are 0 (no denormals). */
+inline float f_exp2(const float y)
+{
+    if (y < -126.0f)
+        return 0.0f;
+    if (y > 127.0f)
+        return INFINITY;
+    const float n = f_floor(y + 0.5f);
+    const float u = (y - n) * 0.693147181f;
+    const float p = 1.0f + u * (1.0f + u * (0.5f + u * (1.0f / 6.0f + u * (1.0f / 24.0f
+                    + u * (1.0f / 120.0f + u * (1.0f / 720.0f + u * (1.0f / 5040.0f)))))));
+    return p * as_float(((int)n + 127) << 23);
+}
+#else
+#define f_log2(x) log2(x)
+#define f_exp2(x) exp2(x)
+#endif
+
 /* Sample coordinates (x right, y down) of clip-space point c on a width x height grid; w is
  * clamped to a small positive value, so a point behind the eye still gives finite numbers. */
 inline float2 clip_to_samples(const float4 c, const int width, const int height)
 {
-    const float w = fmax(c.w, 1e-6f);
+    const float w = f_fmax(c.w, 1e-6f);
     return (float2)((c.x / w * 0.5f + 0.5f) * (float)width,
                     (0.5f - c.y / w * 0.5f) * (float)height);
 }
@@ -142,7 +237,7 @@ inline float2 clamp_length(const float2 v, const float vmax)
 /* Row-major 4x4 matrix times column vector. */
 inline float4 mat4_mul(const Mat4 m, const float4 v)
 {
-    return (float4)(dot(m.r[0], v), dot(m.r[1], v), dot(m.r[2], v), dot(m.r[3], v));
+    return (float4)(dot4(m.r[0], v), dot4(m.r[1], v), dot4(m.r[2], v), dot4(m.r[3], v));
 }
 
 #endif

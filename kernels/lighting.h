@@ -66,10 +66,12 @@
 #define LIGHT_KIND(i) ((int)(((ulong)(LIGHT_KINDS) >> (2 * (i))) & 3UL))
 
 /* max(x, 0)^s.  exp2(s*log2(x)) rather than pow(): pow's special cases made the whole shading
- * kernel 5x slower on PoCL, and for x in (0, 1] the two agree to a few ulp.  0^0 = 1 as pow. */
+ * kernel 5x slower on PoCL, and for x in (0, 1] the two agree to a few ulp; clshade.h's
+ * inline f_exp2/f_log2 rather than the builtins, which may be calls (2.3 ms of a 640x360
+ * frame's shading on PoCL).  0^0 = 1 as pow. */
 inline float spec_pow(const float x, const float s)
 {
-    return (x > 0.0f) ? exp2(s * log2(x)) : (s == 0.0f ? 1.0f : 0.0f);
+    return (x > 0.0f) ? f_exp2(s * f_log2(x)) : (s == 0.0f ? 1.0f : 0.0f);
 }
 
 /* Light l at eye-space point P with unit normal N: writes the unit vector to the light to *L
@@ -81,14 +83,14 @@ inline float light_at(const Light l, const float3 P, const float3 N, float3 *L)
         return 1.0f;
     }
     const float3 to = l.position.xyz - P;
-    const float d = length(to);
+    const float d = length3(to);
     *L = (d > 0.0f) ? to / d : N;
     const float den = l.attenuation.x + (l.attenuation.y + l.attenuation.z * d) * d;
-    float factor = 1.0f / fmax(den, 1e-30f);
+    float factor = 1.0f / f_fmax(den, 1e-30f);
     if (l.kind.x == LIGHT_SPOT) {
-        const float cos_a = dot(-*L, l.direction.xyz);
+        const float cos_a = dot3(-*L, l.direction.xyz);
         const float ci = l.spot.x, co = l.spot.y;
-        factor *= (ci > co) ? clamp((cos_a - co) / (ci - co), 0.0f, 1.0f)
+        factor *= (ci > co) ? f_clamp((cos_a - co) / (ci - co), 0.0f, 1.0f)
                             : (cos_a >= co ? 1.0f : 0.0f);
     }
     return factor;
@@ -101,7 +103,7 @@ inline float light_visibility(const int i, const Light l, const Material m, cons
                               __global const float *atlas, const float rot)
 {
 #if SHADOW_MASK
-    if ((((ulong)(SHADOW_MASK) >> i) & 1UL) && m.params.y > 0.5f && dot(N, L) > 0.0f)
+    if ((((ulong)(SHADOW_MASK) >> i) & 1UL) && m.params.y > 0.5f && dot3(N, L) > 0.0f)
         return shadow_visibility(P, N, L, l, faces, atlas, rot);
 #endif
     return 1.0f;
@@ -127,7 +129,7 @@ inline float3 shade_point(const float3 P, const float3 N, const Material m,
 #if TERMS & TERM_AMBIENT
     c += m.emission.xyz + m.ambient.xyz * global_ambient;
 #endif
-    const float3 V = normalize(-P);
+    const float3 V = normalize3(-P);
     const float s = m.params.x;
 #pragma unroll
     for (int i = 0; i < NUM_LIGHTS; ++i) {
@@ -140,19 +142,19 @@ inline float3 shade_point(const float3 P, const float3 N, const Material m,
             L = -l.direction.xyz;
         } else {
             const float3 to = l.position.xyz - P;
-            const float d = length(to);
+            const float d = length3(to);
             /* a light exactly at the surface lights it head-on */
             L = (d > 0.0f) ? to / d : N;
             const float den = l.attenuation.x + (l.attenuation.y + l.attenuation.z * d) * d;
-            factor = 1.0f / fmax(den, 1e-30f);
+            factor = 1.0f / f_fmax(den, 1e-30f);
             if (kind == LIGHT_SPOT) {
-                const float cos_a = dot(-L, l.direction.xyz);
+                const float cos_a = dot3(-L, l.direction.xyz);
                 const float ci = l.spot.x, co = l.spot.y;
-                factor *= (ci > co) ? clamp((cos_a - co) / (ci - co), 0.0f, 1.0f)
+                factor *= (ci > co) ? f_clamp((cos_a - co) / (ci - co), 0.0f, 1.0f)
                                     : (cos_a >= co ? 1.0f : 0.0f);
             }
         }
-        const float ndl = dot(N, L);
+        const float ndl = dot3(N, L);
         float vis = 1.0f;
 #if SHADOW_MASK
         /* visibility scales only the diffuse and specular terms, which are zero where the
@@ -173,15 +175,15 @@ inline float3 shade_point(const float3 P, const float3 N, const Material m,
 #endif
         float3 lit = (float3)(0.0f);
 #if TERMS & TERM_DIFFUSE
-        lit += fmax(ndl, 0.0f) * m.diffuse.xyz * l.diffuse.xyz;
+        lit += f_fmax(ndl, 0.0f) * m.diffuse.xyz * l.diffuse.xyz;
 #endif
 #if TERMS & TERM_SPECULAR
         if (ndl > 0.0f) {
 #if SPECULAR_MODEL == 1
-            const float rv = dot(N, normalize(L + V));
+            const float rv = dot3(N, normalize3(L + V));
 #else
             const float3 R = 2.0f * ndl * N - L; /* reflect(-L, N) */
-            const float rv = dot(R, V);
+            const float rv = dot3(R, V);
 #endif
             lit += spec_pow(rv, s) * m.specular.xyz * l.specular.xyz;
         }
@@ -192,7 +194,7 @@ inline float3 shade_point(const float3 P, const float3 N, const Material m,
 #if SHADOW_ONLY
     return (float3)(NUM_LIGHTS > 0 ? vis_sum / (float)NUM_LIGHTS : 1.0f);
 #else
-    return clamp(c, 0.0f, 1.0f);
+    return f_clamp3(c, 0.0f, 1.0f);
 #endif
 }
 

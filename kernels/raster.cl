@@ -59,6 +59,27 @@
 #define convert_floatT TVEC(convert_float, TILE_SIZE)
 #define as_uintT TVEC(as_uint, TILE_SIZE)
 #define vstoreT TVEC(vstore, TILE_SIZE)
+/* any() and select() of a row as operators, vstore of a whole row as a store with 4-byte
+ * alignment (clang) -- not the builtins, which a CPU driver may leave as calls (clshade.h) */
+#if TILE_SIZE == 4
+#define ANY_T(m) ((((m).lo | (m).hi).x | ((m).lo | (m).hi).y) != 0)
+#elif TILE_SIZE == 8
+#define ANY_T(m) ((((m).lo | (m).hi).lo | ((m).lo | (m).hi).hi).x                            \
+                  | (((m).lo | (m).hi).lo | ((m).lo | (m).hi).hi).y) != 0
+#else
+#define ANY_T(m) ANY8_(((m).lo | (m).hi))
+#define ANY8_(m) ((((m).lo | (m).hi).lo | ((m).lo | (m).hi).hi).x                             \
+                  | (((m).lo | (m).hi).lo | ((m).lo | (m).hi).hi).y) != 0
+#endif
+#if defined(__clang__)
+typedef floatT floatT_unaligned __attribute__((aligned(4)));
+typedef uintT uintT_unaligned __attribute__((aligned(4)));
+#define STORE_ROW_F(v, p) (*(__global floatT_unaligned *)(p) = (v))
+#define STORE_ROW_U(v, p) (*(__global uintT_unaligned *)(p) = (v))
+#else
+#define STORE_ROW_F(v, p) vstoreT((v), 0, (p))
+#define STORE_ROW_U(v, p) vstoreT((v), 0, (p))
+#endif
 #if TILE_SIZE == 4
 #define TILE_COLUMNS (longT)(0, 1, 2, 3)
 #elif TILE_SIZE == 8
@@ -181,8 +202,8 @@ __kernel void fine_raster(__global const TriSetup *tris, __global const uint *ti
         const uint id = tile_tris[first + k];
         const TriSetup t = tris[id];
         const Edges g = edges_at(t, ox, oy);
-        const int r1 = min(TILE_SIZE - 1, t.bbox.w - oy);
-        int r0 = max(0, t.bbox.y - oy);
+        const int r1 = t.bbox.w - oy < TILE_SIZE - 1 ? t.bbox.w - oy : TILE_SIZE - 1;
+        int r0 = t.bbox.y - oy > 0 ? t.bbox.y - oy : 0;
         if (split > 1)  /* the first of this item's rows at or after r0 */
             r0 += (row0 - r0 % split + split) % split;
         const float inv_area = t.depth.w;
@@ -193,20 +214,19 @@ __kernel void fine_raster(__global const TriSetup *tris, __global const uint *ti
             const longT e1 = g.e[1] + g.dx[1] * rowy - g.dy[1] * col;
             const longT e2 = g.e[2] + g.dx[2] * rowy - g.dy[2] * col;
             const intT in = convert_intT((e0 >= g.min[0]) & (e1 >= g.min[1]) & (e2 >= g.min[2]));
-            if (!any(in))
+            if (!ANY_T(in))
                 continue;
             /* weight of vertex k is the edge opposite it */
             const floatT d = (convert_floatT(e1) * t.depth.x + convert_floatT(e2) * t.depth.y
                               + convert_floatT(e0) * t.depth.z) * inv_area;
 #if DEPTH_ONLY
-            best_d[r] = select(best_d[r], d, in & isgreaterequal(d, (floatT)(0.0f))
-                                             & isgreater(d, best_d[r]));
+            best_d[r] = (in & (d >= (floatT)(0.0f)) & (d > best_d[r])) ? d : best_d[r];
 #else
-            const intT nearer = isgreater(d, best_d[r])
-                                | (isequal(d, best_d[r]) & convert_intT(best_i[r] > id));
-            const intT take = in & isgreaterequal(d, (floatT)(0.0f)) & nearer;
-            best_d[r] = select(best_d[r], d, take);
-            best_i[r] = select(best_i[r], (uintT)(id), as_uintT(take));
+            /* (comparisons of vectors give -1 where true: select()'s masks) */
+            const intT nearer = (d > best_d[r]) | ((d == best_d[r]) & (best_i[r] > id));
+            const intT take = in & (d >= (floatT)(0.0f)) & nearer;
+            best_d[r] = take ? d : best_d[r];
+            best_i[r] = take ? (uintT)(id) : best_i[r];
 #endif
         }
         /* end excerpt */
@@ -214,9 +234,9 @@ __kernel void fine_raster(__global const TriSetup *tris, __global const uint *ti
 
     if (ox + TILE_SIZE <= width && oy + TILE_SIZE <= height) {  /* a whole tile: rows */
         for (int r = row0; r < TILE_SIZE; r += split) {
-            vstoreT(best_d[r], 0, vis_depth + (oy + r) * width + ox);
+            STORE_ROW_F(best_d[r], vis_depth + (oy + r) * width + ox);
 #if !DEPTH_ONLY
-            vstoreT(best_i[r], 0, vis_id + (oy + r) * width + ox);
+            STORE_ROW_U(best_i[r], vis_id + (oy + r) * width + ox);
 #endif
         }
         return;

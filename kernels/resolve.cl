@@ -19,7 +19,8 @@
 
 inline float srgb_encode(const float c)
 {
-    return (c <= 0.0031308f) ? 12.92f * c : 1.055f * pow(c, 1.0f / 2.4f) - 0.055f;
+    /* c^(1/2.4) by clshade.h's inline exp2/log2 (pow may be a call) */
+    return (c <= 0.0031308f) ? 12.92f * c : 1.055f * f_exp2(f_log2(c) / 2.4f) - 0.055f;
 }
 
 __kernel void resolve(__global const float4 *color, __global const int *gb_obj,
@@ -35,12 +36,17 @@ __kernel void resolve(__global const float4 *color, __global const int *gb_obj,
         for (int k = 0; k < ss; ++k) {
             const int s = (y * ss + j) * sw + x * ss + k;
             acc += (!composited && gb_obj[s] == NO_OBJECT) ? background.xyz
-                                                           : clamp(color[s].xyz, 0.0f, 1.0f);
+                                                           : f_clamp3(color[s].xyz, 0.0f, 1.0f);
         }
     float3 c = acc / (float)(ss * ss);
     if (srgb)
         c = (float3)(srgb_encode(c.x), srgb_encode(c.y), srgb_encode(c.z));
-    c = clamp(c, 0.0f, 1.0f);
-    vstore3(c, i, out_f);
-    vstore3(convert_uchar3_sat_rte(c * 255.0f), i, out_u8);
+    c = f_clamp3(c, 0.0f, 1.0f);
+    /* vstore3 and convert_uchar3_sat_rte written out (c is in [0, 1]; rint rounds to even) */
+    out_f[3 * i] = c.x;
+    out_f[3 * i + 1] = c.y;
+    out_f[3 * i + 2] = c.z;
+    out_u8[3 * i] = (uchar)f_rint(c.x * 255.0f);
+    out_u8[3 * i + 1] = (uchar)f_rint(c.y * 255.0f);
+    out_u8[3 * i + 2] = (uchar)f_rint(c.z * 255.0f);
 }

@@ -53,21 +53,21 @@ inline float sm_fetch(__global const float *atlas, const int4 map, const int x, 
 inline float sm_tap(__global const float *atlas, const int4 map, const float x, const float y,
                     const float zr)
 {
-    return sm_fetch(atlas, map, (int)floor(x), (int)floor(y)) <= zr ? 1.0f : 0.0f;
+    return sm_fetch(atlas, map, (int)f_floor(x), (int)f_floor(y)) <= zr ? 1.0f : 0.0f;
 }
 
 inline float sm_bilinear(__global const float *atlas, const int4 map, const float x,
                          const float y, const float zr)
 {
     const float fx = x - 0.5f, fy = y - 0.5f;
-    const float x0 = floor(fx), y0 = floor(fy);
+    const float x0 = f_floor(fx), y0 = f_floor(fy);
     const float ax = fx - x0, ay = fy - y0;
     const int ix = (int)x0, iy = (int)y0;
     const float a = sm_fetch(atlas, map, ix, iy) <= zr ? 1.0f : 0.0f;
     const float b = sm_fetch(atlas, map, ix + 1, iy) <= zr ? 1.0f : 0.0f;
     const float c = sm_fetch(atlas, map, ix, iy + 1) <= zr ? 1.0f : 0.0f;
     const float d = sm_fetch(atlas, map, ix + 1, iy + 1) <= zr ? 1.0f : 0.0f;
-    return mix(mix(a, b, ax), mix(c, d, ax), ay);
+    return f_mix(f_mix(a, b, ax), f_mix(c, d, ax), ay);
 }
 
 inline float sm_linear(const ShadowFace f, const float z)
@@ -79,7 +79,7 @@ inline float sm_linear(const ShadowFace f, const float z)
 inline float sm_ndc(const ShadowFace f, const float d)
 {
     const float n = f.range.x, fa = f.range.y;
-    return f.map.w ? (fa - d) / (fa - n) : (n * fa / fmax(d, 1e-30f) - n) / (fa - n);
+    return f.map.w ? (fa - d) / (fa - n) : (n * fa / f_fmax(d, 1e-30f) - n) / (fa - n);
 }
 
 /* Vogel disk taps: tap i at radius sqrt((i + 0.5) / n), angle i * golden angle + rot.  The
@@ -108,7 +108,7 @@ inline float rp_z(const Receiver r, const float ox, const float oy)
 inline float sm_ndc_slope(const ShadowFace f, const float d)
 {
     const float n = f.range.x, fa = f.range.y;
-    return f.map.w ? -1.0f / (fa - n) : -n * fa / (fmax(d * d, 1e-30f) * (fa - n));
+    return f.map.w ? -1.0f / (fa - n) : -n * fa / (f_fmax(d * d, 1e-30f) * (fa - n));
 }
 
 inline float disk_filter(__global const float *atlas, const ShadowFace f, const Receiver rc,
@@ -117,7 +117,7 @@ inline float disk_filter(__global const float *atlas, const ShadowFace f, const 
     float lit = 0.0f;
     float cs = cos(rot), sn = sin(rot); /* not sincos: see docs/precision.md */
     for (int i = 0; i < n; ++i) {
-        const float r = radius * sqrt(((float)i + 0.5f) / (float)n);
+        const float r = radius * f_sqrt(((float)i + 0.5f) / (float)n);
         const float ox = r * cs, oy = r * sn;
         lit += sm_tap(atlas, f.map, rc.x + ox, rc.y + oy, rp_z(rc, ox, oy));
         const float c2 = cs * VOGEL_COS_G - sn * VOGEL_SIN_G;
@@ -147,7 +147,7 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
     if (l.kind.z > 1) {
         float best = -INFINITY;
         for (int k = 0; k < l.kind.z; ++k) {
-            const float w = dot(faces[l.kind.y + k].eye_to_clip.r[3], (float4)(P, 1.0f));
+            const float w = dot4(faces[l.kind.y + k].eye_to_clip.r[3], (float4)(P, 1.0f));
             if (w > best) {
                 best = w;
                 fi = l.kind.y + k;
@@ -158,8 +158,8 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
     const ShadowFace f = faces[fi];
     const float4 c0 = mat4_mul(f.eye_to_clip, (float4)(P, 1.0f));
     const float texel = f.range.z * (f.map.w ? 1.0f : c0.w);
-    const float ndl = clamp(dot(N, L), 0.0f, 1.0f);
-    const float tan_t = fmin(sqrt(1.0f - ndl * ndl) / fmax(ndl, 1e-4f), 10.0f);
+    const float ndl = f_clamp(dot3(N, L), 0.0f, 1.0f);
+    const float tan_t = f_fmin(f_sqrt(1.0f - ndl * ndl) / f_fmax(ndl, 1e-4f), 10.0f);
     const float3 Q = P + N * (l.shadow.z * texel);  /* moved along the normal */
     const float3 q = face_point(f, Q);
     const float d = q.z - texel * (l.shadow.x + l.shadow.y * tan_t);  /* biased, linear */
@@ -170,11 +170,11 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
         /* The receiver's plane through Q in the face's clip space, p.x X + p.y Y + p.z Z +
          * p.w W = 0, is z_ndc = -(p.x x_ndc + p.y y_ndc + p.w) / p.z: its z_ndc per texel
          * step, with x_ndc = 2 x / width - 1 and y_ndc = 1 - 2 y / height. */
-        const float4 p = mat4_mul(f.plane_to_clip, (float4)(N, -dot(N, Q)));
-        if (fabs(p.z) > 1e-30f) {
+        const float4 p = mat4_mul(f.plane_to_clip, (float4)(N, -dot3(N, Q)));
+        if (f_fabs(p.z) > 1e-30f) {
             float2 g = (float2)(-2.0f * p.x / (float)f.map.y, 2.0f * p.y / (float)f.map.z) / p.z;
             /* tan(theta) <= 10, as above: at most 10 texels of linear depth per texel */
-            const float gl = length(g), cap = 10.0f * texel * fabs(sm_ndc_slope(f, d));
+            const float gl = length2(g), cap = 10.0f * texel * f_fabs(sm_ndc_slope(f, d));
             rc.g = gl > cap ? g * (cap / gl) : g;
         }
     }
@@ -186,7 +186,7 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
 #elif SHADOW_FILTER == 1
     /* tap (i, j) is at offset (i - (K-1)/2, j - (K-1)/2): texel (x0 + i, y0 + j) */
     const float o0 = -0.5f * (SHADOW_TAPS - 1);
-    const int x0 = (int)floor(x + o0), y0 = (int)floor(y + o0);
+    const int x0 = (int)f_floor(x + o0), y0 = (int)f_floor(y + o0);
     float lit = 0.0f;
     for (int j = 0; j < SHADOW_TAPS; ++j)
         for (int i = 0; i < SHADOW_TAPS; ++i)
@@ -210,15 +210,15 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
      * a diameter in world units (perspective) or tan(angular diameter) (orthographic). */
     const float ls = l.shadow.w;
     /* blockers up to 4x nearer the light than the receiver (perspective) are searched for */
-    const float search = clamp(f.map.w ? 0.5f * (q.z - f.range.x) * ls / texel
+    const float search = f_clamp(f.map.w ? 0.5f * (q.z - f.range.x) * ls / texel
                                         : 1.5f * ls / texel, 1.0f, PCSS_MAX_RADIUS);
     float sum = 0.0f;
     int found = 0;
     float cs = cos(rot), sn = sin(rot); /* not sincos: see docs/precision.md */
     for (int i = 0; i < PCSS_SEARCH_TAPS; ++i) {
-        const float r = search * sqrt(((float)i + 0.5f) / (float)PCSS_SEARCH_TAPS);
+        const float r = search * f_sqrt(((float)i + 0.5f) / (float)PCSS_SEARCH_TAPS);
         const float ox = r * cs, oy = r * sn;
-        const float z = sm_fetch(atlas, f.map, (int)floor(x + ox), (int)floor(y + oy));
+        const float z = sm_fetch(atlas, f.map, (int)f_floor(x + ox), (int)f_floor(y + oy));
         if (z > rp_z(rc, ox, oy)) {
             sum += sm_linear(f, z);
             ++found;
@@ -230,8 +230,8 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
     if (found == 0)
         return 1.0f;
     const float db = sum / (float)found;
-    const float penumbra = f.map.w ? (q.z - db) * ls : (q.z - db) * ls / fmax(db, 1e-30f);
-    const float radius = clamp(0.5f * penumbra / texel, 1.0f, PCSS_MAX_RADIUS);
+    const float penumbra = f.map.w ? (q.z - db) * ls : (q.z - db) * ls / f_fmax(db, 1e-30f);
+    const float radius = f_clamp(0.5f * penumbra / texel, 1.0f, PCSS_MAX_RADIUS);
     return disk_filter(atlas, f, rc, radius, rot, SHADOW_TAPS);
 #endif
 }
@@ -241,8 +241,8 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
 inline float pixel_rotation(const int x, const int y)
 {
     const float t = 52.9829189f * (0.06711056f * (float)x + 0.00583715f * (float)y
-                                   - floor(0.06711056f * (float)x + 0.00583715f * (float)y));
-    return 6.28318531f * (t - floor(t));
+                                   - f_floor(0.06711056f * (float)x + 0.00583715f * (float)y));
+    return 6.28318531f * (t - f_floor(t));
 }
 
 #endif
