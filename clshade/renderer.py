@@ -123,6 +123,10 @@ class Renderer:
         #: fine-raster work-items per tile (raster.cl): 1 on a CPU, one a row on a GPU
         self._raster_split = 1 if self.device.type & cl.device_type.CPU else 16
         self._tile_size = 8
+        #: light pixels straight from the visibility buffer (shade.cl's shade_visible) where
+        #: nothing reads the G-buffer or the float image (render() of a frame with one sample
+        #: a pixel, per-pixel shading and no motion blur): the same bytes, less memory traffic
+        self.direct_shading = True
         self._depth_only_shadows = True  # shadow maps rasterised without triangle ids
         self._scan_group = 256  # work-group size of scan.cl (SCAN_GROUP)
         # Oclgrind's uninitialised-value check keeps a freed buffer's shadow memory for the
@@ -149,7 +153,7 @@ class Renderer:
 
     def plan(self, scene: Scene, **overrides) -> list[Stage]:
         """The stages render() would run for ``scene``, without running them."""
-        return plan(scene, self.settings(scene, **overrides))
+        return plan(scene, self.settings(scene, **overrides), direct=self.direct_shading)
 
     # ------------------------------------------------------------------ public rendering
 
@@ -210,7 +214,8 @@ class Renderer:
                              f" uint8 array, got {getattr(out, 'dtype', type(out).__name__)} "
                              f"{getattr(out, 'shape', '')}")
         mp = motion_plan(scene, st, want_velocity)
-        stages = plan(scene, st, mp)
+        stages = plan(scene, st, mp, direct=self.direct_shading and not want_gbuffer
+                      and not want_linear)
         if mp.method == "reference":
             frame = self._reference(scene, st, mp, stages, want_gbuffer, want_shadow_maps)
             if out is not None:
@@ -621,6 +626,16 @@ class Renderer:
             color_mode = 1 if st.shading == "gouraud" else 2
 
         setup, vis_id, nsetup = self._rasterize(clip, nt, w, h, st.cull, events, host_ms)
+        if "gbuffer" not in by_name:  # shades_directly(): no G-buffer, no resolve
+            out_u8 = b("out_u8", 3 * n)
+            k = self._kernel("shade.cl", "shade_visible", by_name["shade"].defines, pins)
+            events["shade"].append(k(q, (n,), self._local(n), vis_id, setup, b("tris", 0),
+                                     eye_pos, eye_nrm, b("materials", 0), b("lights", 0), amb,
+                                     b("shadow_faces", 0), b("shadow_atlas", 0),
+                                     _f4(st.background), np.int32(1 if st.srgb else 0),
+                                     np.int32(w), out_u8))
+            return self._finish(st, stages, events, host_ms, out_u8, out, shadow_maps,
+                                want_shadow_maps)
 
         gb_depth, gb_normal = b("gb_depth", 4 * n), b("gb_normal", 16 * n)
         gb_pos, gb_obj, color = b("gb_pos", 16 * n), b("gb_obj", 4 * n), b("color", 16 * n)
@@ -689,11 +704,6 @@ class Renderer:
                                    np.int32(composited), np.int32(ss),
                                    np.int32(1 if st.srgb else 0), np.int32(st.width), out_f,
                                    out_u8))
-        if out is None:
-            img = self._read(out_u8, np.uint8, 3 * no).reshape(st.height, st.width, 3)
-        else:
-            self._cl.enqueue_copy(q, out, out_u8)
-            img = out
         lin = (self._read(out_f, np.float32, 3 * no).reshape(st.height, st.width, 3)
                if want_linear else None)
         gbuf = None
@@ -707,7 +717,19 @@ class Renderer:
                 color=self._read(color, np.float32, 4 * n).reshape(h, w, 4)[..., :3].copy(),
                 velocity=None if gb_vel is None
                 else self._read(gb_vel, np.float32, 2 * n).reshape(h, w, 2))
-        q.finish()
+        return self._finish(st, stages, events, host_ms, out_u8, out, shadow_maps,
+                            want_shadow_maps, lin, gbuf)
+
+    def _finish(self, st, stages, events, host_ms, out_u8, out, shadow_maps,
+                want_shadow_maps, lin=None, gbuf=None) -> Frame:
+        """Read the 8-bit image (into ``out`` if given), wait, and time the stages."""
+        if out is None:
+            img = self._read(out_u8, np.uint8, 3 * st.width * st.height).reshape(
+                st.height, st.width, 3)
+        else:
+            self._cl.enqueue_copy(self.queue, out, out_u8)
+            img = out
+        self.queue.finish()
         for s in stages:
             s.ms = host_ms[s.name] + sum(
                 (e.profile.end - e.profile.start) * 1e-6 for e in events[s.name])

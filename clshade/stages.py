@@ -161,11 +161,22 @@ def _describe_lighting(defines: dict, lights: list, shading: str) -> str:
     return text
 
 
-def plan(scene: Scene, settings: RenderSettings, motion: MotionPlan | None = None
-         ) -> list[Stage]:
+def shades_directly(settings: RenderSettings, mp: MotionPlan) -> bool:
+    """Whether a frame can light its pixels straight from the visibility buffer
+    (shade.cl's shade_visible) instead of through a G-buffer: one sample a pixel, per-pixel
+    shading, no motion blur or velocity (they read the G-buffer).  The caller adds that
+    nothing else wants the G-buffer or the float image."""
+    return (settings.supersample == 1 and settings.shading not in ("gouraud", "flat")
+            and mp.method is None and not mp.velocity)
+
+
+def plan(scene: Scene, settings: RenderSettings, motion: MotionPlan | None = None,
+         direct: bool = False) -> list[Stage]:
     """The stages a frame of ``scene`` runs with ``settings`` (and ``motion``, by default
-    what motion_plan() decides)."""
+    what motion_plan() decides).  ``direct``: shade from the visibility buffer in one
+    kernel, G-buffer and resolve included, where shades_directly() allows."""
     mp = motion or motion_plan(scene, settings)
+    direct = direct and shades_directly(settings, mp)
     ss = settings.supersample
     w, h = settings.width * ss, settings.height * ss
     tris = sum(o.mesh.triangle_count for o in scene.objects)
@@ -200,8 +211,14 @@ def plan(scene: Scene, settings: RenderSettings, motion: MotionPlan | None = Non
         Stage("bin", "raster.cl", ("bin_count", "scan", "bin_write"),
               f"{-(-w // 8)}x{-(-h // 8)} tiles of 8x8"),
         Stage("raster", "raster.cl", ("fine_raster",), f"{w}x{h} samples"),
-        Stage("gbuffer", "gbuffer.cl", ("build_gbuffer",), "depth, normal, eye position"),
     ]
+    if direct:
+        return stages + [Stage("shade", "shade.cl", ("shade_visible",),
+                               "per pixel, from the visibility buffer (no G-buffer), "
+                               f"{'sRGB' if settings.srgb else 'linear'} 8-bit output; " + lit,
+                               defines)]
+    stages.append(Stage("gbuffer", "gbuffer.cl", ("build_gbuffer",),
+                        "depth, normal, eye position"))
     if shading not in ("gouraud", "flat"):
         stages.append(Stage("shade", "shade.cl", ("shade_pixels",), "per pixel; " + lit,
                             defines))

@@ -15,13 +15,7 @@
  * Samples are averaged in linear light, after each was clamped (as a UNORM target would).
  * Defines: none.
  */
-#include "clshade.h"
-
-inline float srgb_encode(const float c)
-{
-    /* c^(1/2.4) by clshade.h's inline exp2/log2 (pow may be a call) */
-    return (c <= 0.0031308f) ? 12.92f * c : 1.055f * f_exp2(f_log2(c) / 2.4f) - 0.055f;
-}
+#include "encode.h"
 
 __kernel void resolve(__global const float4 *color, __global const int *gb_obj,
                       const float4 background, const int composited, const int ss,
@@ -38,15 +32,9 @@ __kernel void resolve(__global const float4 *color, __global const int *gb_obj,
             acc += (!composited && gb_obj[s] == NO_OBJECT) ? background.xyz
                                                            : f_clamp3(color[s].xyz, 0.0f, 1.0f);
         }
-    float3 c = acc / (float)(ss * ss);
-    if (srgb)
-        c = (float3)(srgb_encode(c.x), srgb_encode(c.y), srgb_encode(c.z));
-    c = f_clamp3(c, 0.0f, 1.0f);
-    /* vstore3 and convert_uchar3_sat_rte written out (c is in [0, 1]; rint rounds to even) */
-    out_f[3 * i] = c.x;
+    const float3 c = encode_rgb(acc / (float)(ss * ss), srgb);
+    out_f[3 * i] = c.x;  /* vstore3 written out (clshade.h) */
     out_f[3 * i + 1] = c.y;
     out_f[3 * i + 2] = c.z;
-    out_u8[3 * i] = (uchar)f_rint(c.x * 255.0f);
-    out_u8[3 * i + 1] = (uchar)f_rint(c.y * 255.0f);
-    out_u8[3 * i + 2] = (uchar)f_rint(c.z * 255.0f);
+    store_rgb8(c, i, out_u8);
 }

@@ -6,6 +6,13 @@
  *       one work-item per sample; out[i] = lit colour, untouched where gb_obj is NO_OBJECT.
  *   light_vertices(eye_pos, eye_nrm, vertex_obj, materials, lights, ambient, count, out)
  *       one work-item per vertex; out = colour per vertex, for Gouraud interpolation.
+ *   shade_visible(vis_id, tris, src_tris, eye_pos, eye_nrm, materials, lights, ambient,
+ *                 background, srgb, out_u8)
+ *       one work-item per pixel, for frames with one sample a pixel that keep no G-buffer:
+ *       the visible surface (surface.h, as build_gbuffer stores it) lit as shade_pixels
+ *       lights it and encoded as resolve encodes it, straight into the 8-bit output; the
+ *       same bytes as build_gbuffer + shade_pixels + resolve, without the G-buffer's 150
+ *       bytes a pixel of memory traffic.
  *   light_faces(tris, eye_pos, materials, lights, ambient, count, out)
  *       one work-item per source triangle; the equation at the face's centroid with its
  *       geometric normal, so each face has one colour (flat shading).
@@ -14,11 +21,16 @@
  *   materials   Material[objects]   lights   Light[NUM_LIGHTS], eye space (clshade.h)
  *   ambient     float4              global ambient light A (rgb)
  *   out         float4[]            colour, rgb in [0, 1], a = 1
+ *   vis_id, tris, src_tris, eye_nrm   the visibility buffer and geometry (gbuffer.cl)
+ *   background  float4              rgb where no surface was drawn; srgb  int  1: sRGB output
+ *   out_u8      uchar[3 W H]        packed rgb (resolve.cl)
  *   faces, atlas                ShadowFace[] and the shadow-map atlas (float z_ndc), read only
  *                               for lights in SHADOW_MASK; width: samples per row (shade_pixels)
  * Defines: NUM_LIGHTS, LIGHT_KINDS, TERMS, SPECULAR_MODEL, SHADOW_* (lighting.h, shadow.h).
  */
 #include "lighting.h"
+#include "surface.h"
+#include "encode.h"
 
 #if SHADOW_MASK
 #define ROTATION(x, y) pixel_rotation(x, y)
@@ -39,6 +51,26 @@ __kernel void shade_pixels(__global const float4 *gb_normal, __global const floa
     const float3 c = shade_point(gb_pos[i].xyz, gb_normal[i].xyz, materials[obj], lights,
                                  ambient.xyz, faces, atlas, ROTATION(i % width, i / width));
     out[i] = (float4)(c, 1.0f);
+}
+
+__kernel void shade_visible(__global const uint *vis_id, __global const TriSetup *tris,
+                            __global const uint4 *src_tris, __global const float4 *eye_pos,
+                            __global const float4 *eye_nrm, __global const Material *materials,
+                            __global const Light *lights, const float4 ambient,
+                            __global const ShadowFace *faces, __global const float *atlas,
+                            const float4 background, const int srgb, const int width,
+                            __global uchar *out_u8)
+{
+    const int i = get_global_id(0);
+    const uint id = vis_id[i];
+    float3 c = background.xyz;
+    if (id != NO_TRIANGLE) {
+        const Surface v = visible_surface(tris[id], src_tris, eye_pos, eye_nrm, i % width,
+                                          i / width);
+        c = f_clamp3(shade_point(v.pos, v.normal, materials[v.src.w], lights, ambient.xyz,
+                                 faces, atlas, ROTATION(i % width, i / width)), 0.0f, 1.0f);
+    }
+    store_rgb8(encode_rgb(c, srgb), i, out_u8);
 }
 
 __kernel void light_vertices(__global const float4 *eye_pos, __global const float4 *eye_nrm,

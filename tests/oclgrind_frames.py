@@ -41,6 +41,7 @@ def main() -> None:
     r.render(s, shadow_filter="pcf:2", motion_blur=4)                  # velocity method
     r.render(s, shadow_filter="pcss:4", motion_blur=4, motion_blur_method="camera",
              supersample=2, srgb=True)
+    r.render(s, shadow_filter="pcf:2", motion_blur=0, srgb=True)       # shade_visible
     r.render(s, shading="gouraud", shadow_filter="hard")
     r.render(s, shading="flat", shadow_filter="hard")
     # a GPU's paths: prefix sums on the device (blocks of 16, so three levels run), binning

@@ -119,5 +119,5 @@ def test_the_check_bites_in_clshade():
     p = _under_oclgrind(["-c", "import sys; sys.path.insert(0, 'tests')\n" + UNPLACED],
                         **UNINIT)
     assert p.returncode == 0, p.stderr[-3000:]
-    assert re.search(r"uninitiali[sz]ed value\n\tKernel: shade_pixels", p.stderr), \
+    assert re.search(r"uninitiali[sz]ed value\n\tKernel: shade_(pixels|visible)", p.stderr), \
         p.stderr[-2000:]

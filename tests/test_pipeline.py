@@ -10,7 +10,8 @@ import pytest
 import clshade
 from clshade.cli import main
 
-SCENE = Path(__file__).resolve().parent.parent / "scenes" / "demo.toml"
+ROOT = Path(__file__).resolve().parent.parent
+SCENE = ROOT / "scenes" / "demo.toml"
 
 
 def test_render_twice_gives_identical_bytes(renderer):
@@ -105,7 +106,8 @@ def test_eight_lights_and_more(renderer):
     scene = clshade.Scene(render=clshade.RenderSettings(width=48, height=32), lights=lights,
                           objects=[clshade.Object(mesh=clshade.sphere())])
     img = renderer.render(scene)
-    assert img.max() > 0 and renderer.stages[-2].defines["NUM_LIGHTS"] == 12
+    shade = next(s for s in renderer.stages if s.name == "shade")
+    assert img.max() > 0 and shade.defines["NUM_LIGHTS"] == 12
     with pytest.raises(clshade.SceneError, match="at most 32 lights"):
         clshade.Scene(lights=[clshade.Light()] * 33)
 
@@ -176,3 +178,47 @@ def test_a_new_mesh_is_never_mistaken_for_a_freed_one(renderer):
         if id(new) == freed:
             break
     assert coverage_x(new) > 36
+
+
+@pytest.mark.parametrize("kw", [dict(shadow_filter="pcf:4"),
+                                dict(shadow_filter="pcss:8", srgb=True),
+                                dict(shadow_filter="hard", shading="blinn"),
+                                dict(shading="specular", background=(0.3, 0.2, 0.1))],
+                         ids=["pcf4", "pcss-srgb", "hard-blinn", "specular"])
+def test_direct_shading_gives_the_g_buffer_paths_bytes(renderer, kw):
+    """shade_visible (no G-buffer) against build_gbuffer + shade_pixels + resolve."""
+    scene = clshade.load_scene(ROOT / "scenes" / "demo.toml")
+    kw = dict(width=200, height=120, supersample=1, **kw)
+    try:
+        renderer.direct_shading = True
+        a = renderer.render(scene, **kw)
+        direct = [s.name for s in renderer.stages]
+        renderer.direct_shading = False
+        b = renderer.render(scene, **kw)
+        full = [s.name for s in renderer.stages]
+    finally:
+        renderer.direct_shading = True
+    assert direct[-1] == "shade" and "gbuffer" not in direct and "resolve" not in direct
+    assert full[-3:] == ["gbuffer", "shade", "resolve"]
+    assert a.std() > 10  # a picture, not a blank
+    np.testing.assert_array_equal(a, b)
+
+
+def test_direct_shading_only_where_nothing_reads_the_g_buffer(renderer):
+    scene = clshade.load_scene(ROOT / "scenes" / "demo.toml")
+    kw = dict(width=64, height=36, supersample=1)
+    names = lambda: [s.name for s in renderer.stages]  # noqa: E731
+    assert "gbuffer" not in [s.name for s in renderer.plan(scene, **kw)]
+    img = renderer.render(scene, **kw)
+    assert "gbuffer" not in names()
+    lin = renderer.render_float(scene, **kw)  # the float image: through the G-buffer
+    assert "resolve" in names()
+    np.testing.assert_array_equal(np.rint(lin * 255), img)
+    renderer.gbuffer(scene, **kw)
+    assert "gbuffer" in names()
+    for other in (dict(supersample=2), dict(shading="gouraud")):
+        renderer.render(scene, **dict(kw, **other))
+        assert "gbuffer" in names()
+    motion = clshade.load_scene(ROOT / "scenes" / "motion.toml")
+    renderer.render(motion, **kw)
+    assert "blur" in names() and "gbuffer" in names()

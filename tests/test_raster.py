@@ -137,10 +137,12 @@ def test_closed_mesh_front_and_back_cover_the_same_pixels(renderer, mesh, rotate
 
 def test_stage_list_names_what_ran(renderer):
     scene = _closed_scene(clshade.cube(), (0, 0, 0), (32, 32))
-    renderer.render(scene)
+    renderer.render(scene)  # lit straight from the visibility buffer
+    assert [s.name for s in renderer.stages] == ["vertex", "setup", "bin", "raster", "shade"]
+    assert all(s.ms >= 0 for s in renderer.stages)
+    renderer.render_float(scene)  # the float image: through the G-buffer and the resolve
     names = [s.name for s in renderer.stages]
     assert names == ["vertex", "setup", "bin", "raster", "gbuffer", "shade", "resolve"]
-    assert all(s.ms >= 0 for s in renderer.stages)
 
 
 def test_binning_spread_over_work_items_gives_the_same_pixels(renderer):

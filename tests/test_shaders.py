@@ -42,7 +42,7 @@ def test_pixel_shader_replaces_the_equation(renderer, root):
         objects=[clshade.Object(mesh=clshade.sphere(1.0, 192, 96),
                                 material=clshade.Material(**mat))])
     got = renderer.render(scene).astype(int)
-    assert "pixel shader toon.cl" in str(renderer.stages[-2])
+    assert "pixel shader toon.cl" in str(next(s for s in renderer.stages if s.name == "shade"))
     dirs = ref.camera_rays(eye, (0, 0, 0), (0, 1, 0), 40, W, H)
     t, closest = ref.hit_sphere(np.asarray(eye), dirs, np.zeros(3), 1.0)
     P = np.asarray(eye) + dirs * np.where(np.isfinite(t), t, 0)[..., None]

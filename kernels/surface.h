@@ -1,0 +1,57 @@
+/* surface.h — the visible surface at one sample, from the visibility buffer: what
+ * build_gbuffer (gbuffer.cl) stores and shade_visible (shade.cl) lights on the spot.
+ *
+ * For the triangle the fine raster kept at the sample, recompute its exact edge functions at
+ * the sample centre, turn them into perspective-correct barycentric coordinates (weights
+ * lambda_k / w_k, renormalised), map those into the source triangle (clipping made new
+ * vertices; TriSetup.bary* say where they lie in it) and interpolate the eye-space position
+ * and normal of the source vertices, as a GLSL varying would be.  A zero-length
+ * interpolated normal (or a NaN one) falls back to the face normal; on a back face the
+ * normal turns to the viewer (two-sided lighting).
+ */
+#ifndef CLSHADE_SURFACE_H
+#define CLSHADE_SURFACE_H
+#include "edges.h"
+
+typedef struct {
+    float3 pos;     /* eye-space position */
+    float3 normal;  /* unit eye-space shading normal */
+    float3 b;       /* barycentric coordinates in the source triangle */
+    float depth;    /* z_ndc, reversed */
+    uint4 src;      /* the source triangle: vertex indices, object index */
+    int tri;        /* source triangle index */
+} Surface;
+
+inline Surface visible_surface(const TriSetup t, __global const uint4 *src_tris,
+                               __global const float4 *eye_pos,
+                               __global const float4 *eye_nrm, const int x, const int y)
+{
+    const SurfacePoint sp = surface_point(t, x, y);
+    const float3 b = sp.b;
+    const uint4 s = src_tris[t.xy2f.z];
+    const float3 e0 = eye_pos[s.x].xyz, e1 = eye_pos[s.y].xyz, e2 = eye_pos[s.z].xyz;
+    float3 n = b.x * eye_nrm[s.x].xyz + b.y * eye_nrm[s.y].xyz + b.z * eye_nrm[s.z].xyz;
+    /* lengths as arithmetic (the builtins may be calls, clshade.h); the builtin's scaled
+     * length only where the squares leave float's range */
+    float3 fn = cross3(e1 - e0, e2 - e0);
+    float fl = length3(fn);
+    if (!(fl > 1e-18f && fl < 1e18f))
+        fl = length(fn);
+    fn = (fl > 0.0f) ? fn / fl : (float3)(0.0f, 0.0f, 1.0f);
+    float nl = length3(n);
+    if (!(nl > 1e-18f && nl < 1e18f))
+        nl = length(n);
+    n = (nl > 1e-20f && nl < INFINITY) ? n / nl : fn;
+    if (t.xy2f.w & TRI_BACKFACING)
+        n = -n;
+    Surface o;
+    o.pos = b.x * e0 + b.y * e1 + b.z * e2;
+    o.normal = n;
+    o.b = b;
+    o.depth = sp.depth;
+    o.src = s;
+    o.tri = t.xy2f.z;
+    return o;
+}
+
+#endif
