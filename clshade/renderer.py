@@ -481,12 +481,13 @@ class Renderer:
         q, b = self.queue, self._buffer
         out = b(name, 4 * n)
         if not self.device_scan:
-            q.finish()  # what is queued before belongs to earlier stages' times
-            t0 = time.perf_counter()
+            # one wait for the device (the read; the queue is in order), none for the upload:
+            # on PoCL each wait costs a wake-up of its threads
             c = self._read(counts, np.uint32, n)
+            t0 = time.perf_counter()
             offsets = np.zeros(n, np.uint32)
             np.cumsum(c[:-1], out=offsets[1:])
-            self._cl.enqueue_copy(q, out, offsets)
+            self._cl.enqueue_copy(q, out, offsets, is_blocking=False)
             host_ms[stage] += (time.perf_counter() - t0) * 1e3
             return out, int(c.sum(dtype=np.uint64))
         g = self._scan_group
