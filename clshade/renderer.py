@@ -134,6 +134,9 @@ class Renderer:
         # size.  Under Oclgrind outgrown buffers are kept, not freed (tests only).
         self._outgrown = [] if self.device.platform.name == "Oclgrind" else None
         self._staged: list = []
+        #: sub-buffers of the shadow atlas the shadow passes render into (None: render, then
+        #: copy with place_map)
+        self._atlas_views: dict | None = {}
         self._kernels: dict = {}
         self._buffers: dict = {}
         self._geometry_key = None
@@ -409,11 +412,12 @@ class Renderer:
 
     def _rasterize(self, clip, nt: int, w: int, h: int, cull_mode: str, events: dict,
                    host_ms: dict, tris_name: str = "tris", stage: str = "",
-                   depth_only: bool = False):
+                   depth_only: bool = False, depth_out=None):
         """setup -> bin -> raster over clip-space vertices and a triangle buffer.
 
         Events and host time go to ``stage`` if given, else to setup, bin and raster.
-        ``depth_only``: vis_depth alone (shadow maps), vis_id left unwritten."""
+        ``depth_only``: vis_depth alone (shadow maps), vis_id left unwritten.
+        ``depth_out``: the buffer the depth goes to (default the 'vis_depth' buffer)."""
         ev = {k: events[stage or k] for k in ("setup", "bin", "raster")}
         hm = {k: stage or k for k in ("setup", "bin", "raster")}
         tris = self._buffer(tris_name, 0)
@@ -463,7 +467,8 @@ class Renderer:
         else:  # empty lists: every tile's offset 0 (read, though no entry is)
             ev["bin"].append(clear(q, (ntiles,), None, tile_offsets, np.uint32(ntiles)))
 
-        vis_depth, vis_id = b("vis_depth", 4 * n), b("vis_id", 4 * n)
+        vis_depth = b("vis_depth", 4 * n) if depth_out is None else depth_out
+        vis_id = b("vis_id", 4 * n)
         if depth_only and self._depth_only_shadows:
             rdef = dict(rdef or {}, DEPTH_ONLY=1)
         k = self._kernel("raster.cl", "fine_raster", rdef)
@@ -799,12 +804,28 @@ class Renderer:
                             b("vertex_obj", 0), b(f"sm_xforms{j}", 0),
                             b(f"sm_projection{j}", 0), sm_pos, sm_nrm, sm_clip,
                             np.uint32(nv), np.float32(t_now)))
-            self._rasterize(sm_clip, self._ncasters if nv else 0, f.width, f.height, "none",
-                            events, host_ms, "caster_tris", s.name, depth_only=True)
             npix = f.width * f.height
-            k = self._kernel("raster.cl", "place_map")
-            ev.append(k(q, (npix,), None, self._buffers["vis_depth"], atlas, np.uint32(off),
-                        np.uint32(npix)))
+            view = self._atlas_view(atlas, off, npix)  # the map's place in the atlas
+            self._rasterize(sm_clip, self._ncasters if nv else 0, f.width, f.height, "none",
+                            events, host_ms, "caster_tris", s.name, depth_only=True,
+                            depth_out=view)
+            if view is None:  # not aligned for a sub-buffer: rendered, then copied there
+                k = self._kernel("raster.cl", "place_map")
+                ev.append(k(q, (npix,), None, self._buffers["vis_depth"], atlas,
+                            np.uint32(off), np.uint32(npix)))
+
+    def _atlas_view(self, atlas, off: int, npix: int):
+        """A sub-buffer of the atlas for the map at texel ``off``, so the fine raster writes
+        its depth in place (no copy); None where the offset is not aligned as the device
+        needs (CL_DEVICE_MEM_BASE_ADDR_ALIGN) or views are off (``_atlas_views`` None)."""
+        if self._atlas_views is None or (4 * off * 8) % self.device.mem_base_addr_align:
+            return None
+        if self._atlas_views.get("atlas") is not atlas:  # a new atlas: the old views go
+            self._atlas_views = {"atlas": atlas}
+        view = self._atlas_views.get((off, npix))
+        if view is None:
+            view = self._atlas_views[(off, npix)] = atlas.get_sub_region(4 * off, 4 * npix)
+        return view
 
     def _read_shadow_maps(self, plan_faces) -> list[ShadowMap]:
         out: dict[int, list] = {}

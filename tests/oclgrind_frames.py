@@ -48,6 +48,7 @@ def main() -> None:
     # and fine raster split over several work-items per triangle and tile
     g = clshade.Renderer()
     g.device_scan, g._scan_group, g._bin_split, g._raster_split = True, 4, 3, 8
+    g._atlas_views = None  # shadow maps rendered, then copied into the atlas (place_map)
     g.render(scene(segments=20), shadow_filter="pcf:2", motion_blur=4)
     r._kernels.update(g._kernels)
     print("device:", r.device_entry.label)

@@ -89,3 +89,24 @@ def test_shadow_maps_without_triangle_ids_are_the_same_depths(r):
     for a, b in zip(fast.shadow_maps, slow.shadow_maps, strict=True):
         assert np.array_equal(a.depth, b.depth) and (a.depth >= 0).mean() > 0.2
     assert np.array_equal(fast.image, slow.image)
+
+
+def test_shadow_maps_render_in_place_in_the_atlas(r):
+    """A map whose place in the atlas is aligned for a sub-buffer is rasterised there; one
+    that is not (the second 300x300 map: 360000 bytes in) is rendered, then copied by
+    place_map, as every map is with the views off: the same maps and image, also while the
+    atlas grows and shrinks between frames."""
+    s = clshade.load_scene(ROOT / "scenes" / "demo.toml")
+    copy = clshade.Renderer()
+    copy._atlas_views = None
+    for size in (256, 300, 1024, 256):
+        kw = dict(width=160, height=90, supersample=1, shadow_filter="pcf:2",
+                  shadow_map_size=size)
+        a = r.render_frame(s, want_shadow_maps=True, **kw)
+        n = size * size
+        assert (0, n) in r._atlas_views  # the first map went in place
+        assert ((n, n) in r._atlas_views) == (size != 300)  # the second where aligned
+        b = copy.render_frame(s, want_shadow_maps=True, **kw)
+        for ma, mb in zip(a.shadow_maps, b.shadow_maps, strict=True):
+            assert np.array_equal(ma.depth, mb.depth) and (ma.depth >= 0).mean() > 0.2
+        assert np.array_equal(a.image, b.image)

@@ -104,18 +104,19 @@ from clshade.renderer import Renderer
 from oclgrind_frames import scene
 
 fetch = Renderer._kernel
-def no_place_map(self, name, entry, *args, **kw):
-    if entry == "place_map":      # the shadow maps never reach the atlas
+def no_place_map(self, name, entry, defines=None, *args, **kw):
+    # the shadow maps never reach the atlas: not rendered into it, nor copied there
+    if entry == "place_map" or (entry == "fine_raster" and (defines or {}).get("DEPTH_ONLY")):
         return lambda q, *a: cl.enqueue_marker(q)
-    return fetch(self, name, entry, *args, **kw)
+    return fetch(self, name, entry, defines, *args, **kw)
 Renderer._kernel = no_place_map
 Renderer().render(scene(), shadow_filter="hard")
 """
 
 
 def test_the_check_bites_in_clshade():
-    """The frame with one step of clshade left out (no shadow map copied into the atlas) is
-    reported: the lighting kernel reads atlas texels nothing wrote."""
+    """The frame with one step of clshade left out (no shadow map rendered into the atlas or
+    copied there) is reported: the lighting kernel reads atlas texels nothing wrote."""
     p = _under_oclgrind(["-c", "import sys; sys.path.insert(0, 'tests')\n" + UNPLACED],
                         **UNINIT)
     assert p.returncode == 0, p.stderr[-3000:]
