@@ -134,10 +134,12 @@ class Renderer:
         # size.  Under Oclgrind outgrown buffers are kept, not freed (tests only).
         self._outgrown = [] if self.device.platform.name == "Oclgrind" else None
         self._staged: list = []
-        #: sub-buffers of the shadow atlas the shadow passes render into (None: render, then
-        #: copy with place_map)
-        self._atlas_views: dict | None = {}
         self._kernels: dict = {}
+        #: sub-buffers of the shadow atlas the shadow passes render into (None: render, then
+        #: copy with place_map).  Created before _buffers, so that they are released before
+        #: the atlas when the renderer goes (NVIDIA's driver crashes releasing a sub-buffer
+        #: whose buffer was released first).
+        self._atlas_views: dict | None = {}
         self._buffers: dict = {}
         self._geometry_key = None
         self._ncasters = 0
@@ -307,6 +309,8 @@ class Renderer:
                               f"device's largest allocation ({limit:.0f} MiB); "
                               "render smaller or with less supersampling")
         if buf is not None:
+            if self._atlas_views and self._atlas_views.get("atlas") is buf:
+                self._drop_atlas_views()
             if self._outgrown is None:
                 buf.release()
             else:
@@ -821,11 +825,26 @@ class Renderer:
         if self._atlas_views is None or (4 * off * 8) % self.device.mem_base_addr_align:
             return None
         if self._atlas_views.get("atlas") is not atlas:  # a new atlas: the old views go
+            self._drop_atlas_views()
             self._atlas_views = {"atlas": atlas}
         view = self._atlas_views.get((off, npix))
         if view is None:
             view = self._atlas_views[(off, npix)] = atlas.get_sub_region(4 * off, 4 * npix)
         return view
+
+    def _drop_atlas_views(self) -> None:
+        """Release the atlas's sub-buffers (before the atlas itself, see __init__)."""
+        for key, view in (self._atlas_views or {}).items():
+            if key != "atlas":
+                view.release()
+        if self._atlas_views is not None:
+            self._atlas_views = {}
+
+    def __del__(self) -> None:
+        try:
+            self._drop_atlas_views()
+        except Exception:  # noqa: BLE001  (interpreter shutdown: nothing left to release)
+            pass
 
     def _read_shadow_maps(self, plan_faces) -> list[ShadowMap]:
         out: dict[int, list] = {}
