@@ -135,11 +135,11 @@ class Renderer:
         self._outgrown = [] if self.device.platform.name == "Oclgrind" else None
         self._staged: list = []
         self._kernels: dict = {}
-        #: sub-buffers of the shadow atlas the shadow passes render into (None: render, then
-        #: copy with place_map).  Created before _buffers, so that they are released before
-        #: the atlas when the renderer goes (NVIDIA's driver crashes releasing a sub-buffer
-        #: whose buffer was released first).
-        self._atlas_views: dict | None = {}
+        #: sub-buffers of the shadow atlas the shadow passes render into, on a CPU, where the
+        #: copy they save costs 0.3 ms a 1024^2 map (None: render, then copy with place_map;
+        #: on a GPU the copy takes microseconds, and NVIDIA's driver (580, H200) crashed
+        #: releasing such sub-buffers).  Created before _buffers, so they go first.
+        self._atlas_views: dict | None = {} if self.device.type & cl.device_type.CPU else None
         self._buffers: dict = {}
         self._geometry_key = None
         self._ncasters = 0

@@ -68,10 +68,23 @@
 /* max(x, 0)^s.  exp2(s*log2(x)) rather than pow(): pow's special cases made the whole shading
  * kernel 5x slower on PoCL, and for x in (0, 1] the two agree to a few ulp; clshade.h's
  * inline f_exp2/f_log2 rather than the builtins, which may be calls (2.3 ms of a 640x360
- * frame's shading on PoCL).  0^0 = 1 as pow. */
+ * frame's shading on PoCL); whole exponents by squaring, cheaper still (0.6 ms there).
+ * 0^0 = 1 as pow. */
 inline float spec_pow(const float x, const float s)
 {
-    return (x > 0.0f) ? f_exp2(s * f_log2(x)) : (s == 0.0f ? 1.0f : 0.0f);
+    if (!(x > 0.0f))
+        return s == 0.0f ? 1.0f : 0.0f;
+    /* whole exponents below 256 (as shininess mostly is) by repeated squaring: a few
+     * multiplies, within a few ulp of the exact power */
+    const int k = (int)s;
+    if ((float)k == s && k < 256) {
+        float r = 1.0f, b = x;
+        for (int e = k; e > 0; e >>= 1, b *= b)
+            if (e & 1)
+                r *= b;
+        return r;
+    }
+    return f_exp2(s * f_log2(x));
 }
 
 /* Light l at eye-space point P with unit normal N: writes the unit vector to the light to *L

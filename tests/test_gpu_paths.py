@@ -96,6 +96,8 @@ def test_shadow_maps_render_in_place_in_the_atlas(r):
     that is not (the second 300x300 map: 360000 bytes in) is rendered, then copied by
     place_map, as every map is with the views off: the same maps and image, also while the
     atlas grows and shrinks between frames."""
+    if r._atlas_views is None:
+        pytest.skip("maps are rendered in place on CPU devices only (see Renderer.__init__)")
     s = clshade.load_scene(ROOT / "scenes" / "demo.toml")
     copy = clshade.Renderer()
     copy._atlas_views = None

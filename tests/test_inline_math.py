@@ -8,7 +8,7 @@ import pytest
 from clshade import programs
 
 SRC = r"""
-#include "clshade.h"
+#include "lighting.h"
 __kernel void scalar(__global const float *x, __global float *out, const int n)
 {
     const int i = get_global_id(0);
@@ -23,6 +23,13 @@ __kernel void scalar(__global const float *x, __global float *out, const int n)
     out[8 * i + 5] = f_clamp(v, -1.0f, 1.0f);
     out[8 * i + 6] = f_fmax(v, 0.25f);
     out[8 * i + 7] = f_fmin(v, 0.25f);
+}
+__kernel void powers(__global const float *x, __global const float *s, __global float *out,
+                     const int n)
+{
+    const int i = get_global_id(0);
+    if (i < n)
+        out[i] = spec_pow(x[i], s[i]);
 }
 __kernel void vectors(__global const float4 *a, __global const float4 *b, __global float4 *out,
                       const int n)
@@ -99,3 +106,21 @@ def test_vector_helpers(renderer, program):
     np.testing.assert_allclose(got[:, 1, :3], np.cross(p, q), atol=1e-4)
     np.testing.assert_allclose(got[:, 2, :3], p / np.linalg.norm(p, axis=1)[:, None], atol=3e-7)
     np.testing.assert_allclose(got[:, 2, 3], p[:, 0] + (q[:, 0] - p[:, 0]) * 0.3, atol=1e-5)
+
+
+def test_specular_power(renderer, program):
+    """lighting.h's spec_pow: whole exponents by squaring, others by exp2/log2, 0 where the
+    base is not positive (and 0^0 = 1), against numpy's power in float64."""
+    rng = np.random.default_rng(9)
+    x = np.concatenate([rng.uniform(0, 1, 4000), rng.uniform(0.99, 1.0 + 1e-6, 1000),
+                        [0.0, -0.5, 0.0, 1.0]]).astype(np.float32)
+    s = np.concatenate([rng.integers(0, 256, 2500), rng.uniform(0, 300, 2500),
+                        [20.0, 20.0, 0.0, 300.0]]).astype(np.float32)
+    got = run(renderer, program, "powers", 1, x, s)
+    want = np.where(x > 0, np.power(x.astype(np.float64), s), np.where(s == 0, 1.0, 0.0))
+    assert np.abs(got - want).max() < 4e-6  # a thousandth of an 8-bit step
+    big = want > 1e-30
+    # relative: float rounding grown by up to 8 squarings, or by |s log2 x| in exp2
+    rel = np.abs(got[big] - want[big]) / want[big]
+    assert rel.max() < 2e-5 and np.median(rel) < 1e-6
+    assert (np.abs(got[~big] - want[~big]) < 1e-30).all()
