@@ -11,7 +11,9 @@ are skipped.
 import dataclasses
 import os
 import shutil
+import statistics
 import subprocess
+import time
 from pathlib import Path
 
 import accuracy as acc
@@ -84,3 +86,39 @@ def test_clshade_same_scene(benchmark, renderer, spot_shadowed, size, filt):
     benchmark(renderer.render, spot_shadowed, **kw)
     benchmark.extra_info.update(peer="clshade", shadows=f"spot, {filt}",
                                 stages_ms={s.name: round(s.ms, 3) for s in renderer.stages})
+
+
+@pytest.mark.parametrize("filt", ["pcf:4"])
+def test_alternating_with_pyrender(benchmark, renderer, spot_shadowed, filt):
+    """The target's ratio on a noisy machine: pyrender's frame and clshade's (640x360, PCF
+    4x4) timed in turn, round after round, so both see the same moments of the machine; each
+    round's pair is one benchmark round, the two renderers' own times in extra_info."""
+    python = _peer_python()
+    if python is None:
+        pytest.skip("no pyrender environment (bench/peers/README.md)")
+    w, h = 640, 360
+    kw = dict(width=w, height=h, supersample=1, shadow_filter=filt)
+    out = {"pyrender": [], "clshade": []}
+    peer = Peer(python, w, h)
+
+    def pair():
+        t0 = time.perf_counter()
+        peer.frame()
+        t1 = time.perf_counter()
+        renderer.render(spot_shadowed, **kw)
+        out["pyrender"].append(t1 - t0)
+        out["clshade"].append(time.perf_counter() - t1)
+
+    try:
+        peer.frame()
+        renderer.render(spot_shadowed, **kw)
+        benchmark.pedantic(pair, rounds=3 if acc.QUICK else 60, iterations=1)
+    finally:
+        peer.close()
+    stats = {k: {"min_ms": round(min(v) * 1e3, 3),
+                 "median_ms": round(statistics.median(v) * 1e3, 3)} for k, v in out.items()}
+    benchmark.extra_info.update(
+        peer="pyrender vs clshade, alternating", gl_renderer=peer.gl_renderer,
+        shadows=f"spot; pyrender hard, clshade {filt}", times=stats,
+        ratio_median=round(stats["pyrender"]["median_ms"] / stats["clshade"]["median_ms"], 2),
+        ratio_min=round(stats["pyrender"]["min_ms"] / stats["clshade"]["min_ms"], 2))
