@@ -18,7 +18,7 @@ from .device import pick_device
 from .errors import DeviceError, SceneError
 from .programs import ProgramCache
 from .scene import RenderSettings, Scene
-from .shadows import filter_of, light_faces
+from .shadows import filter_of, light_faces, scene_bounds
 from .stages import MotionPlan, Stage, active_lights, blur_tile, motion_plan, plan
 from .structs import mat4
 
@@ -746,12 +746,15 @@ class Renderer:
         maps = self._read_shadow_maps(shadow_maps) if want_shadow_maps else []
         return Frame(img, lin, stages, gbuf, maps)
 
-    def _xforms(self, scene: Scene, view: np.ndarray) -> np.ndarray:
+    def _xforms(self, scene: Scene, view: np.ndarray, normals: bool = True) -> np.ndarray:
+        """Per-object transforms for transform_vertices; without ``normals`` (shadow passes,
+        which use positions alone) the normal matrices are left zero."""
         xf = np.zeros(max(1, len(scene.objects)), structs.OBJECT_XFORM)
         for i, o in enumerate(scene.objects):
             mv = view @ o.model_matrix()  # composed in float64: camera-relative, precise
             xf[i]["modelview"] = mv.reshape(16)
-            xf[i]["normal"] = mu.normal_matrix(mv).reshape(16)
+            if normals:
+                xf[i]["normal"] = mu.normal_matrix(mv).reshape(16)
         return xf
 
     @staticmethod
@@ -774,9 +777,10 @@ class Renderer:
         reach = filt.reach(st.shadow_radius)
         aspect = st.width / st.height
         inv_view = np.linalg.inv(view)
+        bounds = scene_bounds(scene.objects)  # once for all the lights
         face_lists = [light_faces(scene, lights[s.light],
                                   lights[s.light].shadow_map_size or st.shadow_map_size,
-                                  reach, aspect) for s in shadow_stages]
+                                  reach, aspect, bounds) for s in shadow_stages]
         rec, spans = structs.pack_shadow_faces(face_lists, inv_view)
         plan_faces, info = [], {}
         for s, faces, (first, count, off) in zip(shadow_stages, face_lists, spans, strict=True):
@@ -791,7 +795,7 @@ class Renderer:
                               f"device's budget of {self.memory_budget / 2**20:.0f} MiB")
         b("shadow_atlas", 4 * offset)
         for j, (_, f, _) in enumerate(plan_faces):
-            self._stage(f"sm_xforms{j}", self._xforms(scene, f.view))
+            self._stage(f"sm_xforms{j}", self._xforms(scene, f.view, normals=False))
             self._stage(f"sm_projection{j}", mat4(f.proj))
         return info, plan_faces
 

@@ -109,7 +109,8 @@ class ShadowFace:
         return max(2.0 / (self.proj[0, 0] * self.width), 2.0 / (self.proj[1, 1] * self.height))
 
 
-def _bounds(objects) -> np.ndarray | None:
+def scene_bounds(objects) -> np.ndarray | None:
+    """(2, 3) world-space box around the objects with triangles (None if there are none)."""
     b = [o.world_bounds() for o in objects if o.mesh.triangle_count]
     if not b:
         return None
@@ -134,10 +135,11 @@ _CUBE = [((1, 0, 0), (0, -1, 0)), ((-1, 0, 0), (0, -1, 0)), ((0, 1, 0), (0, 0, 1
          ((0, -1, 0), (0, 0, -1)), ((0, 0, 1), (0, -1, 0)), ((0, 0, -1), (0, -1, 0))]
 
 
-def light_faces(scene, light, size: tuple[int, int], reach: float,
-                aspect: float) -> list[ShadowFace]:
-    """The shadow frusta of ``light`` for ``scene`` (an empty list if nothing can cast)."""
-    everything = _bounds(scene.objects)
+def light_faces(scene, light, size: tuple[int, int], reach: float, aspect: float,
+                bounds=False) -> list[ShadowFace]:
+    """The shadow frusta of ``light`` for ``scene`` (an empty list if nothing can cast);
+    ``bounds``: scene_bounds(scene.objects), if the caller has it."""
+    everything = scene_bounds(scene.objects) if bounds is False else bounds
     if everything is None:
         return []
     corners = _corners(everything)
@@ -185,7 +187,7 @@ def _directional_face(scene, light, size, everything, aspect) -> ShadowFace:
     ndc = np.array([[x, y, z, 1.0] for x in (-1, 1) for y in (-1, 1) for z in (0.0, 1.0)])
     fr = (inv @ ndc.T).T
     frustum = to_light(fr[:, :3] / fr[:, 3:])
-    receivers = _bounds([o for o in scene.objects if o.receive_shadows])
+    receivers = scene_bounds([o for o in scene.objects if o.receive_shadows])
     if receivers is None:
         receivers = everything
     rl = to_light(_corners(receivers))
