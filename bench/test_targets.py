@@ -38,3 +38,32 @@ def test_full_frame(benchmark, renderer, full_scene, size, into):
     benchmark(renderer.render, full_scene, **kw)
     benchmark.extra_info.update(target="full frame", read_into=into, stages_ms={
         s.name: round(s.ms, 3) for s in renderer.stages})
+
+
+@pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
+def test_full_frame_pipelined(benchmark, renderer, full_scene, size):
+    """The full frame as a sequence renders it: each round queues one frame with
+    render_async() and takes the result of the one queued before (two in flight, two
+    page-locked arrays in turn), so a round is one frame of steady-state throughput: the
+    host prepares a frame while the device renders the previous one.  Latency, one frame
+    alone, is test_full_frame's."""
+    import collections
+
+    kw = dict(width=size[0], height=size[1], supersample=1, shadow_filter="pcf:8",
+              motion_blur=16)
+    outs = [renderer.host_array((size[1], size[0], 3)) for _ in range(2)]
+    pending, n = collections.deque(), [0]
+
+    def step():
+        pending.append(renderer.render_async(full_scene, out=outs[n[0] % 2], **kw))
+        n[0] += 1
+        if len(pending) > 1:
+            pending.popleft().result()
+
+    step()
+    benchmark(step)
+    while pending:
+        pending.popleft().result()
+    benchmark.extra_info.update(target="full frame, pipelined (throughput)",
+                                read_into="host_array x2", stages_ms={
+                                    s.name: round(s.ms, 3) for s in renderer.stages})

@@ -8,7 +8,7 @@
 from .errors import ClshadeError, DeviceError, KernelBuildError, SceneError
 from .meshes import Mesh, cube, cylinder, load_mesh, plane, primitive, sphere, torus
 from .motion import Keyframe, Motion
-from .renderer import Frame, GBuffer, Renderer
+from .renderer import Frame, GBuffer, PendingFrame, Renderer
 from .scene import Camera, Light, Material, Object, RenderSettings, Scene
 from .scene_io import load_scene, scene_from_dict
 
@@ -16,7 +16,8 @@ __version__ = "0.1.0"
 
 __all__ = [
     "Camera", "ClshadeError", "DeviceError", "Frame", "GBuffer", "KernelBuildError", "Keyframe",
-    "Light", "Material", "Motion", "Mesh", "Object", "RenderSettings", "Renderer", "Scene",
+    "Light", "Material", "Motion", "Mesh", "Object", "PendingFrame", "RenderSettings",
+    "Renderer", "Scene",
     "SceneError", "cube", "cylinder", "load_mesh", "load_scene", "plane", "primitive",
     "scene_from_dict", "sphere", "torus",
 ]

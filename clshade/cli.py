@@ -275,23 +275,40 @@ def _sequence(args, renderer, scene, render, frames: range, output: Path, video:
 
         fd, tmp = tempfile.mkstemp(prefix=f".{output.name}.", suffix=".mp4", dir=output.parent)
         os.close(fd)
+    def finish(k, f, pending):
+        nonlocal writer
+        image = pending.result()
+        if video:
+            if writer is None:
+                h, w = image.shape[:2]
+                writer = _video_writer_module().write_frames(
+                    tmp, (w, h), fps=fps, macro_block_size=1, quality=8)
+                writer.send(None)
+            writer.send(np.ascontiguousarray(image))
+        else:
+            save_atomic(image, frame_path(output, f))
+        if args.explain and k == 1:
+            _explain(renderer, pending)
+        bar = "#" * (24 * k // len(frames))
+        sys.stderr.write(f"\r[{bar:<24}] frame {f} ({k}/{len(frames)})")
+        sys.stderr.flush()
+
     try:
+        # frame k + 1 is queued before frame k is written: the device renders one while the
+        # host encodes and saves the other (Renderer.render_async)
+        queued = None
         for k, f in enumerate(frames, 1):
-            frame = render(time=f / fps)
-            if video:
-                if writer is None:
-                    h, w = frame.image.shape[:2]
-                    writer = _video_writer_module().write_frames(
-                        tmp, (w, h), fps=fps, macro_block_size=1, quality=8)
-                    writer.send(None)
-                writer.send(np.ascontiguousarray(frame.image))
-            else:
-                save_atomic(frame.image, frame_path(output, f))
-            if args.explain and k == 1:
-                _explain(renderer, frame)
-            bar = "#" * (24 * k // len(frames))
-            sys.stderr.write(f"\r[{bar:<24}] frame {f} ({k}/{len(frames)})")
-            sys.stderr.flush()
+            try:
+                nxt = (k, f, render(time=f / fps, wait=False))
+            except BaseException:  # interrupted (or failed): the frame already queued is kept
+                if queued is not None:
+                    finish(*queued)
+                raise
+            if queued is not None:
+                finish(*queued)
+            queued = nxt
+        if queued is not None:
+            finish(*queued)
         sys.stderr.write("\n")
         if video:
             writer.close()

@@ -78,6 +78,42 @@ class Frame:
     shadow_maps: list[ShadowMap] = field(default_factory=list)
 
 
+class PendingFrame:
+    """A frame Renderer.render_async() has queued on the device.  result() waits for it and
+    returns the (H, W, 3) uint8 image; until then the host is free to queue the next frame,
+    so its preparation overlaps this one's kernels."""
+
+    def __init__(self, renderer, image: np.ndarray, event, stages: list[Stage],
+                 events: dict, host_ms: dict) -> None:
+        self._renderer, self.image, self._event = renderer, image, event
+        self.stages, self._events, self._host_ms = stages, events, host_ms
+        self._done = event is None
+
+    def done(self) -> bool:
+        """Whether the image has arrived (result() would not wait)."""
+        if not self._done:
+            from pyopencl import command_execution_status as status
+
+            self._done = self._event.command_execution_status == status.COMPLETE
+        return self._done
+
+    def result(self) -> np.ndarray:
+        """Wait for the frame; its stages' times are then set (and the renderer's .stages)."""
+        if self._event is not None:
+            self._event.wait()
+            self._event = None
+            self._done = True
+            _time_stages(self.stages, self._events, self._host_ms)
+        self._renderer.stages = self.stages
+        return self.image
+
+
+def _time_stages(stages: list[Stage], events: dict, host_ms: dict) -> None:
+    for s in stages:
+        s.ms = host_ms[s.name] + sum(
+            (e.profile.end - e.profile.start) * 1e-6 for e in events[s.name])
+
+
 def _f4(v) -> np.ndarray:
     import pyopencl.cltypes as ct
 
@@ -172,6 +208,16 @@ class Renderer:
         about four times as fast as into ordinary memory."""
         return self.render_frame(scene, want_linear=False, out=out, **overrides).image
 
+    def render_async(self, scene: Scene, out: np.ndarray | None = None,
+                     **overrides) -> PendingFrame:
+        """render(), but returning once the frame is queued: a PendingFrame whose result()
+        is the image.  Queue frame N + 1 before taking frame N's result and the host's
+        preparation of one overlaps the device's work on the other (a sequence renders at
+        the device's pace); each frame still waits within itself where the rasteriser needs
+        a count back.  Read into a different ``out`` (e.g. two host_array()s in turn) for
+        each frame in flight.  Sub-frame motion blur ("reference") is rendered at once."""
+        return self.render_frame(scene, want_linear=False, out=out, wait=False, **overrides)
+
     def host_array(self, shape, dtype=np.uint8) -> np.ndarray:
         """A numpy array in host memory the device can copy into directly (an OpenCL buffer
         allocated with ALLOC_HOST_PTR and mapped: page-locked on GPU drivers), e.g. for
@@ -208,9 +254,10 @@ class Renderer:
     def render_frame(self, scene: Scene, want_gbuffer: bool = False,
                      want_shadow_maps: bool = False, want_velocity: bool = False,
                      want_linear: bool = True, out: np.ndarray | None = None,
-                     **overrides) -> Frame:
+                     wait: bool = True, **overrides) -> Frame | PendingFrame:
         """Render one frame; the image, its float values, the stages that ran, and the
-        buffers asked for."""
+        buffers asked for.  ``wait=False`` (the 8-bit image alone): a PendingFrame, as
+        render_async() returns."""
         st = self.settings(scene, **overrides)
         if out is not None and (not isinstance(out, np.ndarray) or out.dtype != np.uint8
                                 or out.shape != (st.height, st.width, 3)
@@ -221,6 +268,8 @@ class Renderer:
         mp = motion_plan(scene, st, want_velocity)
         stages = plan(scene, st, mp, direct=self.direct_shading and not want_gbuffer
                       and not want_linear)
+        if not wait and (want_gbuffer or want_shadow_maps or want_linear):
+            raise ValueError("wait=False gives the 8-bit image alone")
         if mp.method == "reference":
             frame = self._reference(scene, st, mp, stages, want_gbuffer, want_shadow_maps)
             if out is not None:
@@ -228,9 +277,12 @@ class Renderer:
                 frame.image = out
         else:
             frame = self._run(scene.at(mp.render_time), st, stages, want_gbuffer,
-                              want_shadow_maps, mp, scene, want_linear, mp.render_time, out)
+                              want_shadow_maps, mp, scene, want_linear, mp.render_time, out,
+                              wait)
+        if isinstance(frame, PendingFrame):
+            return frame
         self.stages = stages
-        return frame
+        return frame if wait else PendingFrame(self, frame.image, None, stages, {}, {})
 
     def _reference(self, scene, st, mp, stages, want_gbuffer, want_shadow_maps) -> Frame:
         """The exposure as the mean of motion_blur sub-frames rendered at evenly spread
@@ -560,7 +612,8 @@ class Renderer:
     def _run(self, scene: Scene, st: RenderSettings, stages: list[Stage],
              want_gbuffer: bool, want_shadow_maps: bool = False, mp: MotionPlan | None = None,
              source: Scene | None = None, want_linear: bool = True,
-             time_s: float | None = None, out: np.ndarray | None = None) -> Frame:
+             time_s: float | None = None, out: np.ndarray | None = None,
+             wait: bool = True) -> Frame | PendingFrame:
         """One frame of the still ``scene``; ``mp`` and ``source`` (the scene with its
         motion) drive the velocity and blur stages."""
         q = self.queue
@@ -645,7 +698,7 @@ class Renderer:
                                      _f4(st.background), np.int32(1 if st.srgb else 0),
                                      np.int32(w), out_u8))
             return self._finish(st, stages, events, host_ms, out_u8, out, shadow_maps,
-                                want_shadow_maps)
+                                want_shadow_maps, wait=wait)
 
         gb_depth, gb_normal = b("gb_depth", 4 * n), b("gb_normal", 16 * n)
         gb_pos, gb_obj, color = b("gb_pos", 16 * n), b("gb_obj", 4 * n), b("color", 16 * n)
@@ -728,21 +781,19 @@ class Renderer:
                 velocity=None if gb_vel is None
                 else self._read(gb_vel, np.float32, 2 * n).reshape(h, w, 2))
         return self._finish(st, stages, events, host_ms, out_u8, out, shadow_maps,
-                            want_shadow_maps, lin, gbuf)
+                            want_shadow_maps, lin, gbuf, wait)
 
     def _finish(self, st, stages, events, host_ms, out_u8, out, shadow_maps,
-                want_shadow_maps, lin=None, gbuf=None) -> Frame:
-        """Read the 8-bit image (into ``out`` if given), wait, and time the stages."""
-        if out is None:
-            img = self._read(out_u8, np.uint8, 3 * st.width * st.height).reshape(
-                st.height, st.width, 3)
-        else:
-            self._cl.enqueue_copy(self.queue, out, out_u8)
-            img = out
+                want_shadow_maps, lin=None, gbuf=None, wait=True) -> Frame | PendingFrame:
+        """Read the 8-bit image (into ``out`` if given), wait, and time the stages; without
+        ``wait``, queue the read and return a PendingFrame."""
+        img = out if out is not None else np.empty((st.height, st.width, 3), np.uint8)
+        ev = self._cl.enqueue_copy(self.queue, img, out_u8, is_blocking=wait)
+        if not wait:
+            self.queue.flush()  # under way now, not when the next frame waits
+            return PendingFrame(self, img, ev, stages, events, host_ms)
         self.queue.finish()
-        for s in stages:
-            s.ms = host_ms[s.name] + sum(
-                (e.profile.end - e.profile.start) * 1e-6 for e in events[s.name])
+        _time_stages(stages, events, host_ms)
         maps = self._read_shadow_maps(shadow_maps) if want_shadow_maps else []
         return Frame(img, lin, stages, gbuf, maps)
 

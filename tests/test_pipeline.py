@@ -222,3 +222,33 @@ def test_direct_shading_only_where_nothing_reads_the_g_buffer(renderer):
     motion = clshade.load_scene(ROOT / "scenes" / "motion.toml")
     renderer.render(motion, **kw)
     assert "blur" in names() and "gbuffer" in names()
+
+
+def test_frames_queued_ahead_are_the_frames_rendered_one_by_one(renderer):
+    """render_async: frame N + 1 queued before frame N's result, two host arrays in turn;
+    the same bytes as render() frame by frame, and each frame's stages timed."""
+    import collections
+
+    scene = clshade.load_scene(ROOT / "scenes" / "motion.toml")
+    kw = dict(width=96, height=54)
+    times = [i / 24 for i in range(5)]
+    want = [renderer.render(scene, time=t, **kw) for t in times]
+    outs = [renderer.host_array((54, 96, 3)) for _ in range(2)]
+    pending, got = collections.deque(), []
+    for i, t in enumerate(times):
+        pending.append(renderer.render_async(scene, out=outs[i % 2], time=t, **kw))
+        if len(pending) == 2:
+            f = pending.popleft()
+            got.append(f.result().copy())
+            assert f.done() and renderer.stages is f.stages
+            assert all(s.ms > 0 for s in f.stages if s.name != "vertex")
+    got += [f.result().copy() for f in pending]
+    assert len(got) == len(want)
+    for a, b in zip(got, want, strict=True):
+        np.testing.assert_array_equal(a, b)
+    assert not (want[0] == want[-1]).all()  # the frames differ: something moves
+    # sub-frame averaging is rendered at once; the 8-bit image is all a pending frame has
+    ref = renderer.render_async(scene, motion_blur=4, motion_blur_method="reference", **kw)
+    assert ref.done() and ref.result().shape == (54, 96, 3)
+    with pytest.raises(ValueError, match="8-bit image alone"):
+        renderer.render_frame(scene, want_gbuffer=True, wait=False)

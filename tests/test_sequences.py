@@ -55,7 +55,12 @@ def test_an_interrupted_sequence_keeps_its_finished_frames(tmp_path, capsys, mot
         return real(self, *a, **kw)
 
     monkeypatch.setattr(clshade.Renderer, "render_frame", flaky)
-    for out in ("seq.png", "seq.mp4"):
+    try:
+        import imageio_ffmpeg  # noqa: F401
+        outs = ("seq.png", "seq.mp4")
+    except ImportError:  # no video writer here: the PNG sequence alone
+        outs = ("seq.png",)
+    for out in outs:
         calls.clear()
         code, _, err = run(capsys, "render", motion_scene, "--size", "64x36", "--frames",
                            "0:9", "-o", tmp_path / out)
