@@ -94,16 +94,21 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+def _public(path) -> None:
+    """mkstemp's file is private; an image or a video is not: the umask's usual mode."""
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(path, 0o666 & ~umask)
+
+
 def save_atomic(image, output: Path) -> None:
     from PIL import Image
 
     fd, tmp = tempfile.mkstemp(prefix=f".{output.name}.", suffix=output.suffix,
                                dir=output.parent)
     os.close(fd)
-    umask = os.umask(0)
-    os.umask(umask)
     try:
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp's file is private; an image is not
+        _public(tmp)
         Image.fromarray(image).save(tmp)
         os.replace(tmp, output)
     except BaseException:
@@ -313,6 +318,7 @@ def _sequence(args, renderer, scene, render, frames: range, output: Path, video:
         if video:
             writer.close()
             writer = None
+            _public(tmp)
             os.replace(tmp, output)
             tmp = None
     finally:

@@ -1,5 +1,6 @@
 """`clshade render --frames`: numbered images and MP4s, interruption, and the options."""
 
+import os
 import sys
 
 import numpy as np
@@ -82,6 +83,9 @@ def test_frames_to_mp4(tmp_path, capsys, motion_scene):
     assert len(frames) == 5
     assert frames[0].mean() > 10 and np.abs(frames[0].astype(int) - frames[4]).max() > 30
     assert [p.name for p in tmp_path.iterdir()] == ["clip.mp4"]
+    umask = os.umask(0)
+    os.umask(umask)
+    assert out.stat().st_mode & 0o777 == 0o666 & ~umask  # not mkstemp's private mode
 
 
 def test_mp4_without_imageio_ffmpeg_says_what_to_install(tmp_path, capsys, motion_scene,
