@@ -176,6 +176,12 @@ inline float3 cross3(const float3 a, const float3 b)
 {
     return (float3)(a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x);
 }
+/* |v|; the builtin's scaled length() (a call, maybe) only where |v|^2 leaves float's range */
+inline float length3_safe(const float3 v)
+{
+    const float l = length3(v);
+    return (l > 1e-18f && l < 1e18f) ? l : length(v);
+}
 /* v / |v|; v must not be zero (nor so small or large that |v|^2 leaves float's range) */
 inline float3 normalize3(const float3 v) { return v / length3(v); }
 

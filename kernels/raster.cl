@@ -57,20 +57,13 @@
 #define longT TVEC(long, TILE_SIZE)
 #define convert_intT TVEC(convert_int, TILE_SIZE)
 #define convert_floatT TVEC(convert_float, TILE_SIZE)
-#define as_uintT TVEC(as_uint, TILE_SIZE)
 #define vstoreT TVEC(vstore, TILE_SIZE)
 /* any() and select() of a row as operators, vstore of a whole row as a store with 4-byte
  * alignment (clang) -- not the builtins, which a CPU driver may leave as calls (clshade.h) */
-#if TILE_SIZE == 4
-#define ANY_T(m) ((((m).lo | (m).hi).x | ((m).lo | (m).hi).y) != 0)
-#elif TILE_SIZE == 8
-#define ANY_T(m) ((((m).lo | (m).hi).lo | ((m).lo | (m).hi).hi).x                            \
-                  | (((m).lo | (m).hi).lo | ((m).lo | (m).hi).hi).y) != 0
-#else
-#define ANY_T(m) ANY8_(((m).lo | (m).hi))
-#define ANY8_(m) ((((m).lo | (m).hi).lo | ((m).lo | (m).hi).hi).x                             \
-                  | (((m).lo | (m).hi).lo | ((m).lo | (m).hi).hi).y) != 0
-#endif
+#define ANY_4(m) ((((m).lo | (m).hi).x | ((m).lo | (m).hi).y) != 0)
+#define ANY_8(m) ANY_4((m).lo | (m).hi)
+#define ANY_16(m) ANY_8((m).lo | (m).hi)
+#define ANY_T TVEC(ANY_, TILE_SIZE)
 #if defined(__clang__)
 typedef floatT floatT_unaligned __attribute__((aligned(4)));
 typedef uintT uintT_unaligned __attribute__((aligned(4)));

@@ -31,16 +31,10 @@ inline Surface visible_surface(const TriSetup t, __global const uint4 *src_tris,
     const uint4 s = src_tris[t.xy2f.z];
     const float3 e0 = eye_pos[s.x].xyz, e1 = eye_pos[s.y].xyz, e2 = eye_pos[s.z].xyz;
     float3 n = b.x * eye_nrm[s.x].xyz + b.y * eye_nrm[s.y].xyz + b.z * eye_nrm[s.z].xyz;
-    /* lengths as arithmetic (the builtins may be calls, clshade.h); the builtin's scaled
-     * length only where the squares leave float's range */
     float3 fn = cross3(e1 - e0, e2 - e0);
-    float fl = length3(fn);
-    if (!(fl > 1e-18f && fl < 1e18f))
-        fl = length(fn);
+    const float fl = length3_safe(fn);
     fn = (fl > 0.0f) ? fn / fl : (float3)(0.0f, 0.0f, 1.0f);
-    float nl = length3(n);
-    if (!(nl > 1e-18f && nl < 1e18f))
-        nl = length(n);
+    const float nl = length3_safe(n);
     n = (nl > 1e-20f && nl < INFINITY) ? n / nl : fn;
     if (t.xy2f.w & TRI_BACKFACING)
         n = -n;
