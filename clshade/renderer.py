@@ -88,13 +88,16 @@ class PendingFrame:
         self._renderer, self.image, self._event = renderer, image, event
         self.stages, self._events, self._host_ms = stages, events, host_ms
         self._done = event is None
+        self._counts = None  # (checks, host array, event): the counted passes' totals
+        self._again = None  # renders the frame again, synchronously, into an array
 
     def done(self) -> bool:
         """Whether the image has arrived (result() would not wait)."""
         if not self._done:
             from pyopencl import command_execution_status as status
 
-            self._done = self._event.command_execution_status == status.COMPLETE
+            events = [self._event] + ([self._counts[2]] if self._counts else [])
+            self._done = all(e.command_execution_status == status.COMPLETE for e in events)
         return self._done
 
     def result(self) -> np.ndarray:
@@ -103,7 +106,11 @@ class PendingFrame:
             self._event.wait()
             self._event = None
             self._done = True
-            _time_stages(self.stages, self._events, self._host_ms)
+            counts, self._counts = self._counts, None
+            if counts is not None and self._renderer._checked_counts(*counts):
+                self._again(self.image)  # a pass did not fit: rendered again, waited for
+            else:
+                _time_stages(self.stages, self._events, self._host_ms)
         self._renderer.stages = self.stages
         return self.image
 
@@ -112,6 +119,11 @@ def _time_stages(stages: list[Stage], events: dict, host_ms: dict) -> None:
     for s in stages:
         s.ms = host_ms[s.name] + sum(
             (e.profile.end - e.profile.start) * 1e-6 for e in events[s.name])
+
+
+def _room(n: int, extra: int) -> int:
+    """Room for ``n`` items and some to spare: the capacity a counted pass is given."""
+    return n + n // 4 + extra
 
 
 def _f4(v) -> np.ndarray:
@@ -156,6 +168,15 @@ class Renderer:
         #: prefix sums of the rasteriser's counts on the device (scan.cl) rather than on the
         #: host: on a GPU only the totals travel; on a CPU the host's cumsum is as fast
         self.device_scan = not self.device.type & cl.device_type.CPU
+        #: with device_scan, a frame's rasteriser passes size their buffers from the frame
+        #: before (with room to spare) instead of reading each pass's counts back: the host
+        #: queues the whole frame without a wait, reads the counts with the image, and in the
+        #: rare frame whose triangles did not fit (the first of a new size or scene, or one
+        #: whose geometry grew) renders again, reading them back.  The same bytes either way.
+        self.device_counts = self.device_scan
+        self._capacity: dict = {}  # pass -> (TriSetup records, bin-list entries) of room
+        self._checks: list | None = None  # this frame's counted passes, while it is queued
+        self._stats_pool: list = []  # page-locked arrays the counts are read into
         #: fine-raster work-items per tile (raster.cl): 1 on a CPU, one a row on a GPU
         self._raster_split = 1 if self.device.type & cl.device_type.CPU else 16
         self._tile_size = 8
@@ -176,6 +197,14 @@ class Renderer:
         #: on a GPU the copy takes microseconds, and NVIDIA's driver (580, H200) crashed
         #: releasing such sub-buffers).  Created before _buffers, so they go first.
         self._atlas_views: dict | None = {} if self.device.type & cl.device_type.CPU else None
+        #: render_async() reads its image on a second queue, from one of two output buffers
+        #: in turn, so the next frame's kernels need not queue behind a 25 MB (4K) read: on
+        #: a GPU, whose copy engine then overlaps the kernels.  On a CPU the copy takes the
+        #: same threads as the kernels, so it stays on the one queue.
+        self.async_readback = not self.device.type & cl.device_type.CPU
+        self._read_queue = None
+        self._read_slot = 0
+        self._read_events: list = [None, None]  # each output slot's copy still in flight
         self._buffers: dict = {}
         self._geometry_key = None
         self._ncasters = 0
@@ -468,20 +497,31 @@ class Renderer:
 
     def _rasterize(self, clip, nt: int, w: int, h: int, cull_mode: str, events: dict,
                    host_ms: dict, tris_name: str = "tris", stage: str = "",
-                   depth_only: bool = False, depth_out=None):
+                   depth_only: bool = False, depth_out=None, sync: bool = False):
         """setup -> bin -> raster over clip-space vertices and a triangle buffer.
 
         Events and host time go to ``stage`` if given, else to setup, bin and raster.
         ``depth_only``: vis_depth alone (shadow maps), vis_id left unwritten.
-        ``depth_out``: the buffer the depth goes to (default the 'vis_depth' buffer)."""
+        ``depth_out``: the buffer the depth goes to (default the 'vis_depth' buffer).
+        The host reads the record and list totals back to size the buffers (two waits),
+        except with device_counts in a frame (``_checks`` a list) for a pass whose sizes an
+        earlier frame gave (_rasterize_counted); ``sync`` forces the read-backs."""
         ev = {k: events[stage or k] for k in ("setup", "bin", "raster")}
         hm = {k: stage or k for k in ("setup", "bin", "raster")}
         tris = self._buffer(tris_name, 0)
         q, b = self.queue, self._buffer
         n = w * h
+        cull = np.int32(CULL[cull_mode])
+        ts = self._tile_size
+        counted = bool(nt and self.device_counts and not sync and self._checks is not None)
+        key = (len(self._checks), w, h, nt, tris_name, cull_mode, ts, depth_only) \
+            if counted else None
+        caps = self._capacity.get(key) if counted else None
+        if caps is not None:
+            return self._rasterize_counted(clip, nt, w, h, cull, ev, key, caps, tris,
+                                           depth_only, depth_out)
         # clipping and setup: count, scan, write
         nsetup = 0
-        cull = np.int32(CULL[cull_mode])
         if nt:
             counts = b("tri_counts", 4 * nt)
             k = self._kernel("setup.cl", "count_triangles")
@@ -496,7 +536,7 @@ class Renderer:
                                      np.int32(w), np.int32(h), cull, b("tri_offsets", 0), setup))
 
         # binning: count, scan, write
-        ts, rdef = self._tile_size, self._raster_defines()
+        rdef = self._raster_defines()
         tiles_x, tiles_y = -(-w // ts), -(-h // ts)
         ntiles = tiles_x * tiles_y
         tile_counts = b("tile_counts", 4 * ntiles)
@@ -533,15 +573,101 @@ class Renderer:
         ev["raster"].append(k(q, (ntiles, split), local, setup, tile_offsets, tile_counts,
                               tile_tris, np.int32(tiles_x), np.int32(w), np.int32(h),
                               vis_depth, vis_id))
+        if counted:  # room for later frames
+            self._capacity[key] = (_room(nsetup, 256), _room(total if nsetup else 0, 1024))
+            self._checks.append(None)  # a pass the host sized itself: nothing to check
         return setup, vis_id, nsetup
+
+    def _rasterize_counted(self, clip, nt, w, h, cull, ev, key, caps, tris, depth_only,
+                           depth_out):
+        """_rasterize without read-backs: the records and bin lists go into buffers sized
+        from an earlier frame (``caps``), the capped kernels write what fits, and the totals
+        go to the 'count_stats' buffer, which the host reads with the image (_finish) and,
+        where one did not fit, renders the frame again with more room."""
+        q, b = self.queue, self._buffer
+        cap_s, cap_p = caps
+        slot = 2 * len(self._checks)
+        self._checks.append((key, slot, caps))
+        stats = b("count_stats", 0)
+        counts = b("tri_counts", 4 * nt)
+        k = self._kernel("setup.cl", "count_triangles")
+        ev["setup"].append(k(q, (nt,), None, clip, tris, np.uint32(nt), np.int32(w),
+                             np.int32(h), cull, counts))
+        offsets, total = self._device_scan(counts, nt, "tri_offsets", ev["setup"])
+        setup = b("setup", structs.TRI_SETUP.itemsize * cap_s)
+        k = self._kernel("setup.cl", "setup_triangles_capped")
+        ev["setup"].append(k(q, (nt,), None, clip, tris, np.uint32(nt), np.int32(w),
+                             np.int32(h), cull, offsets, setup, np.uint32(cap_s)))
+        k = self._kernel("setup.cl", "pad_setup")
+        ev["setup"].append(k(q, (cap_s,), None, setup, np.uint32(cap_s), total, stats,
+                             np.uint32(slot)))
+
+        ts, rdef = self._tile_size, self._raster_defines()
+        tiles_x, tiles_y = -(-w // ts), -(-h // ts)
+        ntiles = tiles_x * tiles_y
+        tile_counts = b("tile_counts", 4 * ntiles)
+        clear = self._kernel("raster.cl", "clear_counts", rdef)
+        ev["bin"].append(clear(q, (ntiles,), None, tile_counts, np.uint32(ntiles)))
+        k = self._kernel("raster.cl", "bin_count", rdef)
+        ev["bin"].append(k(q, (cap_s, self._bin_split), None, setup, np.uint32(cap_s),
+                           np.int32(tiles_x), tile_counts))
+        tile_offsets, total = self._device_scan(tile_counts, ntiles, "tile_offsets", ev["bin"])
+        k = self._kernel("raster.cl", "check_bins", rdef)
+        ev["bin"].append(k(q, (ntiles,), None, tile_counts, np.uint32(ntiles),
+                           np.uint32(cap_p), total, stats, np.uint32(slot + 1)))
+        cursor = b("tile_cursor", 4 * ntiles)
+        ev["bin"].append(self._cl.enqueue_copy(q, cursor, tile_offsets, byte_count=4 * ntiles))
+        tile_tris = b("tile_tris", 4 * cap_p)
+        k = self._kernel("raster.cl", "bin_write_capped", rdef)
+        ev["bin"].append(k(q, (cap_s, self._bin_split), None, setup, np.uint32(cap_s),
+                           np.int32(tiles_x), cursor, tile_tris, np.uint32(cap_p)))
+
+        vis_depth = b("vis_depth", 4 * w * h) if depth_out is None else depth_out
+        vis_id = b("vis_id", 4 * w * h)
+        if depth_only and self._depth_only_shadows:
+            rdef = dict(rdef or {}, DEPTH_ONLY=1)
+        k = self._kernel("raster.cl", "fine_raster", rdef)
+        split = min(self._raster_split, ts)
+        local = (self._local(ntiles)[0], 1) if self._local(ntiles) else None
+        ev["raster"].append(k(q, (ntiles, split), local, setup, tile_offsets, tile_counts,
+                              tile_tris, np.int32(tiles_x), np.int32(w), np.int32(h),
+                              vis_depth, vis_id))
+        return setup, vis_id, None
+
+    def _checked_counts(self, checks, counts, event) -> bool:
+        """Wait for a frame's counts; whether a pass did not fit (the array goes back to
+        the pool either way)."""
+        event.wait()
+        try:
+            return self._overflowed(checks, counts)
+        finally:
+            self._stats_pool.append(counts)
+
+    def _overflowed(self, checks, stats) -> bool:
+        """Whether a counted pass's records or lists did not fit; such a pass forgets its
+        sizes, so the frame rendered again sizes it from read-backs (and learns new room)."""
+        grew = False
+        for check in checks:
+            if check is None:
+                continue
+            key, slot, (cap_s, cap_p) = check
+            need_s, need_p = int(stats[slot]), int(stats[slot + 1])
+            if need_p >= 2**32:
+                raise DeviceError(f"{need_p} triangle-tile pairs overflow the bin lists; "
+                                  "render smaller or with fewer triangles")
+            if need_s > cap_s or need_p > cap_p:  # the pass is sized on the host again
+                if self._capacity.get(key) == (cap_s, cap_p):
+                    del self._capacity[key]
+                grew = True
+        return grew
 
     def _exclusive_scan(self, counts, n: int, name: str, events: list, host_ms: dict,
                         stage: str):
         """Exclusive prefix sums of the uint ``counts[0..n)`` into the buffer ``name``; returns
         it and the total (an int, read back: the host sizes the next buffer by it)."""
-        q, b = self.queue, self._buffer
-        out = b(name, 4 * n)
+        q = self.queue
         if not self.device_scan:
+            out = self._buffer(name, 4 * n)
             # one wait for the device (the read; the queue is in order), none for the upload:
             # on PoCL each wait costs a wake-up of its threads
             c = self._read(counts, np.uint32, n)
@@ -551,6 +677,16 @@ class Renderer:
             self._cl.enqueue_copy(q, out, offsets, is_blocking=False)
             host_ms[stage] += (time.perf_counter() - t0) * 1e3
             return out, int(c.sum(dtype=np.uint64))
+        out, total_buf = self._device_scan(counts, n, name, events)
+        total = np.zeros(1, np.uint64)
+        self._cl.enqueue_copy(q, total, total_buf)
+        return out, int(total[0])
+
+    def _device_scan(self, counts, n: int, name: str, events: list):
+        """Exclusive prefix sums of ``counts[0..n)`` into the buffer ``name`` on the device
+        (scan.cl); returns it and the buffer whose first ulong is the total."""
+        q, b = self.queue, self._buffer
+        out = b(name, 4 * n)
         g = self._scan_group
         defines = {"SCAN_GROUP": g}
 
@@ -567,10 +703,7 @@ class Renderer:
             events.append(k(q, (m,), None, dst, np.uint32(m), offsets))
             return total
 
-        total_buf = scan(counts, n, out, "scan_counts", "add_offsets", 0)
-        total = np.zeros(1, np.uint64)
-        self._cl.enqueue_copy(q, total, total_buf)
-        return out, int(total[0])
+        return out, scan(counts, n, out, "scan_counts", "add_offsets", 0)
 
     def rasterize(self, clip: np.ndarray, triangles: np.ndarray, width: int, height: int,
                   cull: str = "none") -> tuple[np.ndarray, np.ndarray]:
@@ -597,7 +730,8 @@ class Renderer:
         cbuf = self._upload("clip", clip)
         events = {"setup": [], "bin": [], "raster": []}
         host = {"setup": 0.0, "bin": 0.0, "raster": 0.0}
-        setup, vis_id, nsetup = self._rasterize(cbuf, len(tri), width, height, cull, events, host)
+        setup, vis_id, nsetup = self._rasterize(cbuf, len(tri), width, height, cull, events, host,
+                                                sync=True)
         n = width * height
         ids = self._read(vis_id, np.uint32, n)
         depth = self._read(self._buffers["vis_depth"], np.float32, n)
@@ -615,7 +749,24 @@ class Renderer:
              time_s: float | None = None, out: np.ndarray | None = None,
              wait: bool = True) -> Frame | PendingFrame:
         """One frame of the still ``scene``; ``mp`` and ``source`` (the scene with its
-        motion) drive the velocity and blur stages."""
+        motion) drive the velocity and blur stages.  Rendered again, synchronously, where a
+        counted pass's triangles did not fit (see device_counts)."""
+        def again(into):
+            return self._run(scene, st, stages, want_gbuffer, want_shadow_maps, mp, source,
+                             want_linear, time_s, into, True)
+
+        frame = self._run_once(scene, st, stages, want_gbuffer, want_shadow_maps, mp, source,
+                               want_linear, time_s, out, wait)
+        if isinstance(frame, PendingFrame):
+            frame._again = again
+            return frame
+        return again(out) if frame is None else frame
+
+    def _run_once(self, scene: Scene, st: RenderSettings, stages: list[Stage],
+                  want_gbuffer: bool, want_shadow_maps: bool, mp: MotionPlan | None,
+                  source: Scene | None, want_linear: bool, time_s: float | None,
+                  out: np.ndarray | None, wait: bool) -> Frame | PendingFrame | None:
+        """_run's frame, queued once; None where a counted pass did not fit (waited for)."""
         q = self.queue
         ss = st.supersample
         w, h = st.width * ss, st.height * ss
@@ -660,6 +811,9 @@ class Renderer:
 
         b = self._buffer
         self._flush_staged()
+        self._checks = [] if self.device_counts else None
+        if self._checks is not None:  # two totals a rasteriser pass
+            b("count_stats", 16 * (len(shadow_maps) + 1))
         self._shadow_passes(st, shadow_maps, nv, events, host_ms, t_now)
         eye_pos, eye_nrm, clip = b("eye_pos", 16 * nv), b("eye_nrm", 16 * nv), b("clip", 16 * nv)
         if nv:
@@ -690,13 +844,13 @@ class Renderer:
 
         setup, vis_id, nsetup = self._rasterize(clip, nt, w, h, st.cull, events, host_ms)
         if "gbuffer" not in by_name:  # shades_directly(): no G-buffer, no resolve
-            out_u8 = b("out_u8", 3 * n)
+            out_u8, after = self._output(3 * n, wait)
             k = self._kernel("shade.cl", "shade_visible", by_name["shade"].defines, pins)
             events["shade"].append(k(q, (n,), self._local(n), vis_id, setup, b("tris", 0),
                                      eye_pos, eye_nrm, b("materials", 0), b("lights", 0), amb,
                                      b("shadow_faces", 0), b("shadow_atlas", 0),
                                      _f4(st.background), np.int32(1 if st.srgb else 0),
-                                     np.int32(w), out_u8))
+                                     np.int32(w), out_u8, wait_for=after))
             return self._finish(st, stages, events, host_ms, out_u8, out, shadow_maps,
                                 want_shadow_maps, wait=wait)
 
@@ -761,12 +915,12 @@ class Renderer:
                                     np.float32(2 * blur_tile(w, h)), final))
 
         no = st.width * st.height
-        out_f, out_u8 = b("out_f", 12 * no), b("out_u8", 3 * no)
+        out_f, (out_u8, after) = b("out_f", 12 * no), self._output(3 * no, wait)
         k = self._kernel("resolve.cl", "resolve")
         events["resolve"].append(k(q, (no,), self._local(no), final, gb_obj, _f4(st.background),
                                    np.int32(composited), np.int32(ss),
                                    np.int32(1 if st.srgb else 0), np.int32(st.width), out_f,
-                                   out_u8))
+                                   out_u8, wait_for=after))
         lin = (self._read(out_f, np.float32, 3 * no).reshape(st.height, st.width, 3)
                if want_linear else None)
         gbuf = None
@@ -783,15 +937,54 @@ class Renderer:
         return self._finish(st, stages, events, host_ms, out_u8, out, shadow_maps,
                             want_shadow_maps, lin, gbuf, wait)
 
+    def _output(self, nbytes: int, wait: bool):
+        """The buffer the frame's 8-bit image goes to and the events its kernel must wait
+        for: with async_readback and no ``wait``, the two 'out_u8_<slot>' buffers in turn,
+        each once the read of the frame before last from it is done; else 'out_u8'."""
+        if wait or not self.async_readback:
+            return self._buffer("out_u8", nbytes), None
+        slot = self._read_slot = 1 - self._read_slot
+        pending = self._read_events[slot]
+        self._read_events[slot] = None
+        return self._buffer(f"out_u8_{slot}", nbytes), [pending] if pending else None
+
     def _finish(self, st, stages, events, host_ms, out_u8, out, shadow_maps,
                 want_shadow_maps, lin=None, gbuf=None, wait=True) -> Frame | PendingFrame:
         """Read the 8-bit image (into ``out`` if given), wait, and time the stages; without
         ``wait``, queue the read and return a PendingFrame."""
         img = out if out is not None else np.empty((st.height, st.width, 3), np.uint8)
-        ev = self._cl.enqueue_copy(self.queue, img, out_u8, is_blocking=wait)
+        checks, self._checks = self._checks, None
+        counts = None
+        if checks and any(checks):  # the counted passes' totals, read as the image is
+            need = 2 * len(checks)
+            pool = self._stats_pool
+            counts = next((a for a in pool if len(a) >= need), None)
+            if counts is None:
+                counts = self.host_array((max(need, 64),), np.uint64)
+            else:
+                pool.remove(counts)
+            counts_ev = self._cl.enqueue_copy(self.queue, counts[:need],
+                                              self._buffers["count_stats"], is_blocking=False)
         if not wait:
-            self.queue.flush()  # under way now, not when the next frame waits
-            return PendingFrame(self, img, ev, stages, events, host_ms)
+            q = self.queue
+            if self.async_readback:  # on the read queue, once the image's kernel is done
+                last = next(e[-1] for e in (events.get("resolve"), events.get("shade")) if e)
+                if self._read_queue is None:
+                    self._read_queue = self._cl.CommandQueue(self.ctx)
+                q.flush()
+                q = self._read_queue
+                ev = self._cl.enqueue_copy(q, img, out_u8, is_blocking=False, wait_for=[last])
+                self._read_events[self._read_slot] = ev
+            else:
+                ev = self._cl.enqueue_copy(q, img, out_u8, is_blocking=False)
+            q.flush()  # under way now, not when the next frame waits
+            pending = PendingFrame(self, img, ev, stages, events, host_ms)
+            if counts is not None:
+                pending._counts = (checks, counts, counts_ev)
+            return pending
+        self._cl.enqueue_copy(self.queue, img, out_u8)
+        if counts is not None and self._checked_counts(checks, counts, counts_ev):
+            return None
         self.queue.finish()
         _time_stages(stages, events, host_ms)
         maps = self._read_shadow_maps(shadow_maps) if want_shadow_maps else []

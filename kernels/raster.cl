@@ -20,6 +20,14 @@
  *     ... of triangle i's bounding box (row-major), so one big triangle's thousands of tiles
  *     spread over `split` work-items (1 on a CPU, where each work-item is a loop anyway;
  *     256 on a GPU, where a lone work-item walking 10^5 tiles takes 100 ms).
+ *   bin_write_capped(tris, ntris, tiles_x, tile_cursor, tile_tris, capacity)
+ *     bin_write writing only the entries that fit tile_tris[0..capacity): for a host that
+ *     sizes the lists from an earlier frame instead of reading the total back
+ *   check_bins(tile_counts, ntiles, capacity, total, stats, slot)
+ *     after the device-side scan of tile_counts (total[0] = their sum): stats[slot] =
+ *     total[0] for the host, and where the lists did not fit (total[0] > capacity) every
+ *     count is cleared, so the fine raster reads no entry that was not written (the host
+ *     renders the frame again with more room)
  *   clear_counts(counts, n)                             counts[0..n) = 0 (one per item)
  *   place_map(vis_depth, atlas, offset, n)              atlas[offset + i] = vis_depth[i],
  *     i < n: a shadow map's depth into its place in the atlas (shadow.h).  A kernel, not
@@ -164,6 +172,38 @@ __kernel void bin_write(__global const TriSetup *tris, const uint ntris, const i
         if (touches_tile(t, tx, ty))
             tile_tris[atomic_inc(&tile_cursor[ty * tiles_x + tx])] = i;
     });
+}
+
+__kernel void bin_write_capped(__global const TriSetup *tris, const uint ntris,
+                               const int tiles_x, volatile __global uint *tile_cursor,
+                               __global uint *tile_tris, const uint capacity)
+{
+    const uint i = get_global_id(0);
+    const int k = get_global_id(1), split = get_global_size(1);
+    if (i >= ntris)
+        return;
+    const int4 bb = tris[i].bbox;
+    if (k >= tiles_in(bb))
+        return;
+    const TriSetup t = tris[i];
+    FOR_TILES(bb, k, split, {
+        if (touches_tile(t, tx, ty)) {
+            const uint at = atomic_inc(&tile_cursor[ty * tiles_x + tx]);
+            if (at < capacity)
+                tile_tris[at] = i;
+        }
+    });
+}
+
+__kernel void check_bins(__global uint *tile_counts, const uint ntiles, const uint capacity,
+                         __global const ulong *total, __global ulong *stats, const uint slot)
+{
+    const uint i = get_global_id(0);
+    const ulong n = total[0];
+    if (i == 0)
+        stats[slot] = n;
+    if (n > capacity && i < ntiles)
+        tile_counts[i] = 0u;
 }
 
 __kernel void fine_raster(__global const TriSetup *tris, __global const uint *tile_offsets,

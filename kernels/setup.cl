@@ -16,12 +16,22 @@
  * Kernels
  *   count_triangles(clip, tris, ntris, width, height, cull, counts)
  *   setup_triangles(clip, tris, ntris, width, height, cull, offsets, out)
+ *   setup_triangles_capped(clip, tris, ntris, width, height, cull, offsets, out, capacity)
+ *     the same, writing only the records that fit out[0..capacity): for a host that sizes
+ *     out from an earlier frame instead of reading the count back (it reads the total with
+ *     the image, and renders again with more room if the records did not fit)
+ *   pad_setup(out, capacity, total, stats, slot)
+ *     after a device-side scan (scan.cl) whose total is total[0]: records stats[slot] =
+ *     total[0] for the host and gives out[total[0]..capacity) an empty bounding box, so
+ *     binning launched over all capacity records skips the unused ones
  * Buffers
  *   clip     float4[V]     clip-space vertex positions (vertex.cl)
  *   tris     uint4[T]      vertex indices i0, i1, i2 and the object index
  *   counts   uint[T]       out: number of TriSetup records triangle t produces (0..6)
  *   offsets  uint[T]       exclusive scan of counts
  *   out      TriSetup[]    out: records (clshade.h)
+ *   total    ulong[1]      the number of records (the scan's total; device memory)
+ *   stats    ulong[]       out: stats[slot] = total[0]
  *   cull     int           0: none, 1: back faces, 2: front faces (front = counter-clockwise
  *                          in normalised device coordinates, as OpenGL's default)
  * Defines: GUARD_BAND (default 4.0f, in units of w).
@@ -95,7 +105,7 @@ inline long floor_div(const long a, const long b)
  * so their counts always agree. */
 inline uint process_triangle(__global const float4 *clip, const uint4 tri, const uint src,
                              const int width, const int height, const int cull,
-                             __global TriSetup *out, const uint first)
+                             __global TriSetup *out, const uint first, const uint capacity)
 {
     ClipVert pa[MAX_POLY], pb[MAX_POLY];
     pa[0].c = clip[tri.x]; pa[0].b = (float4)(1.0f, 0.0f, 0.0f, 0.0f);
@@ -160,7 +170,7 @@ inline uint process_triangle(__global const float4 *clip, const uint4 tri, const
         const int py1 = min(height - 1, (int)floor_div((long)(ymax - SUBPIXEL_HALF), SUBPIXEL_ONE));
         if (px0 > px1 || py0 > py1)
             continue;
-        if (out) {
+        if (out && first + produced < capacity) {
             TriSetup r;
             r.xy01 = (int4)(s[a].x, s[a].y, s[b].x, s[b].y);
             r.xy2f = (int4)(s[c].x, s[c].y, (int)src, back ? TRI_BACKFACING : 0);
@@ -184,7 +194,7 @@ __kernel void count_triangles(__global const float4 *clip, __global const uint4 
     const uint t = get_global_id(0);
     if (t >= ntris)
         return;
-    counts[t] = process_triangle(clip, tris[t], t, width, height, cull, 0, 0);
+    counts[t] = process_triangle(clip, tris[t], t, width, height, cull, 0, 0, 0u);
 }
 
 __kernel void setup_triangles(__global const float4 *clip, __global const uint4 *tris,
@@ -195,5 +205,27 @@ __kernel void setup_triangles(__global const float4 *clip, __global const uint4 
     const uint t = get_global_id(0);
     if (t >= ntris)
         return;
-    process_triangle(clip, tris[t], t, width, height, cull, out, offsets[t]);
+    process_triangle(clip, tris[t], t, width, height, cull, out, offsets[t], 0xFFFFFFFFu);
+}
+
+__kernel void setup_triangles_capped(__global const float4 *clip, __global const uint4 *tris,
+                                     const uint ntris, const int width, const int height,
+                                     const int cull, __global const uint *offsets,
+                                     __global TriSetup *out, const uint capacity)
+{
+    const uint t = get_global_id(0);
+    if (t >= ntris)
+        return;
+    process_triangle(clip, tris[t], t, width, height, cull, out, offsets[t], capacity);
+}
+
+__kernel void pad_setup(__global TriSetup *out, const uint capacity,
+                        __global const ulong *total, __global ulong *stats, const uint slot)
+{
+    const uint i = get_global_id(0);
+    const ulong n = total[0];
+    if (i == 0)
+        stats[slot] = n;
+    if (i < capacity && i >= n)
+        out[i].bbox = (int4)(0, 0, -1, -1);  /* no tiles: binning returns at once */
 }

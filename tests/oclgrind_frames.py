@@ -50,6 +50,13 @@ def main() -> None:
     g.device_scan, g._scan_group, g._bin_split, g._raster_split = True, 4, 3, 8
     g._atlas_views = None  # shadow maps rendered, then copied into the atlas (place_map)
     g.render(scene(segments=20), shadow_filter="pcf:2", motion_blur=4)
+    # counted passes (device_counts): sized by the frame before, then too small (the capped
+    # writes, the cleared lists and the frame rendered again)
+    g.device_counts = True
+    for room in (None, None, (2, 3)):
+        for key in g._capacity if room else ():
+            g._capacity[key] = room
+        g.render(scene(segments=20), shadow_filter="pcf:2", motion_blur=4)
     r._kernels.update(g._kernels)
     print("device:", r.device_entry.label)
     print("kernels:")

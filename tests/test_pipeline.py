@@ -224,20 +224,25 @@ def test_direct_shading_only_where_nothing_reads_the_g_buffer(renderer):
     assert "blur" in names() and "gbuffer" in names()
 
 
-def test_frames_queued_ahead_are_the_frames_rendered_one_by_one(renderer):
+@pytest.mark.parametrize("read_queue", [False, True], ids=["one-queue", "read-queue"])
+def test_frames_queued_ahead_are_the_frames_rendered_one_by_one(renderer, read_queue,
+                                                                monkeypatch):
     """render_async: frame N + 1 queued before frame N's result, two host arrays in turn;
-    the same bytes as render() frame by frame, and each frame's stages timed."""
+    the same bytes as render() frame by frame, and each frame's stages timed.  With the
+    read queue (a GPU's default) each image is read on a second queue from two output
+    buffers in turn, up to three frames in flight."""
     import collections
 
+    monkeypatch.setattr(renderer, "async_readback", read_queue)
     scene = clshade.load_scene(ROOT / "scenes" / "motion.toml")
     kw = dict(width=96, height=54)
     times = [i / 24 for i in range(5)]
     want = [renderer.render(scene, time=t, **kw) for t in times]
-    outs = [renderer.host_array((54, 96, 3)) for _ in range(2)]
+    outs = [renderer.host_array((54, 96, 3)) for _ in range(3)]
     pending, got = collections.deque(), []
     for i, t in enumerate(times):
-        pending.append(renderer.render_async(scene, out=outs[i % 2], time=t, **kw))
-        if len(pending) == 2:
+        pending.append(renderer.render_async(scene, out=outs[i % 3], time=t, **kw))
+        if len(pending) == (3 if read_queue else 2):
             f = pending.popleft()
             got.append(f.result().copy())
             assert f.done() and renderer.stages is f.stages
@@ -252,3 +257,47 @@ def test_frames_queued_ahead_are_the_frames_rendered_one_by_one(renderer):
     assert ref.done() and ref.result().shape == (54, 96, 3)
     with pytest.raises(ValueError, match="8-bit image alone"):
         renderer.render_frame(scene, want_gbuffer=True, wait=False)
+
+
+def test_counted_passes_queue_the_frame_without_read_backs(renderer, monkeypatch):
+    """device_counts (a GPU's default; forced here on the CPU): after a frame has sized the
+    rasteriser's passes, the next frames queue every pass without reading a count back, and
+    give the same bytes as the read-back path; a pass whose triangles do not fit (room
+    shrunk to nothing) is noticed when the counts arrive and the frame is rendered again,
+    for render() and render_async() alike."""
+    scene = clshade.load_scene(ROOT / "scenes" / "motion.toml")
+    kw = dict(width=160, height=90, shadow_filter="pcf:4", motion_blur=4)
+    times = (0.0, 0.1, 0.2)
+    want = [renderer.render(scene, time=t, **kw) for t in times]  # this device's defaults
+
+    for name, value in (("device_scan", True), ("device_counts", True), ("_capacity", {}),
+                        ("async_readback", True)):
+        monkeypatch.setattr(renderer, name, value)
+    read_backs = []
+    scan = renderer._exclusive_scan
+    monkeypatch.setattr(renderer, "_exclusive_scan",
+                        lambda *a, **k: read_backs.append(1) or scan(*a, **k))
+    got = []
+    for t in times:
+        read_backs.clear()
+        got.append(renderer.render(scene, time=t, **kw))
+        assert (len(read_backs) > 0) == (t == times[0])  # sized once, then counted
+    for a, b in zip(got, want, strict=True):
+        np.testing.assert_array_equal(a, b)
+    passes = len(renderer._capacity)
+    assert passes == 2  # the shadowed spot light's map and the view
+
+    def shrink():
+        for key in renderer._capacity:
+            renderer._capacity[key] = (1, 1)
+
+    shrink()
+    read_backs.clear()
+    np.testing.assert_array_equal(renderer.render(scene, time=times[1], **kw), want[1])
+    assert len(read_backs) == 2 * passes  # rendered again, sized by read-backs
+    assert all(c[0] > 1 for c in renderer._capacity.values())  # and room learned again
+    shrink()
+    pending = [renderer.render_async(scene, time=t, **kw) for t in times]
+    for p, w in zip(pending, want, strict=True):
+        np.testing.assert_array_equal(p.result(), w)
+        assert all(s.ms > 0 for s in p.stages if s.name != "vertex")
