@@ -12,7 +12,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import mathutil as mu
 from . import structs
 from .device import pick_device
 from .errors import DeviceError, SceneError
@@ -994,11 +993,17 @@ class Renderer:
         """Per-object transforms for transform_vertices; without ``normals`` (shadow passes,
         which use positions alone) the normal matrices are left zero."""
         xf = np.zeros(max(1, len(scene.objects)), structs.OBJECT_XFORM)
-        for i, o in enumerate(scene.objects):
-            mv = view @ o.model_matrix()  # composed in float64: camera-relative, precise
-            xf[i]["modelview"] = mv.reshape(16)
-            if normals:
-                xf[i]["normal"] = mu.normal_matrix(mv).reshape(16)
+        if not scene.objects:
+            return xf
+        # composed in float64: camera-relative, precise
+        mv = view @ np.stack([o.model_matrix() for o in scene.objects])
+        n = len(mv)
+        xf["modelview"][:n] = mv.reshape(n, 16)
+        if normals:  # gl_NormalMatrix: the inverse transpose of each upper 3x3
+            nm = np.zeros((n, 4, 4))
+            nm[:, :3, :3] = np.linalg.inv(mv[:, :3, :3]).transpose(0, 2, 1)
+            nm[:, 3, 3] = 1.0
+            xf["normal"][:n] = nm.reshape(n, 16)
         return xf
 
     @staticmethod

@@ -6,7 +6,6 @@ made, raising SceneError naming the field, so a Scene that exists can be rendere
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
@@ -335,7 +334,13 @@ class Object:
     def model_matrix(self) -> np.ndarray:
         m = self.__dict__.get("_model_matrix")
         if m is None:
-            m = mu.translate(self.translate) @ mu.rotate_xyz(self.rotate) @ mu.scale(self.scale)
+            # translate @ rotate_xyz @ scale, composed directly (the same values: each entry
+            # of those products is one term plus zeros)
+            m = np.eye(4)
+            if any(self.rotate):
+                m[:3, :3] = mu.rotate_xyz(self.rotate)[:3, :3]
+            m[:3, :3] *= self.scale
+            m[:3, 3] = self.translate
             m.setflags(write=False)
             object.__setattr__(self, "_model_matrix", m)
         return m
@@ -413,4 +418,11 @@ class Scene:
             camera = self.camera.at(t)
         except SceneError as exc:
             raise SceneError(f"at t = {t:g}: {exc.message}", f"camera.{exc.key}") from None
-        return dataclasses.replace(self, camera=camera, objects=[o.at(t) for o in self.objects])
+        # the lights, settings and ambient are this scene's, checked already
+        placed = object.__new__(Scene)
+        placed.__dict__.update({k: self.__dict__[k] for k in _SCENE_FIELDS})
+        placed.__dict__.update(camera=camera, objects=tuple(o.at(t) for o in self.objects))
+        return placed
+
+
+_SCENE_FIELDS = tuple(f.name for f in fields(Scene))

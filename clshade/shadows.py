@@ -118,8 +118,12 @@ def scene_bounds(objects) -> np.ndarray | None:
     return np.stack([b[:, 0].min(0), b[:, 1].max(0)])
 
 
+_CORNER_SIDES = np.array([[i >> 2 & 1, i >> 1 & 1, i & 1] for i in range(8)])
+
+
 def _corners(b: np.ndarray) -> np.ndarray:
-    return np.array([[x, y, z] for x in b[:, 0] for y in b[:, 1] for z in b[:, 2]])
+    """The 8 corners of the (2, 3) box ``b``, x slowest, z fastest."""
+    return b[_CORNER_SIDES, (0, 1, 2)]
 
 
 def _up_for(d: np.ndarray) -> np.ndarray:

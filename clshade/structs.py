@@ -26,27 +26,42 @@ TRI_SETUP = np.dtype([("xy01", np.int32, 4), ("xy2f", np.int32, 4), ("bbox", np.
 LIGHT_KIND = {"directional": 0, "point": 1, "spot": 2}
 
 
+def _light_record(light) -> np.ndarray:
+    """The parts of a light's Light record that do not depend on the camera (kept on the
+    light, which never changes)."""
+    r = light.__dict__.get("_record")
+    if r is None:
+        r = np.zeros((), LIGHT)
+        r["ambient"][:3], r["diffuse"][:3], r["specular"][:3] = (
+            light.ambient, light.diffuse, light.specular)
+        r["attenuation"][:3] = light.attenuation
+        r["spot"][:2] = np.cos(np.radians([light.inner_cone, light.outer_cone]))
+        r["kind"][0] = LIGHT_KIND[light.type]
+        object.__setattr__(light, "_record", r)
+    return r
+
+
 def pack_lights(lights, view: np.ndarray, faces: dict | None = None) -> np.ndarray:
     """Light[] in eye space: positions and directions transformed by the view matrix.
 
     ``faces`` maps a light's index to (first ShadowFace index, face count, PCSS size term).
     """
     out = np.zeros(max(1, len(lights)), LIGHT)
-    for i, light in enumerate(lights):
-        r = out[i]
-        r["position"] = [*(view @ [*light.position, 1.0])[:3], 1.0]
-        d = view[:3, :3] @ np.asarray(light.direction)
-        r["direction"] = [*(d / np.linalg.norm(d)), 0.0]
-        r["ambient"][:3], r["diffuse"][:3], r["specular"][:3] = (
-            light.ambient, light.diffuse, light.specular)
-        r["attenuation"][:3] = light.attenuation
-        r["spot"][:2] = np.cos(np.radians([light.inner_cone, light.outer_cone]))
-        r["kind"][0] = LIGHT_KIND[light.type]
-        if faces and i in faces:
-            first, count, size_term = faces[i]
-            r["kind"][1], r["kind"][2] = first, count
-            r["shadow"] = [light.shadow_bias, light.shadow_slope_bias,
-                           light.shadow_normal_offset, size_term]
+    if not lights:
+        return out
+    n = len(lights)
+    out[:n] = [_light_record(light) for light in lights]
+    pos = np.ones((n, 4))
+    pos[:, :3] = [light.position for light in lights]
+    out["position"][:n] = pos @ view.T
+    out["position"][:n, 3] = 1.0
+    d = np.array([light.direction for light in lights], float) @ view[:3, :3].T
+    out["direction"][:n, :3] = d / np.linalg.norm(d, axis=1, keepdims=True)
+    for i, (first, count, size_term) in (faces or {}).items():
+        light = lights[i]
+        out[i]["kind"][1], out[i]["kind"][2] = first, count
+        out[i]["shadow"] = [light.shadow_bias, light.shadow_slope_bias,
+                            light.shadow_normal_offset, size_term]
     return out
 
 

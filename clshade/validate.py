@@ -49,7 +49,16 @@ def integer(v, key: str, *, lo: int | None = None, hi: int | None = None) -> int
 def vec(v, key: str, n: int = 3, *, lo: float | None = None) -> tuple[float, ...]:
     if isinstance(v, (str, bytes)) or not isinstance(v, (Sequence, np.ndarray)) or len(v) != n:
         raise SceneError(f"expected a list of {n} numbers, got {v!r}", key)
-    return tuple(number(x, f"{key}[{i}]", lo=lo) for i, x in enumerate(v))
+    out = []
+    for i, x in enumerate(v):
+        if type(x) in _FLOATS and math.isfinite(x) and (lo is None or x >= lo):
+            out.append(float(x))  # the common case, without number()'s key for errors
+        else:
+            out.append(number(x, f"{key}[{i}]", lo=lo))
+    return tuple(out)
+
+
+_FLOATS = (float, np.float64)
 
 
 def color(v, key: str) -> tuple[float, float, float]:
