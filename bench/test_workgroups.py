@@ -1,5 +1,6 @@
 """Work-group sizes of the per-sample and per-tile kernels (Renderer.work_group; None lets the
-driver choose), and the rasteriser's tile size (Renderer.tile_size: 4, 8 or 16 pixels a side),
+driver choose), and the rasteriser's tile sizes (Renderer.tile_size for the view and
+Renderer.shadow_tile_size for the shadow maps: 4, 8 or 16 pixels a side),
 on scenes/motion.toml (camera and objects moving, 16-sample blur) at 640x360, whose sample
 count every size here divides.  The rows are the same image: these sizes change the cost,
 never the bytes."""
@@ -53,3 +54,11 @@ def test_work_group_size(benchmark, renderer, scene, reference_image, group):
 def test_raster_tile_size(benchmark, renderer, scene, reference_image, tile):
     stages = _same_image_timed(benchmark, renderer, scene, reference_image, "tile_size", tile, 8)
     benchmark.extra_info.update(tile_size=tile, stages_ms=stages)
+
+
+@pytest.mark.parametrize("tile", TILES, ids=lambda t: f"shadowtile{t}")
+def test_shadow_tile_size(benchmark, renderer, scene, reference_image, tile):
+    default = renderer.shadow_tile_size
+    stages = _same_image_timed(benchmark, renderer, scene, reference_image, "shadow_tile_size",
+                               tile, default)
+    benchmark.extra_info.update(shadow_tile_size=tile, stages_ms=stages)

@@ -179,6 +179,10 @@ class Renderer:
         #: fine-raster work-items per tile (raster.cl): 1 on a CPU, one a row on a GPU
         self._raster_split = 1 if self.device.type & cl.device_type.CPU else 16
         self._tile_size = 8
+        # shadow maps (depth alone) in 16-pixel tiles on a CPU, where the 16-wide rows fill
+        # an AVX-512 register and binning visits a quarter of the tiles: 0.8 ms less of a
+        # 1024^2 map (bench/test_workgroups.py); the view keeps 8, cheaper for its ids
+        self._shadow_tile_size = 16 if self.device.type & cl.device_type.CPU else 8
         #: light pixels straight from the visibility buffer (shade.cl's shade_visible) where
         #: nothing reads the G-buffer or the float image (render() of a frame with one sample
         #: a pixel, per-pixel shading and no motion blur): the same bytes, less memory traffic
@@ -370,8 +374,21 @@ class Renderer:
             raise ValueError(f"tile_size must be 4, 8 or 16, got {value!r}")
         self._tile_size = int(value)
 
-    def _raster_defines(self) -> dict | None:
-        return None if self._tile_size == 8 else {"TILE_SIZE": self._tile_size}
+    @property
+    def shadow_tile_size(self) -> int:
+        """The tiles of the shadow passes' rasteriser (4, 8 or 16; 16 on a CPU, else 8):
+        tile_size's, for the shadow maps.  The maps are the same bytes at every size."""
+        return self._shadow_tile_size
+
+    @shadow_tile_size.setter
+    def shadow_tile_size(self, value: int) -> None:
+        if value not in (4, 8, 16):
+            raise ValueError(f"shadow_tile_size must be 4, 8 or 16, got {value!r}")
+        self._shadow_tile_size = int(value)
+
+    @staticmethod
+    def _raster_defines(ts: int) -> dict | None:
+        return None if ts == 8 else {"TILE_SIZE": ts}
 
     def _local(self, n: int):
         g = self.work_group
@@ -511,13 +528,13 @@ class Renderer:
         q, b = self.queue, self._buffer
         n = w * h
         cull = np.int32(CULL[cull_mode])
-        ts = self._tile_size
+        ts = self._shadow_tile_size if depth_only else self._tile_size
         counted = bool(nt and self.device_counts and not sync and self._checks is not None)
         key = (len(self._checks), w, h, nt, tris_name, cull_mode, ts, depth_only) \
             if counted else None
         caps = self._capacity.get(key) if counted else None
         if caps is not None:
-            return self._rasterize_counted(clip, nt, w, h, cull, ev, key, caps, tris,
+            return self._rasterize_counted(clip, nt, w, h, cull, ev, key, caps, tris, ts,
                                            depth_only, depth_out)
         # clipping and setup: count, scan, write
         nsetup = 0
@@ -535,7 +552,7 @@ class Renderer:
                                      np.int32(w), np.int32(h), cull, b("tri_offsets", 0), setup))
 
         # binning: count, scan, write
-        rdef = self._raster_defines()
+        rdef = self._raster_defines(ts)
         tiles_x, tiles_y = -(-w // ts), -(-h // ts)
         ntiles = tiles_x * tiles_y
         tile_counts = b("tile_counts", 4 * ntiles)
@@ -577,7 +594,7 @@ class Renderer:
             self._checks.append(None)  # a pass the host sized itself: nothing to check
         return setup, vis_id, nsetup
 
-    def _rasterize_counted(self, clip, nt, w, h, cull, ev, key, caps, tris, depth_only,
+    def _rasterize_counted(self, clip, nt, w, h, cull, ev, key, caps, tris, ts, depth_only,
                            depth_out):
         """_rasterize without read-backs: the records and bin lists go into buffers sized
         from an earlier frame (``caps``), the capped kernels write what fits, and the totals
@@ -601,7 +618,7 @@ class Renderer:
         ev["setup"].append(k(q, (cap_s,), None, setup, np.uint32(cap_s), total, stats,
                              np.uint32(slot)))
 
-        ts, rdef = self._tile_size, self._raster_defines()
+        rdef = self._raster_defines(ts)
         tiles_x, tiles_y = -(-w // ts), -(-h // ts)
         ntiles = tiles_x * tiles_y
         tile_counts = b("tile_counts", 4 * ntiles)

@@ -58,22 +58,28 @@ def test_gpu_work_splits_render_the_same_bytes(r):
     assert cpu.image.std() > 10  # something was drawn
 
 
-@pytest.mark.parametrize("tile", [4, 16])
+@pytest.mark.parametrize("tile", [4, 8, 16])
 def test_raster_tile_sizes_render_the_same_bytes(r, tile):
-    """The rasteriser's 4x4 and 16x16 tiles (TILE_SIZE) give the 8x8 tiles' image, on the CPU's
-    paths and the GPU's (device scan, binning split, a work-item per tile row; at 16 one per
-    tile: PoCL crashes on 16 rows of 16-lane vectors split over work-items)."""
+    """The rasteriser's 4x4, 8x8 and 16x16 tiles (TILE_SIZE) give the defaults' image and
+    shadow maps (tile_size 8 for the view, shadow_tile_size 16 on a CPU), on the CPU's paths
+    and the GPU's (device scan, binning split, a work-item per tile row; at 16 one per tile:
+    PoCL crashes on 16 rows of 16-lane vectors split over work-items)."""
     s = clshade.load_scene(ROOT / "scenes" / "demo.toml")
     kw = dict(width=203, height=117, supersample=1, shadow_filter="pcf:2")
-    want = r.render(s, **kw)
+    assert (r.tile_size, r.shadow_tile_size) == (8, 16)
+    want = r.render_frame(s, want_shadow_maps=True, want_linear=False, **kw)
     for gpu in (False, True):
         g = clshade.Renderer()
-        g.tile_size = tile
+        g.tile_size = g.shadow_tile_size = tile
         if gpu:
             g.device_scan, g._bin_split, g._raster_split = True, 256, 16 if tile < 16 else 1
-        assert np.array_equal(g.render(s, **kw), want), (tile, gpu)
-    with pytest.raises(ValueError, match="tile_size must be 4, 8 or 16"):
-        g.tile_size = 12
+        got = g.render_frame(s, want_shadow_maps=True, want_linear=False, **kw)
+        assert np.array_equal(got.image, want.image), (tile, gpu)
+        for a, b in zip(got.shadow_maps, want.shadow_maps, strict=True):
+            assert np.array_equal(a.depth, b.depth), (tile, gpu)
+    for name in ("tile_size", "shadow_tile_size"):
+        with pytest.raises(ValueError, match=f"{name} must be 4, 8 or 16"):
+            setattr(g, name, 12)
 
 
 def test_shadow_maps_without_triangle_ids_are_the_same_depths(r):
