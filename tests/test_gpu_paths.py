@@ -66,7 +66,7 @@ def test_raster_tile_sizes_render_the_same_bytes(r, tile):
     PoCL crashes on 16 rows of 16-lane vectors split over work-items)."""
     s = clshade.load_scene(ROOT / "scenes" / "demo.toml")
     kw = dict(width=203, height=117, supersample=1, shadow_filter="pcf:2")
-    assert (r.tile_size, r.shadow_tile_size) == (8, 16)
+    assert r.tile_size == 8 and r.shadow_tile_size == (16 if r.device.type & 2 else 8)
     want = r.render_frame(s, want_shadow_maps=True, want_linear=False, **kw)
     for gpu in (False, True):
         g = clshade.Renderer()
