@@ -5,7 +5,7 @@ for any light and material."""
 
 import numpy as np
 import reference as ref
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 import clshade
@@ -135,6 +135,11 @@ def lights(draw):
 
 @PROPS
 @given(lights(), colour, colour, st.floats(1.0, 200.0))
+# found on a GPU machine's hypothesis: a broad highlight cut at the terminator
+@example(dict(type="point", position=(0.0, 1.5, 0.0), direction=(0.0, -1.0, 0.0),
+              ambient=(0.0, 0.0, 0.0), diffuse=(0.0, 0.0, 0.0), specular=(1.0, 0.0, 0.0),
+              attenuation=(1.0, 0.0, 0.0), inner_cone=5.0, outer_cone=5.0),
+         (0.0, 0.0, 0.0), (1.0, 0.0, 0.0), 1.0)
 def test_lighting_matches_the_equation_for_any_light(renderer, light, diffuse, specular,
                                                      shininess):
     eye, centre, radius = (0.0, 0.5, 4.0), (0.0, 0.0, 0.0), 1.0
@@ -153,8 +158,21 @@ def test_lighting_matches_the_equation_for_any_light(renderer, light, diffuse, s
     P = np.asarray(eye) + dirs * np.where(np.isfinite(t), t, 0)[..., None]
     N = (P - centre) / radius
     want = np.rint(ref.phong(P, N, eye, mat, [light], (0.1, 0.1, 0.1)) * 255)
-    # away from the silhouette, where a tessellated sphere and the true one part
+    # away from the silhouette, where a tessellated sphere and the true one part, and from
+    # where the equation jumps (the terminator, N.L = 0, past which the specular term drops
+    # to zero however bright; a spot's hard cone edge): the tessellated surface's point and
+    # normal are the true ones to ~1e-4, enough to move a jump across a pixel centre
     inner = np.isfinite(t) & (closest < 0.97 * radius)
+    if light["type"] == "directional":
+        L = -np.asarray(light["direction"]) / np.linalg.norm(light["direction"])
+    else:
+        L = np.asarray(light["position"]) - P
+        L /= np.linalg.norm(L, axis=-1, keepdims=True)
+    inner &= np.abs((N * L).sum(-1)) > 0.01
+    if light["type"] == "spot" and light["outer_cone"] - light["inner_cone"] < 0.5:
+        d = np.asarray(light["direction"]) / np.linalg.norm(light["direction"])
+        cos_a = (-L * d).sum(-1)
+        inner &= np.abs(cos_a - np.cos(np.radians(light["outer_cone"]))) > 0.005
     err = np.abs(got - want)[inner]
     assert err.max() <= 3, f"max error {err.max()}"
 
