@@ -182,7 +182,10 @@ class Renderer:
         # shadow maps (depth alone) in 16-pixel tiles on a CPU, where the 16-wide rows fill
         # an AVX-512 register and binning visits a quarter of the tiles: 0.8 ms less of a
         # 1024^2 map (bench/test_workgroups.py); the view keeps 8, cheaper for its ids
+        # (8 under Oclgrind too, whose uninitialised-value check misreads 16-lane vectors)
         self._shadow_tile_size = 16 if self.device.type & cl.device_type.CPU else 8
+        if self.device.platform.name == "Oclgrind":
+            self._shadow_tile_size = 8
         #: light pixels straight from the visibility buffer (shade.cl's shade_visible) where
         #: nothing reads the G-buffer or the float image (render() of a frame with one sample
         #: a pixel, per-pixel shading and no motion blur): the same bytes, less memory traffic
@@ -350,17 +353,21 @@ class Renderer:
 
     def _kernel(self, name: str, entry: str, defines: dict | None = None,
                 inserts: dict | None = None):
-        from .paths import kernel_dir
-        from .programs import _fingerprint, scalar_arg_dtypes
+        from .programs import _fingerprint
 
-        key = (name, entry, tuple(sorted((defines or {}).items())), _fingerprint(inserts))
-        if key not in self._kernels:
+        key = (name, entry, tuple(sorted(defines.items())) if defines else (),
+               _fingerprint(inserts) if inserts else ())
+        k = self._kernels.get(key)
+        if k is None:  # built once per renderer (a frame fetches ~50 kernels)
+            from .paths import kernel_dir
+            from .programs import scalar_arg_dtypes
+
             k = self._cl.Kernel(self.programs.get(name, defines, inserts), entry)
             dtypes = scalar_arg_dtypes((kernel_dir() / name).read_text(), entry)
             if dtypes is not None:
                 k.set_scalar_arg_dtypes(dtypes)  # scalars packed directly: a cheap launch
             self._kernels[key] = k
-        return self._kernels[key]
+        return k
 
     @property
     def tile_size(self) -> int:
@@ -545,7 +552,8 @@ class Renderer:
                                      np.int32(w), np.int32(h), cull, counts))
             _, nsetup = self._exclusive_scan(counts, nt, "tri_offsets", ev["setup"], host_ms,
                                              hm["setup"])
-        setup = b("setup", structs.TRI_SETUP.itemsize * nsetup)
+        pre = "sm_" if depth_only else ""  # the view's records and ids outlive the shadows'
+        setup = b(pre + "setup", structs.TRI_SETUP.itemsize * nsetup)
         if nsetup:
             k = self._kernel("setup.cl", "setup_triangles")
             ev["setup"].append(k(q, (nt,), None, clip, tris, np.uint32(nt),
@@ -579,8 +587,8 @@ class Renderer:
         else:  # empty lists: every tile's offset 0 (read, though no entry is)
             ev["bin"].append(clear(q, (ntiles,), None, tile_offsets, np.uint32(ntiles)))
 
-        vis_depth = b("vis_depth", 4 * n) if depth_out is None else depth_out
-        vis_id = b("vis_id", 4 * n)
+        vis_depth = b(pre + "vis_depth", 4 * n) if depth_out is None else depth_out
+        vis_id = b(pre + "vis_id", 4 * n)
         if depth_only and self._depth_only_shadows:
             rdef = dict(rdef or {}, DEPTH_ONLY=1)
         k = self._kernel("raster.cl", "fine_raster", rdef)
@@ -610,13 +618,12 @@ class Renderer:
         ev["setup"].append(k(q, (nt,), None, clip, tris, np.uint32(nt), np.int32(w),
                              np.int32(h), cull, counts))
         offsets, total = self._device_scan(counts, nt, "tri_offsets", ev["setup"])
-        setup = b("setup", structs.TRI_SETUP.itemsize * cap_s)
+        pre = "sm_" if depth_only else ""
+        setup = b(pre + "setup", structs.TRI_SETUP.itemsize * cap_s)
         k = self._kernel("setup.cl", "setup_triangles_capped")
-        ev["setup"].append(k(q, (nt,), None, clip, tris, np.uint32(nt), np.int32(w),
-                             np.int32(h), cull, offsets, setup, np.uint32(cap_s)))
-        k = self._kernel("setup.cl", "pad_setup")
-        ev["setup"].append(k(q, (cap_s,), None, setup, np.uint32(cap_s), total, stats,
-                             np.uint32(slot)))
+        ev["setup"].append(k(q, (max(nt, cap_s),), None, clip, tris, np.uint32(nt),
+                             np.int32(w), np.int32(h), cull, offsets, setup, np.uint32(cap_s),
+                             total, stats, np.uint32(slot)))
 
         rdef = self._raster_defines(ts)
         tiles_x, tiles_y = -(-w // ts), -(-h // ts)
@@ -638,8 +645,8 @@ class Renderer:
         ev["bin"].append(k(q, (cap_s, self._bin_split), None, setup, np.uint32(cap_s),
                            np.int32(tiles_x), cursor, tile_tris, np.uint32(cap_p)))
 
-        vis_depth = b("vis_depth", 4 * w * h) if depth_out is None else depth_out
-        vis_id = b("vis_id", 4 * w * h)
+        vis_depth = b(pre + "vis_depth", 4 * w * h) if depth_out is None else depth_out
+        vis_id = b(pre + "vis_id", 4 * w * h)
         if depth_only and self._depth_only_shadows:
             rdef = dict(rdef or {}, DEPTH_ONLY=1)
         k = self._kernel("raster.cl", "fine_raster", rdef)
@@ -830,13 +837,16 @@ class Renderer:
         self._checks = [] if self.device_counts else None
         if self._checks is not None:  # two totals a rasteriser pass
             b("count_stats", 16 * (len(shadow_maps) + 1))
-        self._shadow_passes(st, shadow_maps, nv, events, host_ms, t_now)
+        # the view's pass first: its larger kernels run while the host queues the shadow
+        # passes' many small ones (the shadow passes keep their own records and ids)
         eye_pos, eye_nrm, clip = b("eye_pos", 16 * nv), b("eye_nrm", 16 * nv), b("clip", 16 * nv)
         if nv:
             k = self._kernel("vertex.cl", "transform_vertices", vdef, vins)
             events["vertex"].append(k(q, (nv,), None, b("positions", 0), b("normals", 0),
                                       b("vertex_obj", 0), b("xforms", 0), b("projection", 0),
                                       eye_pos, eye_nrm, clip, np.uint32(nv), t_now))
+        setup, vis_id, nsetup = self._rasterize(clip, nt, w, h, st.cull, events, host_ms)
+        self._shadow_passes(st, shadow_maps, nv, events, host_ms, t_now)
         pins = {"pixel_shader": st.pixel_shader} if st.pixel_shader else None
 
         color_mode, vcolor = 0, b("vcolor", 16)
@@ -858,7 +868,6 @@ class Renderer:
                                          np.uint32(nt), vcolor))
             color_mode = 1 if st.shading == "gouraud" else 2
 
-        setup, vis_id, nsetup = self._rasterize(clip, nt, w, h, st.cull, events, host_ms)
         if "gbuffer" not in by_name:  # shades_directly(): no G-buffer, no resolve
             out_u8, after = self._output(3 * n, wait)
             k = self._kernel("shade.cl", "shade_visible", by_name["shade"].defines, pins)
@@ -1085,7 +1094,7 @@ class Renderer:
                             depth_out=view)
             if view is None:  # not aligned for a sub-buffer: rendered, then copied there
                 k = self._kernel("raster.cl", "place_map")
-                ev.append(k(q, (npix,), None, self._buffers["vis_depth"], atlas,
+                ev.append(k(q, (npix,), None, self._buffers["sm_vis_depth"], atlas,
                             np.uint32(off), np.uint32(npix)))
 
     def _atlas_view(self, atlas, off: int, npix: int):

@@ -16,14 +16,14 @@
  * Kernels
  *   count_triangles(clip, tris, ntris, width, height, cull, counts)
  *   setup_triangles(clip, tris, ntris, width, height, cull, offsets, out)
- *   setup_triangles_capped(clip, tris, ntris, width, height, cull, offsets, out, capacity)
- *     the same, writing only the records that fit out[0..capacity): for a host that sizes
- *     out from an earlier frame instead of reading the count back (it reads the total with
- *     the image, and renders again with more room if the records did not fit)
- *   pad_setup(out, capacity, total, stats, slot)
- *     after a device-side scan (scan.cl) whose total is total[0]: records stats[slot] =
- *     total[0] for the host and gives out[total[0]..capacity) an empty bounding box, so
- *     binning launched over all capacity records skips the unused ones
+ *   setup_triangles_capped(clip, tris, ntris, width, height, cull, offsets, out, capacity,
+ *                          total, stats, slot)
+ *     the same after a device-side scan (scan.cl) whose total is total[0], for a host that
+ *     sizes out from an earlier frame instead of reading the count back (it reads the total
+ *     with the image, and renders again with more room if the records did not fit): writes
+ *     only the records that fit out[0..capacity), gives out[total[0]..capacity) an empty
+ *     bounding box (so binning launched over all capacity records skips the unused ones)
+ *     and stats[slot] = total[0].  Global size: at least max(ntris, capacity).
  * Buffers
  *   clip     float4[V]     clip-space vertex positions (vertex.cl)
  *   tris     uint4[T]      vertex indices i0, i1, i2 and the object index
@@ -211,21 +211,16 @@ __kernel void setup_triangles(__global const float4 *clip, __global const uint4 
 __kernel void setup_triangles_capped(__global const float4 *clip, __global const uint4 *tris,
                                      const uint ntris, const int width, const int height,
                                      const int cull, __global const uint *offsets,
-                                     __global TriSetup *out, const uint capacity)
+                                     __global TriSetup *out, const uint capacity,
+                                     __global const ulong *total, __global ulong *stats,
+                                     const uint slot)
 {
     const uint t = get_global_id(0);
-    if (t >= ntris)
-        return;
-    process_triangle(clip, tris[t], t, width, height, cull, out, offsets[t], capacity);
-}
-
-__kernel void pad_setup(__global TriSetup *out, const uint capacity,
-                        __global const ulong *total, __global ulong *stats, const uint slot)
-{
-    const uint i = get_global_id(0);
     const ulong n = total[0];
-    if (i == 0)
+    if (t == 0)
         stats[slot] = n;
-    if (i < capacity && i >= n)
-        out[i].bbox = (int4)(0, 0, -1, -1);  /* no tiles: binning returns at once */
+    if (t < capacity && t >= n)
+        out[t].bbox = (int4)(0, 0, -1, -1);  /* no tiles: binning returns at once */
+    if (t < ntris)
+        process_triangle(clip, tris[t], t, width, height, cull, out, offsets[t], capacity);
 }
