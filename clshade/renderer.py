@@ -597,7 +597,9 @@ class Renderer:
         ev["raster"].append(k(q, (ntiles, split), local, setup, tile_offsets, tile_counts,
                               tile_tris, np.int32(tiles_x), np.int32(w), np.int32(h),
                               vis_depth, vis_id))
-        if counted:  # room for later frames
+        if counted:  # room for later frames (forgotten wholesale past 256 passes' worth)
+            if len(self._capacity) >= 256:
+                self._capacity.clear()
             self._capacity[key] = (_room(nsetup, 256), _room(total if nsetup else 0, 1024))
             self._checks.append(None)  # a pass the host sized itself: nothing to check
         return setup, vis_id, nsetup
