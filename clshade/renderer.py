@@ -120,6 +120,13 @@ def _time_stages(stages: list[Stage], events: dict, host_ms: dict) -> None:
             (e.profile.end - e.profile.start) * 1e-6 for e in events[s.name])
 
 
+def _tile_side(name: str, value) -> int:
+    """A rasteriser tile side (4, 8 or 16 pixels), checked."""
+    if value not in (4, 8, 16):
+        raise ValueError(f"{name} must be 4, 8 or 16, got {value!r}")
+    return int(value)
+
+
 def _room(n: int, extra: int) -> int:
     """Room for ``n`` items and some to spare: the capacity a counted pass is given."""
     return n + n // 4 + extra
@@ -377,9 +384,7 @@ class Renderer:
 
     @tile_size.setter
     def tile_size(self, value: int) -> None:
-        if value not in (4, 8, 16):
-            raise ValueError(f"tile_size must be 4, 8 or 16, got {value!r}")
-        self._tile_size = int(value)
+        self._tile_size = _tile_side("tile_size", value)
 
     @property
     def shadow_tile_size(self) -> int:
@@ -389,9 +394,7 @@ class Renderer:
 
     @shadow_tile_size.setter
     def shadow_tile_size(self, value: int) -> None:
-        if value not in (4, 8, 16):
-            raise ValueError(f"shadow_tile_size must be 4, 8 or 16, got {value!r}")
-        self._shadow_tile_size = int(value)
+        self._shadow_tile_size = _tile_side("shadow_tile_size", value)
 
     @staticmethod
     def _raster_defines(ts: int) -> dict | None:
@@ -533,7 +536,6 @@ class Renderer:
         hm = {k: stage or k for k in ("setup", "bin", "raster")}
         tris = self._buffer(tris_name, 0)
         q, b = self.queue, self._buffer
-        n = w * h
         cull = np.int32(CULL[cull_mode])
         ts = self._shadow_tile_size if depth_only else self._tile_size
         counted = bool(nt and self.device_counts and not sync and self._checks is not None)
@@ -587,16 +589,8 @@ class Renderer:
         else:  # empty lists: every tile's offset 0 (read, though no entry is)
             ev["bin"].append(clear(q, (ntiles,), None, tile_offsets, np.uint32(ntiles)))
 
-        vis_depth = b(pre + "vis_depth", 4 * n) if depth_out is None else depth_out
-        vis_id = b(pre + "vis_id", 4 * n)
-        if depth_only and self._depth_only_shadows:
-            rdef = dict(rdef or {}, DEPTH_ONLY=1)
-        k = self._kernel("raster.cl", "fine_raster", rdef)
-        split = min(self._raster_split, ts)
-        local = (self._local(ntiles)[0], 1) if self._local(ntiles) else None
-        ev["raster"].append(k(q, (ntiles, split), local, setup, tile_offsets, tile_counts,
-                              tile_tris, np.int32(tiles_x), np.int32(w), np.int32(h),
-                              vis_depth, vis_id))
+        vis_id = self._fine_raster(setup, tile_offsets, tile_counts, tile_tris, w, h, ts,
+                                   depth_only, depth_out, ev["raster"])
         if counted:  # room for later frames (forgotten wholesale past 256 passes' worth)
             if len(self._capacity) >= 256:
                 self._capacity.clear()
@@ -647,17 +641,28 @@ class Renderer:
         ev["bin"].append(k(q, (cap_s, self._bin_split), None, setup, np.uint32(cap_s),
                            np.int32(tiles_x), cursor, tile_tris, np.uint32(cap_p)))
 
+        vis_id = self._fine_raster(setup, tile_offsets, tile_counts, tile_tris, w, h, ts,
+                                   depth_only, depth_out, ev["raster"])
+        return setup, vis_id, None
+
+    def _fine_raster(self, setup, tile_offsets, tile_counts, tile_tris, w, h, ts, depth_only,
+                     depth_out, events):
+        """The fine raster of a pass whose lists are binned: depth into ``depth_out`` (else
+        the pass's 'vis_depth'), ids into its 'vis_id', which it returns."""
+        b, pre = self._buffer, "sm_" if depth_only else ""
+        tiles_x, ntiles = -(-w // ts), -(-w // ts) * -(-h // ts)
         vis_depth = b(pre + "vis_depth", 4 * w * h) if depth_out is None else depth_out
         vis_id = b(pre + "vis_id", 4 * w * h)
+        rdef = self._raster_defines(ts)
         if depth_only and self._depth_only_shadows:
             rdef = dict(rdef or {}, DEPTH_ONLY=1)
         k = self._kernel("raster.cl", "fine_raster", rdef)
         split = min(self._raster_split, ts)
         local = (self._local(ntiles)[0], 1) if self._local(ntiles) else None
-        ev["raster"].append(k(q, (ntiles, split), local, setup, tile_offsets, tile_counts,
-                              tile_tris, np.int32(tiles_x), np.int32(w), np.int32(h),
-                              vis_depth, vis_id))
-        return setup, vis_id, None
+        events.append(k(self.queue, (ntiles, split), local, setup, tile_offsets, tile_counts,
+                        tile_tris, np.int32(tiles_x), np.int32(w), np.int32(h), vis_depth,
+                        vis_id))
+        return vis_id
 
     def _checked_counts(self, checks, counts, event) -> bool:
         """Wait for a frame's counts; whether a pass did not fit (the array goes back to
