@@ -127,6 +127,20 @@ def _tile_side(name: str, value) -> int:
     return int(value)
 
 
+def _check_pairs(total: int) -> int:
+    """A pass's triangle-tile pairs, which index the bin lists with 32 bits."""
+    if total >= 2**32:
+        raise DeviceError(f"{total} triangle-tile pairs overflow the bin lists; "
+                          "render smaller or with fewer triangles")
+    return total
+
+
+def _pass_buffer(name: str, depth_only: bool) -> str:
+    """A rasteriser pass's buffer: the shadow passes' own ('sm_...'), so the view's records
+    and ids outlive them."""
+    return "sm_" + name if depth_only else name
+
+
 def _room(n: int, extra: int) -> int:
     """Room for ``n`` items and some to spare: the capacity a counted pass is given."""
     return n + n // 4 + extra
@@ -255,9 +269,10 @@ class Renderer:
         """render(), but returning once the frame is queued: a PendingFrame whose result()
         is the image.  Queue frame N + 1 before taking frame N's result and the host's
         preparation of one overlaps the device's work on the other (a sequence renders at
-        the device's pace); each frame still waits within itself where the rasteriser needs
-        a count back.  Read into a different ``out`` (e.g. two host_array()s in turn) for
-        each frame in flight.  Sub-frame motion blur ("reference") is rendered at once."""
+        the device's pace; on a CPU each frame still waits within itself where the rasteriser
+        reads a count back, on a GPU (device_counts) it does not).  Read into a different
+        ``out`` (e.g. two host_array()s in turn) for each frame in flight.  Sub-frame motion
+        blur ("reference") is rendered at once."""
         return self.render_frame(scene, want_linear=False, out=out, wait=False, **overrides)
 
     def host_array(self, shape, dtype=np.uint8) -> np.ndarray:
@@ -554,8 +569,7 @@ class Renderer:
                                      np.int32(w), np.int32(h), cull, counts))
             _, nsetup = self._exclusive_scan(counts, nt, "tri_offsets", ev["setup"], host_ms,
                                              hm["setup"])
-        pre = "sm_" if depth_only else ""  # the view's records and ids outlive the shadows'
-        setup = b(pre + "setup", structs.TRI_SETUP.itemsize * nsetup)
+        setup = b(_pass_buffer("setup", depth_only), structs.TRI_SETUP.itemsize * nsetup)
         if nsetup:
             k = self._kernel("setup.cl", "setup_triangles")
             ev["setup"].append(k(q, (nt,), None, clip, tris, np.uint32(nt),
@@ -576,9 +590,7 @@ class Renderer:
                                    np.int32(tiles_x), tile_counts))
             tile_offsets, total = self._exclusive_scan(tile_counts, ntiles, "tile_offsets",
                                                        ev["bin"], host_ms, hm["bin"])
-            if total >= 2**32:
-                raise DeviceError(f"{total} triangle-tile pairs overflow the bin lists; "
-                                  "render smaller or with fewer triangles")
+            _check_pairs(total)
             cursor = b("tile_cursor", 4 * ntiles)
             ev["bin"].append(self._cl.enqueue_copy(q, cursor, tile_offsets,
                                                    byte_count=4 * ntiles))
@@ -614,8 +626,7 @@ class Renderer:
         ev["setup"].append(k(q, (nt,), None, clip, tris, np.uint32(nt), np.int32(w),
                              np.int32(h), cull, counts))
         offsets, total = self._device_scan(counts, nt, "tri_offsets", ev["setup"])
-        pre = "sm_" if depth_only else ""
-        setup = b(pre + "setup", structs.TRI_SETUP.itemsize * cap_s)
+        setup = b(_pass_buffer("setup", depth_only), structs.TRI_SETUP.itemsize * cap_s)
         k = self._kernel("setup.cl", "setup_triangles_capped")
         ev["setup"].append(k(q, (max(nt, cap_s),), None, clip, tris, np.uint32(nt),
                              np.int32(w), np.int32(h), cull, offsets, setup, np.uint32(cap_s),
@@ -649,10 +660,11 @@ class Renderer:
                      depth_out, events):
         """The fine raster of a pass whose lists are binned: depth into ``depth_out`` (else
         the pass's 'vis_depth'), ids into its 'vis_id', which it returns."""
-        b, pre = self._buffer, "sm_" if depth_only else ""
+        b = self._buffer
         tiles_x, ntiles = -(-w // ts), -(-w // ts) * -(-h // ts)
-        vis_depth = b(pre + "vis_depth", 4 * w * h) if depth_out is None else depth_out
-        vis_id = b(pre + "vis_id", 4 * w * h)
+        vis_depth = (b(_pass_buffer("vis_depth", depth_only), 4 * w * h) if depth_out is None
+                     else depth_out)
+        vis_id = b(_pass_buffer("vis_id", depth_only), 4 * w * h)
         rdef = self._raster_defines(ts)
         if depth_only and self._depth_only_shadows:
             rdef = dict(rdef or {}, DEPTH_ONLY=1)
@@ -676,20 +688,17 @@ class Renderer:
     def _overflowed(self, checks, stats) -> bool:
         """Whether a counted pass's records or lists did not fit; such a pass forgets its
         sizes, so the frame rendered again sizes it from read-backs (and learns new room)."""
-        grew = False
+        overflow = False
         for check in checks:
             if check is None:
                 continue
             key, slot, (cap_s, cap_p) = check
-            need_s, need_p = int(stats[slot]), int(stats[slot + 1])
-            if need_p >= 2**32:
-                raise DeviceError(f"{need_p} triangle-tile pairs overflow the bin lists; "
-                                  "render smaller or with fewer triangles")
+            need_s, need_p = int(stats[slot]), _check_pairs(int(stats[slot + 1]))
             if need_s > cap_s or need_p > cap_p:  # the pass is sized on the host again
                 if self._capacity.get(key) == (cap_s, cap_p):
                     del self._capacity[key]
-                grew = True
-        return grew
+                overflow = True
+        return overflow
 
     def _exclusive_scan(self, counts, n: int, name: str, events: list, host_ms: dict,
                         stage: str):
@@ -1101,8 +1110,8 @@ class Renderer:
                             depth_out=view)
             if view is None:  # not aligned for a sub-buffer: rendered, then copied there
                 k = self._kernel("raster.cl", "place_map")
-                ev.append(k(q, (npix,), None, self._buffers["sm_vis_depth"], atlas,
-                            np.uint32(off), np.uint32(npix)))
+                depth = self._buffers[_pass_buffer("vis_depth", True)]
+                ev.append(k(q, (npix,), None, depth, atlas, np.uint32(off), np.uint32(npix)))
 
     def _atlas_view(self, atlas, off: int, npix: int):
         """A sub-buffer of the atlas for the map at texel ``off``, so the fine raster writes
