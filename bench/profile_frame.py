@@ -18,6 +18,7 @@ import time
 from pathlib import Path
 
 import clshade
+from clshade.gpu.context import GpuContext
 from clshade.renderer import Renderer
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -73,7 +74,7 @@ def main():
 
 def timeline(r: Renderer, s, kw) -> None:
     marks, t0 = [], [0.0]
-    fetch = Renderer._kernel
+    fetch = GpuContext.kernel
 
     def kernel(self, name, entry, *args, **kwargs):
         k = fetch(self, name, entry, *args, **kwargs)
@@ -84,7 +85,7 @@ def timeline(r: Renderer, s, kw) -> None:
             return ev
         return launch
 
-    Renderer._kernel = kernel
+    GpuContext.kernel = kernel
     try:
         for _ in range(3):  # the last of three frames
             marks.clear()
@@ -92,7 +93,7 @@ def timeline(r: Renderer, s, kw) -> None:
             r.render(s, **kw)
             total = (time.perf_counter() - t0[0]) * 1e3
     finally:
-        Renderer._kernel = fetch
+        GpuContext.kernel = fetch
     print(f"frame {total:.2f} ms on {r.device_entry.label}; kernels enqueued at (ms):")
     print("  " + " ".join(f"{e}@{t:.2f}" for e, t, _ in marks))
     device = collections.defaultdict(float)

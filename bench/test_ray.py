@@ -10,7 +10,7 @@ import accuracy as acc
 import pytest
 
 import clshade
-from clshade.cli import frame_path
+from clshade.apps.output import frame_path
 
 SCENE = Path(__file__).resolve().parent.parent / "scenes" / "motion.toml"
 FRAMES = range(24)
@@ -24,7 +24,7 @@ def _clear(d: Path):
 
 
 def test_one_process(benchmark, renderer, tmp_path):
-    from clshade.cli import save_atomic
+    from clshade.apps.output import save_atomic
 
     scene = clshade.load_scene(SCENE)
 
@@ -42,7 +42,7 @@ def test_one_process(benchmark, renderer, tmp_path):
 def test_ray_workers(benchmark, tmp_path, workers):
     import ray
 
-    from clshade.batch import render_on_ray
+    from clshade.apps.batch import render_on_ray
 
     ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False,
              logging_level="ERROR")

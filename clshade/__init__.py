@@ -6,11 +6,27 @@
 """
 
 from .errors import ClshadeError, DeviceError, KernelBuildError, SceneError
-from .meshes import Mesh, cube, cylinder, load_mesh, plane, primitive, sphere, torus
-from .motion import Keyframe, Motion
 from .renderer import Frame, GBuffer, PendingFrame, Renderer
-from .scene import Camera, Light, Material, Object, RenderSettings, Scene
-from .scene_io import load_scene, scene_from_dict
+from .scene import (
+    Camera,
+    Keyframe,
+    Light,
+    Material,
+    Mesh,
+    Motion,
+    Object,
+    RenderSettings,
+    Scene,
+    cube,
+    cylinder,
+    load_mesh,
+    load_scene,
+    plane,
+    primitive,
+    scene_from_dict,
+    sphere,
+    torus,
+)
 
 __version__ = "0.1.0"
 

@@ -22,10 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .paths import kernel_dir
-from .programs import assemble
-from .programs import build as _build
-from .structs import (
+from .gpu.programs import assemble
+from .gpu.programs import build as _build
+from .gpu.structs import (
     ABI_VERSION,
     LIGHT,
     MATERIAL,
@@ -36,10 +35,17 @@ from .structs import (
     mat4,
     pack_lights,
     pack_materials,
+    pack_shadow_faces,
+    shadow_size_term,
 )
+from .motion.passes import reprojection
+from .motion.plan import blur_tile
+from .passes.lighting import lighting_defines as _lighting_defines
+from .paths import kernel_dir
+from .scene.lights import active_lights
 
 __all__ = ["ABI_VERSION", "LIGHT", "MATERIAL", "OBJECT_MOTION", "OBJECT_XFORM", "SHADOW_FACE",
-           "TRI_SETUP", "build", "entry_points", "files", "lighting_defines", "mat4",
+           "TRI_SETUP", "blur_tile", "build", "entry_points", "files", "lighting_defines", "mat4",
            "pack_lights", "pack_materials", "pack_shadows", "reference", "reprojection",
            "source"]
 
@@ -73,30 +79,16 @@ def entry_points(name: str) -> list[str]:
     return _ENTRY.findall((kernel_dir() / name).read_text())
 
 
-def reprojection(frame_camera, start_camera, end_camera, aspect: float) -> np.ndarray:
-    """Mat4[2] for camera_blur and build_velocity: the frame's clip space to clip space at the
-    start and at the end of the exposure (the thesis's M_prev * M^-1), composed in float64."""
-    vp = frame_camera.projection(aspect) @ frame_camera.view()
-    inv = np.linalg.inv(vp)
-    return mat4(start_camera.projection(aspect) @ start_camera.view() @ inv,
-                end_camera.projection(aspect) @ end_camera.view() @ inv)
-
-
 def lighting_defines(scene, shading: str = "phong", settings=None) -> dict:
     """The defines clshade builds shade.cl with for ``scene`` (light count and kinds, terms,
     shadow filter): pass them to build() to run shade_pixels as clshade does."""
-    from .stages import lighting_defines as _defines
-
-    return _defines(scene, shading, settings)[0]
+    return _lighting_defines(scene, shading, settings)[0]
 
 
 def pack_shadows(scene, shadow_maps, view: np.ndarray):
     """Everything shade_pixels needs for shadows, from ``Renderer.shadow_maps(scene)``:
     (lights, faces, atlas) — Light[] in eye space with their face ranges, ShadowFace[], and
     the maps' depths laid out face after face (float32)."""
-    from .stages import active_lights
-    from .structs import pack_shadow_faces, shadow_size_term
-
     lights = active_lights(scene)
     recs, spans = pack_shadow_faces([m.faces for m in shadow_maps], np.linalg.inv(view))
     info = {m.light: (first, count, shadow_size_term(lights[m.light]))

@@ -51,6 +51,11 @@
 #define LIGHT_POINT 1
 #define LIGHT_SPOT 2
 
+/* Face culling (setup.cl's cull argument). */
+#define CULL_NONE 0
+#define CULL_BACK 1
+#define CULL_FRONT 2
+
 /* TriSetup.xy2f.w flag bits. */
 #define TRI_BACKFACING 1
 

@@ -24,6 +24,11 @@
  */
 #include "surface.h"
 
+/* color_mode values. */
+#define COLOR_NONE 0
+#define COLOR_PER_VERTEX 1
+#define COLOR_PER_FACE 2
+
 __kernel void build_gbuffer(__global const uint *vis_id, __global const TriSetup *tris,
                             __global const uint4 *src_tris, __global const float4 *eye_pos,
                             __global const float4 *eye_nrm, __global const float4 *vcolor,
@@ -51,8 +56,8 @@ __kernel void build_gbuffer(__global const uint *vis_id, __global const TriSetup
     gb_pos[i] = (float4)(v.pos, 1.0f);
     gb_obj[i] = (int)s.w;
     gb_tri[i] = v.tri;
-    if (color_mode == 1)
+    if (color_mode == COLOR_PER_VERTEX)
         gb_color[i] = b.x * vcolor[s.x] + b.y * vcolor[s.y] + b.z * vcolor[s.z];
-    else if (color_mode == 2)
+    else if (color_mode == COLOR_PER_FACE)
         gb_color[i] = vcolor[v.tri];
 }

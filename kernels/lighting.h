@@ -42,6 +42,8 @@
 #ifndef TERMS
 #define TERMS 7
 #endif
+#define SPECULAR_PHONG 0
+#define SPECULAR_BLINN 1
 #ifndef SPECULAR_MODEL
 #define SPECULAR_MODEL 0
 #endif
@@ -192,7 +194,7 @@ inline float3 shade_point(const float3 P, const float3 N, const Material m,
 #endif
 #if TERMS & TERM_SPECULAR
         if (ndl > 0.0f) {
-#if SPECULAR_MODEL == 1
+#if SPECULAR_MODEL == SPECULAR_BLINN
             const float rv = dot3(N, normalize3(L + V));
 #else
             const float3 R = 2.0f * ndl * N - L; /* reflect(-L, N) */

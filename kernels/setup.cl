@@ -154,7 +154,7 @@ inline uint process_triangle(__global const float4 *clip, const uint4 tri, const
             continue;
         /* y points down on screen: counter-clockwise in NDC has negative area here */
         const bool back = area > 0;
-        if ((cull == 1 && back) || (cull == 2 && !back))
+        if ((cull == CULL_BACK && back) || (cull == CULL_FRONT && !back))
             continue;
         if (!back) {  /* order the vertices so the area is positive */
             const int t = b; b = c; c = t;

@@ -29,6 +29,13 @@
 #define CLSHADE_SHADOW_H
 #include "clshade.h"
 
+/* SHADOW_FILTER values. */
+#define SHADOW_HARD 0
+#define SHADOW_PCF 1
+#define SHADOW_BILINEAR 2
+#define SHADOW_DISK 3
+#define SHADOW_PCSS 4
+
 #ifndef SHADOW_FILTER
 #define SHADOW_FILTER 1
 #endif
@@ -165,7 +172,7 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
     const float d = q.z - texel * (l.shadow.x + l.shadow.y * tan_t);  /* biased, linear */
     Receiver rc = {q.x, q.y, sm_ndc(f, d), (float2)(0.0f)};
     /* end excerpt */
-#if SHADOW_FILTER != 0
+#if SHADOW_FILTER != SHADOW_HARD
     {
         /* The receiver's plane through Q in the face's clip space, p.x X + p.y Y + p.z Z +
          * p.w W = 0, is z_ndc = -(p.x x_ndc + p.y y_ndc + p.w) / p.z: its z_ndc per texel
@@ -180,10 +187,10 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
     }
 #endif
     const float x = rc.x, y = rc.y;
-#if SHADOW_FILTER == 0
+#if SHADOW_FILTER == SHADOW_HARD
     return sm_tap(atlas, f.map, x, y, rp_z(rc, 0.0f, 0.0f));
 /* excerpt: pcf-grid */
-#elif SHADOW_FILTER == 1
+#elif SHADOW_FILTER == SHADOW_PCF
     /* tap (i, j) is at offset (i - (K-1)/2, j - (K-1)/2): texel (x0 + i, y0 + j) */
     const float o0 = -0.5f * (SHADOW_TAPS - 1);
     const int x0 = (int)f_floor(x + o0), y0 = (int)f_floor(y + o0);
@@ -202,7 +209,7 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
     }
     return lit / (float)(SHADOW_TAPS * SHADOW_TAPS);
 /* end excerpt */
-#elif SHADOW_FILTER == 2
+#elif SHADOW_FILTER == SHADOW_BILINEAR
     float lit = 0.0f;
     for (int j = 0; j < SHADOW_TAPS; ++j)
         for (int i = 0; i < SHADOW_TAPS; ++i) {
@@ -211,7 +218,7 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
             lit += sm_bilinear(atlas, f.map, x + ox, y + oy, rp_z(rc, ox, oy));
         }
     return lit / (float)(SHADOW_TAPS * SHADOW_TAPS);
-#elif SHADOW_FILTER == 3
+#elif SHADOW_FILTER == SHADOW_DISK
     return disk_filter(atlas, f, rc, SHADOW_RADIUS, rot, SHADOW_TAPS);
 #else
     /* PCSS.  Texel world size at the receiver is `texel`; the light's size term is l.shadow.w:

@@ -5,6 +5,8 @@ and, with OCLGRIND_DATA_RACES=1, each pair of work-items) and fails on any repor
 kernel entry points that ran, one per line, after 'kernels:'.
 """
 
+import dataclasses
+
 import clshade
 
 W, H = 24, 16
@@ -47,20 +49,20 @@ def main() -> None:
     # a GPU's paths: prefix sums on the device (blocks of 16, so three levels run), binning
     # and fine raster split over several work-items per triangle and tile
     g = clshade.Renderer()
-    g.device_scan, g._scan_group, g._bin_split, g._raster_split = True, 4, 3, 8
-    g._atlas_views = None  # shadow maps rendered, then copied into the atlas (place_map)
+    # (and shadow maps rendered, then copied into the atlas: place_map)
+    g.profile = dataclasses.replace(g.profile, device_scan=True, scan_group=4, bin_split=3,
+                                    raster_split=8, atlas_views=False)
     g.render(scene(segments=20), shadow_filter="pcf:2", motion_blur=4)
     # counted passes (device_counts): sized by the frame before, then too small (the capped
     # writes, the cleared lists and the frame rendered again)
     g.device_counts = True
     for room in (None, None, (2, 3)):
-        for key in g._capacity if room else ():
-            g._capacity[key] = room
+        for key in g.rasterizer.capacity if room else ():
+            g.rasterizer.capacity[key] = room
         g.render(scene(segments=20), shadow_filter="pcf:2", motion_blur=4)
-    r._kernels.update(g._kernels)
     print("device:", r.device_entry.label)
     print("kernels:")
-    for entry in sorted({k[1] for k in r._kernels}):
+    for entry in sorted(r.gpu.built_entries() | g.gpu.built_entries()):
         print(entry)
 
 

@@ -9,7 +9,7 @@ import pytest
 
 import clshade
 import clshade.paths
-from clshade.cli import main
+from clshade.apps.cli import main
 
 GOOD = """
 [render]

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from clshade.cli import main
+from clshade.apps.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -13,7 +13,7 @@ import pytest
 import clshade
 import clshade.kernels as K
 from clshade.paths import kernel_dir
-from clshade.stages import blur_tile
+from clshade.kernels import blur_tile
 
 ROOT = Path(__file__).resolve().parent.parent
 W, H, SAMPLES = 160, 90, 16

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from clshade import excerpts
-from clshade.figures import FIGURES
+from clshade.apps.figures import FIGURES
 
 ROOT = Path(__file__).resolve().parent.parent
 PAGES = sorted((ROOT / "docs").glob("*.md")) + [ROOT / "README.md"]

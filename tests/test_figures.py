@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from clshade.cli import main
-from clshade.figures import FIGURES, panel_boxes
+from clshade.apps.cli import main
+from clshade.apps.figures import FIGURES, panel_boxes
 
 W, H = 96, 54
 

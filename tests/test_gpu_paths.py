@@ -9,6 +9,8 @@ import numpy as np
 import pytest
 
 import clshade
+from clshade.frame.context import Encoder
+from clshade.raster.scan import exclusive_scan
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -27,13 +29,14 @@ def test_device_scan_is_numpy_cumsum(r, group, n):
     counts = rng.integers(0, 9, n).astype(np.uint32)
     if n == 70_000:
         counts[::7] = 0xFFFF_FFFF
-    r.device_scan, r._scan_group = True, group
-    try:
-        buf = r._upload("scan_test_in", counts)
-        out, total = r._exclusive_scan(buf, n, "scan_test_out", [], {"t": 0.0}, "t")
-        got = r._read(out, np.uint32, n)
-    finally:
-        r.device_scan, r._scan_group = False, 256
+    profile = dataclasses.replace(r.profile, device_scan=True, scan_group=group)
+    enc = Encoder(r.gpu, r.buffers, profile)
+    enc.begin("scan")
+    buf = r.buffers.upload("scan_test_in", counts)
+    out, total = exclusive_scan(enc, buf, n, "scan_test_out")
+    got = r.buffers.read(out, np.uint32, n)
+    assert {e for _, _, e, _ in enc.log} <= {"scan_counts", "scan_sums", "add_offsets",
+                                              "add_sum_offsets"} and enc.log
     want = np.zeros(n, np.uint64)
     np.cumsum(counts[:-1].astype(np.uint64), out=want[1:])
     assert np.array_equal(got, want.astype(np.uint32))  # offsets wrap as uint, as cumsum's
@@ -50,7 +53,7 @@ def test_gpu_work_splits_render_the_same_bytes(r):
     kw = dict(width=200, height=120, supersample=1, shadow_filter="pcf:2", motion_blur=8)
     cpu = r.render_frame(s, want_gbuffer=True, **kw)
     g = clshade.Renderer()
-    g.device_scan, g._bin_split, g._raster_split = True, 256, 8
+    g.profile = dataclasses.replace(g.profile, device_scan=True, bin_split=256, raster_split=8)
     gpu = g.render_frame(s, want_gbuffer=True, **kw)
     assert np.array_equal(cpu.image, gpu.image)
     assert np.array_equal(cpu.gbuffer.triangle, gpu.gbuffer.triangle)
@@ -72,7 +75,8 @@ def test_raster_tile_sizes_render_the_same_bytes(r, tile):
         g = clshade.Renderer()
         g.tile_size = g.shadow_tile_size = tile
         if gpu:
-            g.device_scan, g._bin_split, g._raster_split = True, 256, 16 if tile < 16 else 1
+            g.profile = dataclasses.replace(g.profile, device_scan=True, bin_split=256,
+                                            raster_split=16 if tile < 16 else 1)
         got = g.render_frame(s, want_shadow_maps=True, want_linear=False, **kw)
         assert np.array_equal(got.image, want.image), (tile, gpu)
         for a, b in zip(got.shadow_maps, want.shadow_maps, strict=True):
@@ -89,7 +93,7 @@ def test_shadow_maps_without_triangle_ids_are_the_same_depths(r):
     kw = dict(width=200, height=120, supersample=1, shadow_filter="pcf:2", shadow_map_size=300)
     fast = r.render_frame(s, want_shadow_maps=True, **kw)
     full = clshade.Renderer()
-    full._depth_only_shadows = False
+    full.profile = dataclasses.replace(full.profile, depth_only_shadows=False)
     slow = full.render_frame(s, want_shadow_maps=True, **kw)
     assert len(fast.shadow_maps) == len(slow.shadow_maps) == 2
     for a, b in zip(fast.shadow_maps, slow.shadow_maps, strict=True):
@@ -102,18 +106,18 @@ def test_shadow_maps_render_in_place_in_the_atlas(r):
     that is not (the second 300x300 map: 360000 bytes in) is rendered, then copied by
     place_map, as every map is with the views off: the same maps and image, also while the
     atlas grows and shrinks between frames."""
-    if r._atlas_views is None:
-        pytest.skip("maps are rendered in place on CPU devices only (see Renderer.__init__)")
+    if not r.profile.atlas_views:
+        pytest.skip("maps are rendered in place on CPU devices only (see DeviceProfile)")
     s = clshade.load_scene(ROOT / "scenes" / "demo.toml")
     copy = clshade.Renderer()
-    copy._atlas_views = None
+    copy.profile = dataclasses.replace(copy.profile, atlas_views=False)
     for size in (256, 300, 1024, 256):
         kw = dict(width=160, height=90, supersample=1, shadow_filter="pcf:2",
                   shadow_map_size=size)
         a = r.render_frame(s, want_shadow_maps=True, **kw)
         n = size * size
-        assert (0, n) in r._atlas_views  # the first map went in place
-        assert ((n, n) in r._atlas_views) == (size != 300)  # the second where aligned
+        assert (0, n) in r.atlas_views  # the first map went in place
+        assert ((n, n) in r.atlas_views) == (size != 300)  # the second where aligned
         b = copy.render_frame(s, want_shadow_maps=True, **kw)
         for ma, mb in zip(a.shadow_maps, b.shadow_maps, strict=True):
             assert np.array_equal(ma.depth, mb.depth) and (ma.depth >= 0).mean() > 0.2

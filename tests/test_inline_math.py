@@ -5,7 +5,7 @@ float64, and the same with CLSHADE_LIBRARY_MATH=1 (the builtins, as under Oclgri
 import numpy as np
 import pytest
 
-from clshade import programs
+from clshade.gpu import programs
 
 SRC = r"""
 #include "lighting.h"

@@ -80,7 +80,7 @@ def test_every_kernel_has_its_scalar_argument_types(renderer):
     directly); the types parsed from the source cover every argument of every kernel, and
     its pointers and by-value arguments are where the device says they are."""
     from clshade.paths import kernel_dir
-    from clshade.programs import scalar_arg_dtypes
+    from clshade.gpu.programs import scalar_arg_dtypes
 
     for f in K.files():
         if not f.endswith(".cl"):

@@ -8,8 +8,8 @@ import pytest
 import reference as ref
 
 import clshade
-from clshade.motion import Exposure
-from clshade.scene_io import scene_from_dict
+from clshade.scene import Exposure
+from clshade.scene import scene_from_dict
 
 W, H = 200, 120
 BLUR_STAGES = {"velocity", "tiles", "blur", "average"}
@@ -274,7 +274,7 @@ def test_reference_is_the_mean_of_sub_frames(renderer):
     n = 5
     ref = renderer.render_float(scene, motion_blur=n, motion_blur_method="reference",
                                 srgb=False)
-    assert renderer.stages[-2].name == "average"
+    assert [s.name for s in renderer.stages][-2:] == ["resolve", "average"]  # each sub-frame, then
     ex = dataclasses.replace(scene.render, time=0.1).exposure
     times = ex.start + (np.arange(n) + 0.5) / n * ex.length
     subs = [renderer.render_float(scene.at(t), srgb=False) for t in times]

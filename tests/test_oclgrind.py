@@ -100,17 +100,17 @@ def test_the_check_bites():
 UNPLACED = r"""
 import pyopencl as cl
 import clshade
-from clshade.renderer import Renderer
+from clshade.gpu.context import GpuContext
 from oclgrind_frames import scene
 
-fetch = Renderer._kernel
+fetch = GpuContext.kernel
 def no_place_map(self, name, entry, defines=None, *args, **kw):
     # the shadow maps never reach the atlas: not rendered into it, nor copied there
     if entry == "place_map" or (entry == "fine_raster" and (defines or {}).get("DEPTH_ONLY")):
         return lambda q, *a: cl.enqueue_marker(q)
     return fetch(self, name, entry, defines, *args, **kw)
-Renderer._kernel = no_place_map
-Renderer().render(scene(), shadow_filter="hard")
+GpuContext.kernel = no_place_map
+clshade.Renderer().render(scene(), shadow_filter="hard")
 """
 
 

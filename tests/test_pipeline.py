@@ -1,5 +1,6 @@
 """Invariants of the pipeline: determinism, memory, specialisation, the stage list."""
 
+import dataclasses
 import gc
 import resource
 from pathlib import Path
@@ -8,7 +9,7 @@ import numpy as np
 import pytest
 
 import clshade
-from clshade.cli import main
+from clshade.apps.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENE = ROOT / "scenes" / "demo.toml"
@@ -89,12 +90,16 @@ def test_zero_terms_are_compiled_out(renderer):
     assert next(s for s in renderer.plan(dark) if s.name == "shade").defines["NUM_LIGHTS"] == 0
 
 
-def test_gouraud_and_flat_light_before_the_raster_and_skip_the_pixel_stage(renderer):
+def test_gouraud_and_flat_light_after_the_shadows_and_skip_the_pixel_stage(renderer):
+    """Per-vertex and per-face lighting read the shadow maps, so they run after the shadow
+    passes and before the G-buffer that carries their colours; no per-pixel pass."""
     scene = clshade.load_scene(SCENE)
     for mode, entry in (("gouraud", "light_vertices"), ("flat", "light_faces")):
         stages = renderer.plan(scene, shading=mode)
         names = [s.name for s in stages]
-        assert "shade" not in names and names.index("light") < names.index("setup")
+        last_shadow = max(i for i, n in enumerate(names) if n.startswith("shadow["))
+        assert "shade" not in names
+        assert last_shadow < names.index("light") < names.index("gbuffer")
         assert stages[names.index("light")].entry == (entry,)
 
 
@@ -146,7 +151,7 @@ def test_info_lists_the_device_it_picks(capsys):
 
 
 def test_device_selection_by_index_and_name():
-    from clshade.device import pick_device
+    from clshade.gpu.device import pick_device
 
     first = pick_device("0")
     assert pick_device(first.device.name.split()[0]).index == first.index
@@ -270,12 +275,14 @@ def test_counted_passes_queue_the_frame_without_read_backs(renderer, monkeypatch
     times = (0.0, 0.1, 0.2)
     want = [renderer.render(scene, time=t, **kw) for t in times]  # this device's defaults
 
-    for name, value in (("device_scan", True), ("device_counts", True), ("_capacity", {}),
-                        ("async_readback", True)):
-        monkeypatch.setattr(renderer, name, value)
+    import clshade.raster.rasterizer as rasterizer
+
+    monkeypatch.setattr(renderer, "profile", dataclasses.replace(
+        renderer.profile, device_scan=True, device_counts=True, async_readback=True))
+    renderer.rasterizer.capacity.clear()
     read_backs = []
-    scan = renderer._exclusive_scan
-    monkeypatch.setattr(renderer, "_exclusive_scan",
+    scan = rasterizer.exclusive_scan
+    monkeypatch.setattr(rasterizer, "exclusive_scan",
                         lambda *a, **k: read_backs.append(1) or scan(*a, **k))
     got = []
     for t in times:
@@ -284,18 +291,18 @@ def test_counted_passes_queue_the_frame_without_read_backs(renderer, monkeypatch
         assert (len(read_backs) > 0) == (t == times[0])  # sized once, then counted
     for a, b in zip(got, want, strict=True):
         np.testing.assert_array_equal(a, b)
-    passes = len(renderer._capacity)
+    passes = len(renderer.rasterizer.capacity)
     assert passes == 2  # the shadowed spot light's map and the view
 
     def shrink():
-        for key in renderer._capacity:
-            renderer._capacity[key] = (1, 1)
+        for key in renderer.rasterizer.capacity:
+            renderer.rasterizer.capacity[key] = (1, 1)
 
     shrink()
     read_backs.clear()
     np.testing.assert_array_equal(renderer.render(scene, time=times[1], **kw), want[1])
     assert len(read_backs) == 2 * passes  # rendered again, sized by read-backs
-    assert all(c[0] > 1 for c in renderer._capacity.values())  # and room learned again
+    assert all(c[0] > 1 for c in renderer.rasterizer.capacity.values())  # and room learned again
     shrink()
     pending = [renderer.render_async(scene, time=t, **kw) for t in times]
     for p, w in zip(pending, want, strict=True):

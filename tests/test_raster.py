@@ -1,5 +1,7 @@
 """Coverage: the rasteriser against a numpy reference of the same fixed-point rules."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 import reference as ref
@@ -156,11 +158,11 @@ def test_binning_spread_over_work_items_gives_the_same_pixels(renderer):
     clip = np.concatenate([clip_from_subpixel(sx[i], sy[i], depth[i]) for i in range(n)])
     tris = np.arange(3 * n).reshape(n, 3)
     one = renderer.rasterize(clip, tris, W, H)
-    saved = renderer._bin_split
+    saved = renderer.profile
     try:
-        renderer._bin_split = 7
+        renderer.profile = dataclasses.replace(saved, bin_split=7)
         spread = renderer.rasterize(clip, tris, W, H)
     finally:
-        renderer._bin_split = saved
+        renderer.profile = saved
     assert np.array_equal(one[0], spread[0]) and np.array_equal(one[1], spread[1])
     assert (one[0] >= 0).mean() > 0.5

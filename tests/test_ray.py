@@ -12,7 +12,8 @@ import pytest
 from PIL import Image
 
 import clshade
-from clshade.cli import frame_path, main
+from clshade.apps.cli import main
+from clshade.apps.output import frame_path
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENE = ROOT / "scenes" / "motion.toml"

@@ -8,7 +8,7 @@ import pytest
 from PIL import Image
 
 import clshade
-from clshade.cli import main
+from clshade.apps.cli import main
 
 SIZE = (64, 36)
 

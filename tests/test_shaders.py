@@ -7,7 +7,7 @@ import numpy as np
 import reference as ref
 
 import clshade
-from clshade.cli import main
+from clshade.apps.cli import main
 
 W, H = 128, 96
 

@@ -66,7 +66,7 @@ def test_sphere_shadow_on_a_plane_is_the_analytic_ellipse(renderer, filt):
     vis = renderer.render_float(scene)[..., 0]
     texel = renderer.shadow_maps(scene)[0].faces[0].texel_scale()
     on_plane, delta = ellipse_reference()
-    reach = clshade.shadows.filter_of(clshade.shadows.parse_filter(filt)).reach(2.0)
+    reach = clshade.shadows.filters.filter_of(clshade.shadows.filters.parse_filter(filt)).reach(2.0)
     band = (reach + 2.0) * texel
     inside = on_plane & (delta < -band)
     outside = on_plane & (delta > band)
@@ -212,7 +212,7 @@ def test_shadow_of_a_cube_starts_at_the_contact_line(renderer):
     x, z = P[:, 0], np.abs(P[:, 2])
     # the analytic shadow on the ground is 0.5 < x < 1.5, |z| < 0.5; the cube stands on
     # -0.5 < x < 0.5.  Outside the filter's band around the outline the answer is exact.
-    band = (clshade.shadows.filter_of(clshade.shadows.parse_filter("pcf16")).reach(2.0)
+    band = (clshade.shadows.filters.filter_of(clshade.shadows.filters.parse_filter("pcf16")).reach(2.0)
             + 2.0) * texel
     umbra = (x > 0.5) & (x < 1.5 - band) & (z < 0.5 - band)
     lit = (x > 0.5) & ((x > 1.5 + band) | (z > 0.5 + band))

@@ -6,9 +6,9 @@ import numpy as np
 import pyopencl as cl
 import pytest
 
-from clshade import structs
+from clshade.gpu import structs
 from clshade.errors import KernelBuildError
-from clshade.programs import build
+from clshade.gpu.programs import build
 
 PROBE = r"""
 #include "clshade.h"
@@ -84,7 +84,7 @@ def test_error_in_an_included_header_names_the_header(renderer, tmp_path):
 def test_errors_map_back_where_the_compiler_ignores_line_directives():
     """NVIDIA's compiler reports '<kernel>:LINE' of the assembled source; the map built while
     inlining includes names the real file and line."""
-    from clshade.programs import _first_error, assemble_mapped
+    from clshade.gpu.programs import _first_error, assemble_mapped
 
     src, origin = assemble_mapped("motion.cl")
     k = next(i for i, ln in enumerate(src.split("\n"), 1) if "inline float3 sample_color" in ln)

@@ -18,7 +18,7 @@ from PIL import Image
 
 import clshade
 import clshade.kernels as K
-from clshade.stages import blur_tile
+from clshade.kernels import blur_tile
 
 ROOT = Path(__file__).resolve().parents[2]
 W, H, SAMPLES = 320, 180, 16

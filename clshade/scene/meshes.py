@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import validate as v
-from .errors import SceneError
+from .. import validate as v
+from ..errors import SceneError
 
 
 @dataclass(frozen=True, eq=False)

@@ -9,12 +9,12 @@ from __future__ import annotations
 
 import argparse
 import os
-import re
 import sys
 import tempfile
 from pathlib import Path
 
-from .errors import ClshadeError, SceneError
+from ..errors import ClshadeError, SceneError
+from .output import Progress, frame_path, public, save_atomic, video_writer_module
 
 EXIT_BAD_INPUT = 2
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm")
@@ -28,8 +28,8 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _parser() -> argparse.ArgumentParser:
-    from .motion import MOTION_BLUR_METHODS
-    from .scene import CULL_MODES, SHADING_MODES
+    from ..scene.animation import MOTION_BLUR_METHODS
+    from ..scene.model import CULL_MODES, SHADING_MODES
 
     p = _Parser(prog="clshade", description="A renderer written as OpenCL kernels.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -94,28 +94,6 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
-def _public(path) -> None:
-    """mkstemp's file is private; an image or a video is not: the umask's usual mode."""
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(path, 0o666 & ~umask)
-
-
-def save_atomic(image, output: Path) -> None:
-    from PIL import Image
-
-    fd, tmp = tempfile.mkstemp(prefix=f".{output.name}.", suffix=output.suffix,
-                               dir=output.parent)
-    os.close(fd)
-    try:
-        _public(tmp)
-        Image.fromarray(image).save(tmp)
-        os.replace(tmp, output)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def _frames(text: str) -> range:
     a, sep, b = text.partition(":")
     if not sep or not a.strip().lstrip("-").isdigit() or not b.strip().lstrip("-").isdigit():
@@ -130,28 +108,12 @@ def _frames(text: str) -> range:
     return range(first, last + 1)
 
 
-def frame_path(output: Path, frame: int) -> Path:
-    """OUT with its run of '#' (or a printf field such as %05d) replaced by the zero-padded
-    frame, else OUT_0001.ext."""
-    name = output.name
-    m = re.search(r"%0?\d*d", name)
-    if m:
-        return output.with_name(name[:m.start()] + m.group(0) % frame + name[m.end():])
-    if "#" in name:
-        start = name.index("#")
-        end = start
-        while end < len(name) and name[end] == "#":
-            end += 1
-        return output.with_name(f"{name[:start]}{frame:0{end - start}d}{name[end:]}")
-    return output.with_name(f"{output.stem}_{frame:04d}{output.suffix}")
-
-
 def _render(args) -> int:
-    from . import validate
-    from .motion import MAX_MOTION_SAMPLES
-    from .paths import scene_dir
-    from .renderer import Renderer
-    from .scene_io import load_scene
+    from .. import validate
+    from ..paths import scene_dir
+    from ..renderer import Renderer
+    from ..scene.animation import MAX_MOTION_SAMPLES
+    from ..scene.loader import load_scene
 
     output = Path(args.output)
     frames = _frames(args.frames) if args.frames is not None else None
@@ -167,7 +129,7 @@ def _render(args) -> int:
     if output.is_dir():
         raise SceneError("is a folder", f"-o {output}")
     if video:
-        _video_writer_module()  # fail before rendering anything
+        video_writer_module()  # fail before rendering anything
     width = height = None
     if args.size is not None:
         width, height = validate.size(args.size)
@@ -258,15 +220,6 @@ def _explain(renderer, frame) -> None:
     print(f"{'total':<10} {sum(s.ms for s in frame.stages):9.3f} ms")
 
 
-def _video_writer_module():
-    try:
-        import imageio_ffmpeg
-    except ImportError:
-        raise SceneError("writing .mp4 needs imageio-ffmpeg (pip install imageio-ffmpeg, or "
-                         "clshade[video]); numbered PNGs need nothing") from None
-    return imageio_ffmpeg
-
-
 def _sequence(args, renderer, scene, render, frames: range, output: Path, video: bool) -> int:
     """Frames first..last at t = frame / fps, each written as soon as it is done (so an
     interrupted sequence keeps its finished frames), with a progress bar on stderr."""
@@ -280,13 +233,15 @@ def _sequence(args, renderer, scene, render, frames: range, output: Path, video:
 
         fd, tmp = tempfile.mkstemp(prefix=f".{output.name}.", suffix=".mp4", dir=output.parent)
         os.close(fd)
+    bar = Progress(len(frames))
+
     def finish(k, f, pending):
         nonlocal writer
         image = pending.result()
         if video:
             if writer is None:
                 h, w = image.shape[:2]
-                writer = _video_writer_module().write_frames(
+                writer = video_writer_module().write_frames(
                     tmp, (w, h), fps=fps, macro_block_size=1, quality=8)
                 writer.send(None)
             writer.send(np.ascontiguousarray(image))
@@ -294,9 +249,7 @@ def _sequence(args, renderer, scene, render, frames: range, output: Path, video:
             save_atomic(image, frame_path(output, f))
         if args.explain and k == 1:
             _explain(renderer, pending)
-        bar = "#" * (24 * k // len(frames))
-        sys.stderr.write(f"\r[{bar:<24}] frame {f} ({k}/{len(frames)})")
-        sys.stderr.flush()
+        bar.update(k, f"frame {f} ({k}/{len(frames)})")
 
     try:
         # frame k + 1 is queued before frame k is written: the device renders one while the
@@ -314,11 +267,11 @@ def _sequence(args, renderer, scene, render, frames: range, output: Path, video:
             queued = nxt
         if queued is not None:
             finish(*queued)
-        sys.stderr.write("\n")
+        bar.close()
         if video:
             writer.close()
             writer = None
-            _public(tmp)
+            public(tmp)
             os.replace(tmp, output)
             tmp = None
     finally:
@@ -333,9 +286,9 @@ def _sequence(args, renderer, scene, render, frames: range, output: Path, video:
 
 
 def _figures(args) -> int:
-    from . import validate
+    from .. import validate
+    from ..renderer import Renderer
     from .figures import FIGURES, make_figures
-    from .renderer import Renderer
 
     if args.list:
         for fig in FIGURES.values():
@@ -363,7 +316,7 @@ def _figures(args) -> int:
 def _bench(args) -> int:
     import subprocess
 
-    from .paths import bench_dir
+    from ..paths import bench_dir
 
     bench = bench_dir()
     if bench is None:
@@ -401,7 +354,7 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         if args.command == "info":
-            from .device import describe
+            from ..gpu.device import describe
 
             print(describe(args.device))
             return 0

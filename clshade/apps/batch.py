@@ -16,12 +16,12 @@ from __future__ import annotations
 import json
 import os
 import platform
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import ClshadeError, SceneError
+from ..errors import ClshadeError, SceneError
+from .output import Progress
 
 _WORKER: dict = {}  # per worker process: the Renderer and the scenes it loaded
 
@@ -38,9 +38,9 @@ def ray_module():
 def render_frame_file(scene_path: str, frame: int, t: float, out: str, overrides: dict,
                       device: str | None) -> dict:
     """Render frame ``frame`` (scene time t) of the scene file to ``out``; runs in a worker."""
-    from .cli import save_atomic
-    from .renderer import Renderer
-    from .scene_io import load_scene
+    from ..renderer import Renderer
+    from ..scene.loader import load_scene
+    from .output import save_atomic
 
     kill = os.environ.get("CLSHADE_FAULT_KILL_FRAME")
     marker = os.environ.get("CLSHADE_FAULT_MARKER")
@@ -105,6 +105,7 @@ def render_on_ray(scene_path: str | Path, frames, paths: dict[int, Path], fps: f
 
     pending = {submit(f): (f, 0) for f in todo}
     done = 0
+    bar = Progress(len(todo), enabled=progress)
     try:
         while pending:
             ready, _ = ray.wait(list(pending), num_returns=1)
@@ -126,13 +127,9 @@ def render_on_ray(scene_path: str | Path, frames, paths: dict[int, Path], fps: f
                     pending[submit(f)] = (f, attempt + 1)
                 else:
                     done += 1
-            if progress:
-                n = len(todo)
-                bar = "#" * (24 * done // max(1, n))
-                sys.stderr.write(f"\r[{bar:<24}] {done}/{n} frames on Ray")
-                sys.stderr.flush()
-        if progress and todo:
-            sys.stderr.write("\n")
+            bar.update(done, f"{done}/{len(todo)} frames on Ray")
+        if todo:
+            bar.close()
     finally:
         if started:
             ray.shutdown()

@@ -16,10 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .paths import scene_dir
-from .renderer import Renderer
-from .scene import Scene
-from .scene_io import load_scene
+from ..paths import scene_dir
+from ..renderer import Renderer
+from ..scene.loader import load_scene
+from ..scene.model import Scene
+from .output import Progress, save_atomic
 
 Panel = tuple[str, np.ndarray]
 
@@ -157,7 +158,7 @@ def _accuracy_sheet() -> np.ndarray | None:
 
     from PIL import Image
 
-    from .paths import bench_dir
+    from ..paths import bench_dir
 
     bench = bench_dir()
     results = bench / "results" / "cpu-pocl-2core.json" if bench else None
@@ -245,18 +246,15 @@ def make_figures(out: Path, size: tuple[int, int] = (480, 270), only: list[str] 
                  renderer: Renderer | None = None, progress: bool = True,
                  supersample: int = 2) -> list[Path]:
     """Render the figures named in ``only`` (all by default) into ``out``; returns the files."""
-    from .cli import save_atomic  # the CLI's atomic PNG writer
     names = list(FIGURES) if not only else only
     r = renderer or Renderer()
     scenes: dict[str, Scene] = {}
     written = []
     out.mkdir(parents=True, exist_ok=True)
+    bar = Progress(len(names), width=20, enabled=progress)
     for i, name in enumerate(names, 1):
         fig = FIGURES[name]
-        if progress:
-            bar = "#" * (20 * i // len(names))
-            print(f"\r[{bar:<20}] {i}/{len(names)} {name:<24}", end="", file=sys.stderr,
-                  flush=True)
+        bar.update(i, f"{i}/{len(names)} {name:<24}")
         if fig.sheet is not None:
             img = fig.sheet()
             if img is None:
@@ -274,6 +272,5 @@ def make_figures(out: Path, size: tuple[int, int] = (480, 270), only: list[str] 
         path = out / f"{name}.png"
         save_atomic(compose(panels, fig.caption), path)
         written.append(path)
-    if progress:
-        print(file=sys.stderr)
+    bar.close()
     return written

@@ -6,9 +6,9 @@ import tomllib
 from dataclasses import fields
 from pathlib import Path
 
-from .errors import SceneError
+from ..errors import SceneError
 from .meshes import PRIMITIVES, Mesh, load_mesh, primitive
-from .scene import Camera, Light, Material, Object, RenderSettings, Scene
+from .model import Camera, Light, Material, Object, RenderSettings, Scene
 
 TOP_LEVEL = ("render", "camera", "ambient", "lights", "objects")
 OBJECT_KEYS = ("mesh", "material", "translate", "rotate", "scale", "name", "cast_shadows",

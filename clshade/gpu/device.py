@@ -10,7 +10,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 
-from .errors import DeviceError
+from ..errors import DeviceError
 
 ENV_VAR = "CLSHADE_DEVICE"
 INSTALL_HINT = ("install an OpenCL driver: Debian/Ubuntu 'apt install pocl-opencl-icd', "

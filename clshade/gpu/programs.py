@@ -15,8 +15,8 @@ import sys
 import warnings
 from pathlib import Path
 
-from .errors import KernelBuildError
-from .paths import kernel_dir
+from ..errors import KernelBuildError
+from ..paths import kernel_dir
 
 _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"\s*$')
 
@@ -135,7 +135,7 @@ def _quiet_stderr():
             os.close(saved)
 
 
-def _fingerprint(inserts: dict | None) -> tuple:
+def fingerprint(inserts: dict | None) -> tuple:
     """Inserted files by path and content, so an edited shader is rebuilt."""
     import hashlib
 
@@ -157,7 +157,7 @@ class ProgramCache:
         self._programs: dict = {}
 
     def get(self, name: str, defines: dict | None = None, inserts: dict | None = None):
-        key = (name, tuple(sorted((defines or {}).items())), _fingerprint(inserts))
+        key = (name, tuple(sorted((defines or {}).items())), fingerprint(inserts))
         if key not in self._programs:
             self._programs[key] = build(self.ctx, name, defines, inserts=inserts)
         return self._programs[key]

@@ -11,11 +11,12 @@ from pathlib import Path
 
 import numpy as np
 
-from . import mathutil as mu
-from . import validate as v
-from .errors import SceneError
+from .. import mathutil as mu
+from .. import validate as v
+from ..errors import SceneError
+from ..shadows.filters import parse_filter, parse_map_size
+from .animation import MAX_MOTION_SAMPLES, Exposure, Motion, parse_method
 from .meshes import Mesh
-from .motion import MAX_MOTION_SAMPLES, Exposure, Motion, parse_method
 
 SHADING_MODES = ("phong", "blinn", "gouraud", "flat", "ambient", "diffuse", "specular",
                  "shadow")
@@ -94,7 +95,6 @@ class RenderSettings:
     vertex_shader: str | None = None
 
     def __post_init__(self) -> None:
-        from .shadows import parse_filter, parse_map_size
 
         _check(self, {
             "width": lambda x, k: v.integer(x, k, lo=1, hi=MAX_SIZE),
@@ -228,7 +228,6 @@ class Light:
     light_size: float = 0.2
 
     def __post_init__(self) -> None:
-        from .shadows import parse_map_size
 
         _check(self, {
             "type": lambda x, k: v.choice(x, k, LIGHT_TYPES),

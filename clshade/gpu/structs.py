@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..codes import LIGHT_KIND
+
 ABI_VERSION = 3
 
 _v4 = (np.float32, 4)
@@ -22,8 +24,6 @@ OBJECT_MOTION = np.dtype([("clip_start", np.float32, 16), ("clip_end", np.float3
 TRI_SETUP = np.dtype([("xy01", np.int32, 4), ("xy2f", np.int32, 4), ("bbox", np.int32, 4),
                       ("depth", *_v4), ("invw", *_v4), ("bary0", *_v4), ("bary1", *_v4),
                       ("bary2", *_v4)])
-
-LIGHT_KIND = {"directional": 0, "point": 1, "spot": 2}
 
 
 def _light_record(light) -> np.ndarray:

@@ -12,8 +12,8 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from . import validate as v
-from .errors import SceneError
+from .. import validate as v
+from ..errors import SceneError
 
 MOTION_BLUR_METHODS = ("auto", "velocity", "camera", "reference")
 MAX_MOTION_SAMPLES = 256

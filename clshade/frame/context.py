@@ -1,0 +1,127 @@
+"""What lives one frame: the kernels it queued (events, host time, a log), its staged
+uploads, its counted passes' checks, and the scene and settings it renders."""
+
+from __future__ import annotations
+
+import contextlib
+import time
+
+import numpy as np
+
+from .resources import RESOURCES
+
+
+class Encoder:
+    """Queues kernels on a renderer's device for one frame (or one rasterize() call), and
+    keeps, per pass, their events, the host's time and a log of what was launched.
+
+    ``current`` names the pass being encoded; everything launched is charged to it."""
+
+    def __init__(self, gpu, pool, profile) -> None:
+        self.gpu, self.pool, self.profile = gpu, pool, profile
+        self.current = ""
+        self.events: dict[str, list] = {}
+        self.host_ms: dict[str, float] = {}
+        #: (pass, kernel file, entry point, defines) of every launch, in order
+        self.log: list[tuple[str, str, str, tuple]] = []
+        #: the counted rasteriser passes' checks (None: every pass reads its counts back)
+        self.checks: list | None = None
+
+    def begin(self, name: str) -> None:
+        self.current = name
+        self.events.setdefault(name, [])
+        self.host_ms.setdefault(name, 0.0)
+
+    def launch(self, file: str, entry: str, global_size, local_size, *args,
+               defines: dict | None = None, inserts: dict | None = None, wait_for=None):
+        """Queue kernel ``entry`` of kernels/``file``; its event is the current pass's."""
+        k = self.gpu.kernel(file, entry, defines, inserts)
+        ev = k(self.gpu.queue, global_size, local_size, *args, wait_for=wait_for)
+        self.events[self.current].append(ev)
+        self.log.append((self.current, file, entry, tuple(sorted((defines or {}).items()))))
+        return ev
+
+    def copy(self, dst, src, byte_count: int):
+        """A device-side copy, charged to the current pass."""
+        ev = self.gpu.cl.enqueue_copy(self.gpu.queue, dst, src, byte_count=byte_count)
+        self.events[self.current].append(ev)
+        return ev
+
+    def local(self, n: int):
+        """The local size for a launch over ``n`` items (the profile's work group)."""
+        return self.profile.local(n, self.gpu.device.max_work_group_size)
+
+    @contextlib.contextmanager
+    def host(self):
+        """Time host work (e.g. a prefix sum on the CPU) into the current pass."""
+        t0 = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.host_ms[self.current] += (time.perf_counter() - t0) * 1e3
+
+    def time_passes(self, passes) -> None:
+        """Set each pass's ms: its kernels' device time (profiling events) plus host time."""
+        for p in passes:
+            p.ms = self.host_ms.get(p.name, 0.0) + sum(
+                (e.profile.end - e.profile.start) * 1e-6 for e in self.events.get(p.name, ()))
+
+
+class FrameContext(Encoder):
+    """One frame being encoded: the still scene at the frame's time (``scene``), the scene
+    with its motion (``source``), the settings, the motion plan and the sizes; staged
+    uploads; and ``shared``, where passes leave what later passes of the frame use."""
+
+    def __init__(self, gpu, pool, profile, spec, rasterizer, geometry) -> None:
+        super().__init__(gpu, pool, profile)
+        st = spec.settings
+        self.spec, self.scene, self.source = spec, spec.scene, spec.source
+        self.settings, self.motion = st, spec.motion
+        self.rasterizer = rasterizer
+        self.ss = st.supersample
+        self.w, self.h = st.width * self.ss, st.height * self.ss
+        self.n = self.w * self.h
+        self.nv, self.nt, self.ncasters = geometry
+        self.t_now = np.float32(st.time if spec.time_s is None else spec.time_s)
+        self.view = self.scene.camera.view()
+        self.proj = self.scene.camera.projection(st.width / st.height)
+        self.staged: list[tuple[str, np.ndarray]] = []
+        self.shared: dict = {}
+        self.image = None  # (buffer, event): the 8-bit image and the kernel that wrote it
+        self.plan: list = []
+        self.raster_passes = 0  # rasteriser passes the frame runs (for their totals)
+        self.components = {}  # the renderer's long-lived parts passes use (atlas views)
+        self._pass = None
+
+    def enter(self, p) -> None:
+        self._pass = p
+        self.begin(p.name)
+
+    def check(self, name: str) -> None:
+        """Fail unless the current pass declared the frame resource ``name``."""
+        p = self._pass
+        if p is not None and name not in p.reads + p.writes + p.uploads:
+            raise AssertionError(f"pass {p.name} uses '{name}' without declaring it")
+        if name not in RESOURCES:
+            raise AssertionError(f"'{name}' is not a frame resource (frame/resources.py)")
+
+    def buf(self, name: str, nbytes: int = 0):
+        """The frame buffer ``name`` (at least ``nbytes``); the current pass must have
+        declared it in its reads, writes or uploads."""
+        self.check(name)
+        return self.pool.get(name, nbytes)
+
+    def stage(self, name: str, array: np.ndarray):
+        """Queue ``array`` for the buffer ``name`` (allocated now): all of a frame's
+        constants reach the device in one copy before its first kernel (an upload between
+        kernels would wait for them on a GPU driver)."""
+        a = np.ascontiguousarray(array)
+        self.staged.append((name, a))
+        return self.pool.get(name, a.nbytes)
+
+    def once(self, key: str, make):
+        """``make()``, computed once a frame (e.g. the shadow atlas's layout for every
+        shadow pass and the lights that read it)."""
+        if key not in self.shared:
+            self.shared[key] = make()
+        return self.shared[key]

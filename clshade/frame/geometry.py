@@ -1,0 +1,54 @@
+"""The scene's meshes on the device: concatenated once per distinct set of meshes."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class Geometry:
+    """Uploads the concatenated meshes ('positions', 'normals', 'vertex_obj', 'tris',
+    'caster_tris') when a frame's set of meshes differs from the last one's."""
+
+    def __init__(self, pool) -> None:
+        self.pool = pool
+        self._key = None
+        self._meshes: list = []
+        self.ncasters = 0
+
+    def invalidate(self) -> None:
+        """Forget the upload (something else wrote the 'tris' buffer)."""
+        self._key = None
+
+    def upload(self, scene) -> tuple[int, int, int]:
+        """(vertices, triangles, shadow-casting triangles) of ``scene``, uploaded if new."""
+        key = tuple((id(o.mesh), o.cast_shadows) for o in scene.objects)
+        meshes = [o.mesh for o in scene.objects]
+        nv = sum(len(m.positions) for m in meshes)
+        nt = sum(m.triangle_count for m in meshes)
+        if key != self._key:
+            pos = np.zeros((max(nv, 1), 4), np.float32)
+            nrm = np.zeros((max(nv, 1), 4), np.float32)
+            vobj = np.zeros(max(nv, 1), np.uint32)
+            tris = np.zeros((max(nt, 1), 4), np.uint32)
+            v0 = t0 = 0
+            for i, m in enumerate(meshes):
+                n, t = len(m.positions), m.triangle_count
+                pos[v0:v0 + n, :3], nrm[v0:v0 + n, :3] = m.positions, m.normals
+                vobj[v0:v0 + n] = i
+                tris[t0:t0 + t, :3] = m.faces + v0
+                tris[t0:t0 + t, 3] = i
+                v0, t0 = v0 + n, t0 + t
+            casters = np.concatenate(
+                [np.full(m.triangle_count, o.cast_shadows)
+                 for o, m in zip(scene.objects, meshes, strict=True)]
+                or [np.zeros(0, bool)])
+            ctris = tris[: len(casters)][casters] if nt else tris[:0]
+            self.ncasters = len(ctris)
+            for name, a in (("positions", pos), ("normals", nrm), ("vertex_obj", vobj),
+                            ("tris", tris), ("caster_tris", ctris)):
+                self.pool.upload(name, a)
+            self._key = key
+            # hold the meshes: while they live their id()s cannot be reused by new meshes
+            # (a freed mesh's id going to a new one would leave the old geometry in place)
+            self._meshes = meshes
+        return nv, nt, self.ncasters

@@ -1,0 +1,65 @@
+"""The pass: one step of a frame, declaring the buffers it reads and writes.
+
+A frame's plan is a list of passes in the order they run.  ``cull`` drops the passes whose
+writes nobody reads (Filament's frame graph does the same), so a frame simulates only what
+its outputs call for; ``--explain``, ``Renderer.plan()`` and the executor all use the one
+list.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass(eq=False)
+class Pass:
+    """One step of a frame: its name, the kernel file(s) and entry points it launches, how
+    the scene specialised it (``detail`` in words, ``defines`` for the compiler), the
+    frame resources (frame/resources.py) it reads and writes, and its time once run."""
+
+    name: str
+    kernel: str
+    entry: tuple[str, ...]
+    detail: str = ""
+    defines: dict = field(default_factory=dict)
+    reads: tuple[str, ...] = ()
+    writes: tuple[str, ...] = ()
+    #: constants the pass stages for upload before the frame's first kernel
+    uploads: tuple[str, ...] = ()
+    #: entry points it may launch besides ``entry`` (prefix sums, capped variants)
+    variants: tuple[str, ...] = ()
+    ms: float = 0.0
+    light: int = -1  # shadow passes: the light's index among the lights that emit
+
+    def prepare(self, fc) -> None:
+        """Host work before the frame's first kernel: arrays staged for upload."""
+
+    def encode(self, fc) -> None:
+        """Queue the pass's kernels on the frame context ``fc``."""
+        raise NotImplementedError(f"pass {self.name} has nothing to encode")
+
+    def __str__(self) -> str:
+        d = f"  [{self.detail}]" if self.detail else ""
+        return f"{self.name:<10} {self.ms:9.3f} ms  {self.kernel}:{'+'.join(self.entry)}{d}"
+
+
+def cull(passes: list[Pass], outputs) -> list[Pass]:
+    """The passes that contribute to ``outputs`` (resource names), in their order: walking
+    back from the end, a pass is kept when something later reads what it writes."""
+    need, keep = set(outputs), []
+    for p in reversed(passes):
+        if need.intersection(p.writes):
+            keep.append(p)
+            need.update(p.reads)
+    return keep[::-1]
+
+
+def check_order(passes: list[Pass], inputs) -> None:
+    """Raise if a pass reads a resource that neither ``inputs`` nor an earlier pass gives."""
+    have = set(inputs)
+    for p in passes:
+        missing = set(p.reads) - have - set(p.uploads)
+        if missing:
+            raise AssertionError(f"pass {p.name} reads {sorted(missing)} before any pass "
+                                 "writes it")
+        have.update(p.writes)

@@ -1,0 +1,70 @@
+"""One OpenCL device opened: its context, queues, programs and kernels, and host arrays."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import DeviceError
+from ..paths import kernel_dir
+from .device import pick_device
+from .programs import ProgramCache, fingerprint, scalar_arg_dtypes
+
+
+class GpuContext:
+    """An OpenCL context on one device with a profiling queue, a second queue for
+    read-backs (made on first use), and the kernels built for it, each built once."""
+
+    def __init__(self, device: str | int | None = None) -> None:
+        import pyopencl as cl
+
+        self.cl = cl
+        self.entry = pick_device(device)
+        self.device = self.entry.device
+        try:
+            self.ctx = cl.Context([self.device])
+            self.queue = cl.CommandQueue(
+                self.ctx, properties=cl.command_queue_properties.PROFILING_ENABLE)
+        except cl.Error as exc:
+            raise DeviceError(f"cannot open {self.entry.label}: {exc}") from None
+        self.programs = ProgramCache(self.ctx)
+        self._kernels: dict = {}
+        self._read_queue = None
+
+    @property
+    def read_queue(self):
+        """A second, in-order queue for image read-backs."""
+        if self._read_queue is None:
+            self._read_queue = self.cl.CommandQueue(self.ctx)
+        return self._read_queue
+
+    def kernel(self, name: str, entry: str, defines: dict | None = None,
+               inserts: dict | None = None):
+        """The kernel ``entry`` of kernels/``name`` built with ``defines`` (and a user's
+        shader files ``inserts``), built once per context; its scalar argument types are
+        set from the source, so a launch packs its scalars directly."""
+        key = (name, entry, tuple(sorted(defines.items())) if defines else (),
+               fingerprint(inserts) if inserts else ())
+        k = self._kernels.get(key)
+        if k is None:
+            k = self.cl.Kernel(self.programs.get(name, defines, inserts), entry)
+            dtypes = scalar_arg_dtypes((kernel_dir() / name).read_text(), entry)
+            if dtypes is not None:
+                k.set_scalar_arg_dtypes(dtypes)
+            self._kernels[key] = k
+        return k
+
+    def built_entries(self) -> set[str]:
+        """The kernel entry points built so far (what ran, for the Oclgrind checks)."""
+        return {key[1] for key in self._kernels}
+
+    def host_array(self, shape, dtype=np.uint8) -> np.ndarray:
+        """A numpy array in host memory the device copies into directly (ALLOC_HOST_PTR,
+        mapped: page-locked on GPU drivers); valid while the array lives."""
+        cl = self.cl
+        shape = tuple(int(v) for v in np.atleast_1d(shape))
+        nbytes = int(np.prod(shape)) * np.dtype(dtype).itemsize
+        buf = cl.Buffer(self.ctx, cl.mem_flags.READ_WRITE | cl.mem_flags.ALLOC_HOST_PTR,
+                        max(nbytes, 1))
+        arr, _ = cl.enqueue_map_buffer(self.queue, buf, cl.map_flags.READ | cl.map_flags.WRITE,
+                                       0, shape, dtype, is_blocking=True)
+        return arr

@@ -1,0 +1,104 @@
+"""The device-derived knobs of a renderer: how work is split and sized on this device.
+
+Every knob changes what a frame costs, never its bytes (tests render with each setting and
+compare).  ``DeviceProfile.for_device`` picks what suits a CPU or a GPU; a renderer's
+``profile`` can be replaced with ``dataclasses.replace`` to try others.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+TILE_SIDES = (4, 8, 16)
+
+
+def _tile_side(name: str, value) -> int:
+    if value not in TILE_SIDES:
+        raise ValueError(f"{name} must be 4, 8 or 16, got {value!r}")
+    return int(value)
+
+
+def _positive(name: str, value) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ValueError(f"{name} must be a positive integer, got {value!r}")
+    return value
+
+
+@dataclass(frozen=True)
+class DeviceProfile:
+    """How a renderer splits and sizes its work on one device.
+
+    work_group          work-group size of the per-sample and per-tile kernels (None: the
+                        driver's choice), used where it divides the work
+    tile_size           the view rasteriser's screen tiles, pixels a side (4, 8 or 16)
+    shadow_tile_size    the shadow passes' tiles (16 on a CPU, where 16-wide rows fill an
+                        AVX-512 register and binning visits a quarter of the tiles; else 8)
+    bin_split           binning work-items per triangle (1 on a CPU, 256 on a GPU)
+    raster_split        fine-raster work-items per tile (1 on a CPU, one a row on a GPU)
+    scan_group          work-group size of the device prefix sums (scan.cl's SCAN_GROUP)
+    device_scan         prefix sums of the rasteriser's counts on the device (a GPU) rather
+                        than on the host (a CPU, where numpy's cumsum is as fast)
+    device_counts       rasteriser passes sized from the frame before (with room to spare)
+                        instead of reading their counts back: the host queues a whole frame
+                        without waiting; a frame that did not fit is rendered again
+    async_readback      render_async() reads its image on a second queue from two output
+                        buffers in turn (a GPU, whose copy engine overlaps the kernels)
+    direct_shading      light pixels straight from the visibility buffer (shade_visible)
+                        where nothing reads the G-buffer or the float image
+    depth_only_shadows  shadow maps rasterised without triangle ids
+    atlas_views         shadow passes write into sub-buffers of the atlas (a CPU, where the
+                        copy they save costs 0.3 ms a 1024^2 map; NVIDIA's driver crashed
+                        releasing such sub-buffers, so GPUs copy with place_map)
+    keep_outgrown       keep buffers a frame outgrew instead of freeing them (Oclgrind, whose
+                        uninitialised-value check carries a freed buffer's state into the
+                        next buffer that takes its place)
+    """
+
+    work_group: int | None = None
+    tile_size: int = 8
+    shadow_tile_size: int = 8
+    bin_split: int = 1
+    raster_split: int = 1
+    scan_group: int = 256
+    device_scan: bool = False
+    device_counts: bool = False
+    async_readback: bool = False
+    direct_shading: bool = True
+    depth_only_shadows: bool = True
+    atlas_views: bool = False
+    keep_outgrown: bool = False
+
+    def __post_init__(self) -> None:
+        _tile_side("tile_size", self.tile_size)
+        _tile_side("shadow_tile_size", self.shadow_tile_size)
+        if self.work_group is not None:
+            _positive("work_group", self.work_group)
+        for name in ("bin_split", "raster_split", "scan_group"):
+            _positive(name, getattr(self, name))
+        if self.scan_group & (self.scan_group - 1):
+            raise ValueError(f"scan_group must be a power of two, got {self.scan_group}")
+
+    @classmethod
+    def for_device(cls, device) -> DeviceProfile:
+        """The defaults for a pyopencl Device: a CPU's or a GPU's (and Oclgrind's)."""
+        import pyopencl as cl
+
+        cpu = bool(device.type & cl.device_type.CPU)
+        oclgrind = device.platform.name == "Oclgrind"
+        return cls(
+            tile_size=8,
+            # 8 under Oclgrind, whose uninitialised-value check misreads 16-lane vectors
+            shadow_tile_size=16 if cpu and not oclgrind else 8,
+            bin_split=1 if cpu else 256,
+            raster_split=1 if cpu else 16,
+            device_scan=not cpu,
+            device_counts=not cpu,
+            async_readback=not cpu,
+            atlas_views=cpu,
+            keep_outgrown=oclgrind,
+        )
+
+    def local(self, n: int, max_group: int) -> tuple[int] | None:
+        """The local size of a launch over ``n`` items (None: the driver's)."""
+        g = self.work_group
+        return (g,) if g and n % g == 0 and g <= max_group else None

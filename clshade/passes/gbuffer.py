@@ -1,0 +1,38 @@
+"""The G-buffer (kernels/gbuffer.cl): perspective-correct depth, eye-space normal and
+position, object and triangle of every sample, from the visibility buffer."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..codes import COLOR_MODE
+from ..frame.graph import Pass
+
+GBUFFER = ("gb_depth", "gb_normal", "gb_pos", "gb_obj", "gb_tri", "color")
+
+
+@dataclass(eq=False)
+class GBufferPass(Pass):
+    mode: str = "none"  # the lit colour carried in: none, gouraud (per vertex), flat
+
+    def encode(self, fc) -> None:
+        n = fc.n
+        out = [fc.buf(k, b * n) for k, b in zip(GBUFFER, (4, 16, 16, 4, 4, 16), strict=True)]
+        depth, normal, pos, obj, tri, color = out
+        # per-pixel modes carry no colour in: the kernel leaves 'vcolor' unread
+        vcolor = fc.buf("vcolor") if "vcolor" in self.reads else fc.pool.get("vcolor", 16)
+        fc.launch("gbuffer.cl", "build_gbuffer", (n,), fc.local(n), fc.buf("vis_id"),
+                  fc.buf("setup"), fc.buf("tris"), fc.buf("eye_pos"), fc.buf("eye_nrm"),
+                  vcolor, np.int32(COLOR_MODE[self.mode]), np.int32(fc.w), depth, normal, pos,
+                  obj, tri, color)
+
+
+def gbuffer_pass(shading: str) -> GBufferPass:
+    mode = shading if shading in ("gouraud", "flat") else "none"
+    reads = ("vis_id", "setup", "tris", "eye_pos", "eye_nrm")
+    return GBufferPass("gbuffer", "gbuffer.cl", ("build_gbuffer",),
+                       "depth, normal, eye position",
+                       reads=reads + (("vcolor",) if mode != "none" else ()), writes=GBUFFER,
+                       mode=mode)

@@ -1,0 +1,56 @@
+"""The view's rasteriser, as three passes over the Rasterizer component: setup (setup.cl),
+bin (raster.cl: count, scan, write) and the fine raster into the visibility buffer."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..frame.graph import Pass
+from ..raster.rasterizer import Rasterizer, RasterJob, tile_grid
+from ..raster.scan import SCAN_ENTRIES
+
+
+@dataclass(eq=False)
+class SetupPass(Pass):
+    def prepare(self, fc) -> None:
+        fc.raster_passes += 1
+
+    def encode(self, fc) -> None:
+        st = fc.settings
+        job = RasterJob(fc.buf("clip"), fc.buf("tris"), "tris", fc.nt, fc.w, fc.h, st.cull,
+                        fc.profile.tile_size)
+        fc.shared["view_raster"] = job
+        fc.check("setup")  # the job's records
+        fc.rasterizer.setup(fc, job)
+
+
+@dataclass(eq=False)
+class BinPass(Pass):
+    def encode(self, fc) -> None:
+        fc.check("setup")
+        fc.rasterizer.bin(fc, fc.shared["view_raster"])
+
+
+@dataclass(eq=False)
+class FineRasterPass(Pass):
+    def encode(self, fc) -> None:
+        fc.rasterizer.fine(fc, fc.shared["view_raster"])
+
+
+def raster_passes(scene, settings, tile: int) -> list[Pass]:
+    """setup -> bin -> raster for the camera's view."""
+    ss = settings.supersample
+    w, h = settings.width * ss, settings.height * ss
+    tris = sum(o.mesh.triangle_count for o in scene.objects)
+    tx, ty, _ = tile_grid(w, h, tile)
+    capped = Rasterizer.VARIANTS
+    return [
+        SetupPass("setup", "setup.cl", ("count_triangles", "setup_triangles"),
+                  f"{tris} triangles, cull {settings.cull}", reads=("clip", "tris"),
+                  writes=("setup",), variants=SCAN_ENTRIES + capped),
+        BinPass("bin", "raster.cl", ("clear_counts", "bin_count", "bin_write"),
+                f"{tx}x{ty} tiles of {tile}x{tile}", reads=("setup",),
+                writes=("tile_lists",), variants=SCAN_ENTRIES + capped),
+        FineRasterPass("raster", "raster.cl", ("fine_raster",), f"{w}x{h} samples",
+                       reads=("setup", "tile_lists"), writes=("vis_depth", "vis_id")),
+    ]

@@ -1,0 +1,62 @@
+"""Per-pixel lighting (kernels/shade.cl): the Phong equation at every sample from the
+G-buffer (shade_pixels), or straight from the visibility buffer into the 8-bit image where
+nothing reads the G-buffer (shade_visible: G-buffer, lighting and resolve in one kernel)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..frame.graph import Pass
+from .common import float4, shader_inserts
+from .lighting import SHADING_UPLOADS, prepare_shading, shading_args, shading_reads
+
+
+@dataclass(eq=False)
+class ShadePass(Pass):
+    atlas_layout: object = None
+
+    def prepare(self, fc) -> None:
+        prepare_shading(fc, self.atlas_layout)
+
+    def encode(self, fc) -> None:
+        n = fc.n
+        fc.launch("shade.cl", "shade_pixels", (n,), fc.local(n), fc.buf("gb_normal"),
+                  fc.buf("gb_pos"), fc.buf("gb_obj"), *shading_args(fc), np.int32(fc.w),
+                  fc.buf("color"), defines=self.defines,
+                  inserts=shader_inserts(fc.settings, "pixel_shader"))
+
+
+@dataclass(eq=False)
+class ShadeVisiblePass(Pass):
+    atlas_layout: object = None
+
+    def prepare(self, fc) -> None:
+        prepare_shading(fc, self.atlas_layout)
+
+    def encode(self, fc) -> None:
+        st, n = fc.settings, fc.n
+        out, after = fc.image_target(3 * n)
+        fc.check("out_u8")  # the image (image_target picks its buffer)
+        ev = fc.launch("shade.cl", "shade_visible", (n,), fc.local(n), fc.buf("vis_id"),
+                       fc.buf("setup"), fc.buf("tris"), fc.buf("eye_pos"), fc.buf("eye_nrm"),
+                       *shading_args(fc), float4(st.background), np.int32(1 if st.srgb else 0),
+                       np.int32(fc.w), out, wait_for=after, defines=self.defines,
+                       inserts=shader_inserts(st, "pixel_shader"))
+        fc.image = (out, ev)
+
+
+def shade_pass(defines: dict, text: str, atlas_layout) -> ShadePass:
+    return ShadePass("shade", "shade.cl", ("shade_pixels",), "per pixel; " + text, defines,
+                     reads=("gb_normal", "gb_pos", "gb_obj") + shading_reads(defines),
+                     writes=("color",), uploads=SHADING_UPLOADS, atlas_layout=atlas_layout)
+
+
+def shade_visible_pass(defines: dict, text: str, srgb: bool, atlas_layout) -> ShadeVisiblePass:
+    return ShadeVisiblePass(
+        "shade", "shade.cl", ("shade_visible",),
+        "per pixel, from the visibility buffer (no G-buffer), "
+        f"{'sRGB' if srgb else 'linear'} 8-bit output; " + text, defines,
+        reads=("vis_id", "setup", "tris", "eye_pos", "eye_nrm") + shading_reads(defines),
+        writes=("out_u8",), uploads=SHADING_UPLOADS, atlas_layout=atlas_layout)

@@ -1,0 +1,70 @@
+"""The one function that builds a frame's plan from the scene, the settings and what the
+caller asks for.  ``--explain``, ``Renderer.plan()`` and the executor all use its list.
+
+Candidates are added for everything the scene could call for (a shadow pass per light with
+``shadows = true``, velocities wherever something moves); ``cull`` then drops every pass whose
+writes nobody reads (no receiver, no velocity blur, no velocity asked for); where nothing
+reads the G-buffer, G-buffer, shading and resolve fuse into one kernel (shade_visible).
+"""
+
+from __future__ import annotations
+
+from .frame.graph import Pass, check_order, cull
+from .frame.resources import INPUTS, OUTPUTS
+from .motion.passes import blur_passes, velocity_pass
+from .motion.plan import MotionPlan
+from .motion.reference import average_pass
+from .passes.gbuffer import gbuffer_pass
+from .passes.lighting import describe_lighting, light_pass, lighting_defines
+from .passes.raster import raster_passes
+from .passes.resolve import resolve_pass
+from .passes.shade import shade_pass, shade_visible_pass
+from .passes.vertex import vertex_pass
+from .shadows.passes import shading_layout, shadow_passes
+
+PER_VERTEX = ("gouraud", "flat")
+
+
+def build_plan(scene, settings, motion: MotionPlan, profile,
+               outputs: frozenset = frozenset({"image"})) -> list[Pass]:
+    """The passes a frame of ``scene`` runs, in order, for ``outputs`` (names of
+    clshade.frame.resources.OUTPUTS) on a renderer with ``profile``."""
+    st, mp, shading = settings, motion, settings.shading
+    defines, lights = lighting_defines(scene, shading, st)
+    lit = describe_lighting(defines, lights, shading)
+    if st.pixel_shader:
+        from pathlib import Path
+
+        lit = f"pixel shader {Path(st.pixel_shader).name} with " + lit
+    passes: list[Pass] = [vertex_pass(scene, st)]
+    passes += raster_passes(scene, st, profile.tile_size)
+    passes += shadow_passes(scene, st)
+    if shading in PER_VERTEX:
+        passes.append(light_pass(shading, defines, lit, shading_layout))
+    passes.append(gbuffer_pass(shading))
+    if shading not in PER_VERTEX:
+        passes.append(shade_pass(defines, lit, shading_layout))
+    if mp.anything_moves or "velocity" in outputs:
+        passes.append(velocity_pass(mp))
+    blurred = mp.method in ("velocity", "camera")
+    if blurred:
+        passes += blur_passes(mp, st)
+    passes.append(resolve_pass(st, blurred))
+    if mp.method == "reference":
+        span = f"exposure [{mp.exposure.start:.4g}, {mp.exposure.end:.4g}] s"
+        passes.append(average_pass(st, span))
+    wanted = {r for o in outputs for r in OUTPUTS[o]}
+    plan = cull(passes, wanted)
+    if (profile.direct_shading and outputs - {"shadow_maps"} == {"image"}
+            and st.supersample == 1 and shading not in PER_VERTEX
+            and not any(p.name in ("velocity", "blur", "average") for p in plan)):
+        plan = _fuse_direct(plan, defines, lit, st)
+    check_order(plan, INPUTS)
+    return plan
+
+
+def _fuse_direct(plan: list[Pass], defines: dict, lit: str, st) -> list[Pass]:
+    """G-buffer, per-pixel shading and resolve as one kernel: the same bytes, less traffic."""
+    fused = {"gbuffer", "shade", "resolve"}
+    keep = [p for p in plan if p.name not in fused]
+    return keep + [shade_visible_pass(defines, lit, st.srgb, shading_layout)]

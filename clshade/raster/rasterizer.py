@@ -1,0 +1,284 @@
+"""The Rasterizer: setup -> bin -> fine raster of one pass over a triangle list.
+
+Each pass is a RasterJob (its clip-space vertices, triangles, size, culling and tile size).
+``setup`` clips, snaps and culls the triangles into TriSetup records (setup.cl); ``bin``
+lists each record in the screen tiles its box touches (raster.cl: count, scan, write);
+``fine`` rasterises every tile's list with exact 64-bit edge functions into a depth and a
+visibility buffer.  How the records and lists are sized is the pass's Sizing:
+
+- ReadBack: the host reads the two totals back and sizes the buffers exactly (two waits);
+- FromFrameBefore: the buffers get the room the same pass needed in the frame before, plus
+  a quarter; capped kernels write what fits and leave the totals in 'count_stats', which the
+  host reads with the image; a frame where a pass did not fit is rendered again (the
+  executor's one loop), and that pass is sized by ReadBack once more.
+
+New raster paths (by triangle size class) slot in as further stages of a job.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..codes import CULL
+from ..errors import DeviceError
+from ..gpu import structs
+from .scan import device_scan, exclusive_scan
+
+#: how many counted passes' sizes are remembered before they are all forgotten
+MAX_REMEMBERED = 256
+
+
+def tile_grid(w: int, h: int, tile: int) -> tuple[int, int, int]:
+    """(tiles across, tiles down, tiles) of a w x h sample grid in tile x tile tiles."""
+    tx, ty = -(-w // tile), -(-h // tile)
+    return tx, ty, tx * ty
+
+
+def raster_defines(tile: int) -> dict | None:
+    """raster.cl's defines for a tile side (8 is the header's default)."""
+    return None if tile == 8 else {"TILE_SIZE": tile}
+
+
+def room(n: int, extra: int) -> int:
+    """Room for ``n`` items and some to spare: the capacity a counted pass is given."""
+    return n + n // 4 + extra
+
+
+def check_pairs(total: int) -> int:
+    """A pass's triangle-tile pairs, which index the bin lists with 32 bits."""
+    if total >= 2**32:
+        raise DeviceError(f"{total} triangle-tile pairs overflow the bin lists; "
+                          "render smaller or with fewer triangles")
+    return total
+
+
+@dataclass(eq=False)
+class RasterJob:
+    """One pass of the rasteriser.  ``depth_only``: the depth alone (shadow maps; the pass's
+    own 'sm_' buffers, so the view's records and ids outlive it); ``depth_out``: the buffer
+    the depth goes to (default the pass's 'vis_depth')."""
+
+    clip: object
+    tris: object
+    tris_name: str
+    ntris: int
+    width: int
+    height: int
+    cull: str
+    tile: int
+    depth_only: bool = False
+    depth_out: object = None
+    # filled in as the stages run
+    sizing: object = None
+    setup: object = None
+    lists: tuple = ()  # tile offsets, tile counts, tile triangle lists
+    vis_id: object = None
+
+    def buffer(self, name: str) -> str:
+        return "sm_" + name if self.depth_only else name
+
+
+class ReadBack:
+    """Sizing by counts read back: the records and bin lists sized exactly."""
+
+    def __init__(self, remember=None) -> None:
+        self.nsetup = self.pairs = 0
+        self.remember = remember  # (rasterizer, key): the room later frames get
+
+    def setup(self, enc, job, cull) -> None:
+        pool, nt = enc.pool, job.ntris
+        if nt:
+            counts = pool.get("tri_counts", 4 * nt)
+            enc.launch("setup.cl", "count_triangles", (nt,), None, job.clip, job.tris,
+                       np.uint32(nt), np.int32(job.width), np.int32(job.height), cull, counts)
+            _, self.nsetup = exclusive_scan(enc, counts, nt, "tri_offsets")
+        job.setup = pool.get(job.buffer("setup"), structs.TRI_SETUP.itemsize * self.nsetup)
+        if self.nsetup:
+            enc.launch("setup.cl", "setup_triangles", (nt,), None, job.clip, job.tris,
+                       np.uint32(nt), np.int32(job.width), np.int32(job.height), cull,
+                       pool["tri_offsets"], job.setup)
+
+    @property
+    def records(self) -> int:
+        return self.nsetup
+
+    def lists(self, enc, job, tile_counts, ntiles):
+        offsets, total = exclusive_scan(enc, tile_counts, ntiles, "tile_offsets")
+        self.pairs = check_pairs(total)
+        return offsets, total, "bin_write", ()
+
+    def done(self, enc) -> None:
+        if self.remember is not None:  # room for later frames
+            rasterizer, key = self.remember
+            rasterizer.remember(key, (room(self.nsetup, 256),
+                                      room(self.pairs if self.nsetup else 0, 1024)))
+            enc.checks.append(None)  # a pass the host sized itself: nothing to check
+
+
+class FromFrameBefore:
+    """Sizing by the room the pass needed in an earlier frame: no read-backs; the totals go
+    to 'count_stats' (two uints a pass, at ``slot``) for the host to check with the image."""
+
+    def __init__(self, key, caps: tuple[int, int], slot: int) -> None:
+        self.key, self.caps, self.slot = key, caps, slot
+
+    def setup(self, enc, job, cull) -> None:
+        pool, nt = enc.pool, job.ntris
+        cap_s = self.caps[0]
+        counts = pool.get("tri_counts", 4 * nt)
+        enc.launch("setup.cl", "count_triangles", (nt,), None, job.clip, job.tris,
+                   np.uint32(nt), np.int32(job.width), np.int32(job.height), cull, counts)
+        offsets, total = device_scan(enc, counts, nt, "tri_offsets")
+        job.setup = pool.get(job.buffer("setup"), structs.TRI_SETUP.itemsize * cap_s)
+        # over the room too: the records past the triangles' get empty boxes
+        enc.launch("setup.cl", "setup_triangles_capped", (max(nt, cap_s),), None, job.clip,
+                   job.tris, np.uint32(nt), np.int32(job.width), np.int32(job.height), cull,
+                   offsets, job.setup, np.uint32(cap_s), total, pool["count_stats"],
+                   np.uint32(self.slot))
+
+    @property
+    def records(self) -> int:
+        return self.caps[0]
+
+    def lists(self, enc, job, tile_counts, ntiles):
+        cap_p = self.caps[1]
+        offsets, total = device_scan(enc, tile_counts, ntiles, "tile_offsets")
+        enc.launch("raster.cl", "check_bins", (ntiles,), None, tile_counts, np.uint32(ntiles),
+                   np.uint32(cap_p), total, enc.pool["count_stats"], np.uint32(self.slot + 1),
+                   defines=raster_defines(job.tile))
+        return offsets, cap_p, "bin_write_capped", (np.uint32(cap_p),)
+
+    def done(self, enc) -> None:
+        pass
+
+
+class Rasterizer:
+    """The rasteriser of one renderer: the room its counted passes need (remembered across
+    frames) and the page-locked arrays their totals are read into."""
+
+    #: the entry points a pass of the rasteriser may launch beyond its stages' own
+    VARIANTS = ("setup_triangles_capped", "check_bins", "bin_write_capped")
+
+    def __init__(self) -> None:
+        self._capacity: dict = {}
+        self._stats_pool: list = []
+
+    # ------------------------------------------------------------------ the stages
+
+    def setup(self, enc, job: RasterJob) -> None:
+        """Clip, snap and cull the job's triangles into TriSetup records, sized by the
+        frame before where ``enc.checks`` is a list and this pass has been seen."""
+        cull = np.int32(CULL[job.cull])
+        counted = bool(job.ntris and enc.profile.device_counts and enc.checks is not None)
+        key = caps = None
+        if counted:
+            key = (len(enc.checks), job.width, job.height, job.ntris, job.tris_name, job.cull,
+                   job.tile, job.depth_only)
+            caps = self._capacity.get(key)
+        if caps is not None:
+            job.sizing = FromFrameBefore(key, caps, 2 * len(enc.checks))
+            enc.checks.append((key, job.sizing.slot, caps))
+        else:
+            job.sizing = ReadBack((self, key) if counted else None)
+        job.sizing.setup(enc, job, cull)
+
+    def bin(self, enc, job: RasterJob) -> None:
+        """List each record in the tiles its box touches: count, scan, write."""
+        pool, sizing = enc.pool, job.sizing
+        rdef = raster_defines(job.tile)
+        tiles_x, _, ntiles = tile_grid(job.width, job.height, job.tile)
+        tile_counts = pool.get("tile_counts", 4 * ntiles)
+        enc.launch("raster.cl", "clear_counts", (ntiles,), None, tile_counts,
+                   np.uint32(ntiles), defines=rdef)
+        n = sizing.records
+        if n:
+            enc.launch("raster.cl", "bin_count", (n, enc.profile.bin_split), None, job.setup,
+                       np.uint32(n), np.int32(tiles_x), tile_counts, defines=rdef)
+            offsets, entries, write, extra = sizing.lists(enc, job, tile_counts, ntiles)
+            cursor = pool.get("tile_cursor", 4 * ntiles)
+            enc.copy(cursor, offsets, 4 * ntiles)
+            tile_tris = pool.get("tile_tris", 4 * entries)
+            enc.launch("raster.cl", write, (n, enc.profile.bin_split), None, job.setup,
+                       np.uint32(n), np.int32(tiles_x), cursor, tile_tris, *extra,
+                       defines=rdef)
+        else:  # empty lists: every tile's offset 0 (read, though no entry is)
+            offsets, tile_tris = pool.get("tile_offsets", 4 * ntiles), pool.get("tile_tris", 4)
+            enc.launch("raster.cl", "clear_counts", (ntiles,), None, offsets,
+                       np.uint32(ntiles), defines=rdef)
+        job.lists = (offsets, tile_counts, tile_tris)
+        sizing.done(enc)
+
+    def fine(self, enc, job: RasterJob):
+        """Rasterise every tile's list: depth into ``job.depth_out`` (else the pass's
+        'vis_depth'), ids into its 'vis_id' (returned)."""
+        pool, w, h, ts = enc.pool, job.width, job.height, job.tile
+        tiles_x, _, ntiles = tile_grid(w, h, ts)
+        depth = (pool.get(job.buffer("vis_depth"), 4 * w * h) if job.depth_out is None
+                 else job.depth_out)
+        job.vis_id = pool.get(job.buffer("vis_id"), 4 * w * h)
+        rdef = raster_defines(ts)
+        if job.depth_only and enc.profile.depth_only_shadows:
+            rdef = dict(rdef or {}, DEPTH_ONLY=1)
+        split = min(enc.profile.raster_split, ts)
+        lsize = enc.local(ntiles)
+        enc.launch("raster.cl", "fine_raster", (ntiles, split),
+                   (lsize[0], 1) if lsize else None, job.setup, *job.lists,
+                   np.int32(tiles_x), np.int32(w), np.int32(h), depth, job.vis_id,
+                   defines=rdef)
+        return job.vis_id
+
+    def draw(self, enc, job: RasterJob):
+        """All three stages, charged to the encoder's current pass."""
+        self.setup(enc, job)
+        self.bin(enc, job)
+        return self.fine(enc, job)
+
+    # ------------------------------------------------------------------ sizing
+
+    def remember(self, key, caps: tuple[int, int]) -> None:
+        if len(self._capacity) >= MAX_REMEMBERED:  # forgotten wholesale, so it cannot grow
+            self._capacity.clear()
+        self._capacity[key] = caps
+
+    @property
+    def capacity(self) -> dict:
+        """The room each counted pass gets: (TriSetup records, bin-list entries) by pass."""
+        return self._capacity
+
+    def read_totals(self, gpu, pool, checks):
+        """Queue the read of a frame's counted totals: (host array, event), or None where no
+        pass was counted."""
+        if not checks or not any(checks):
+            return None
+        need = 2 * len(checks)
+        counts = next((a for a in self._stats_pool if len(a) >= need), None)
+        if counts is None:
+            counts = gpu.host_array((max(need, 64),), np.uint64)
+        else:
+            self._stats_pool.remove(counts)
+        ev = gpu.cl.enqueue_copy(gpu.queue, counts[:need], pool["count_stats"],
+                                 is_blocking=False)
+        return counts, ev
+
+    def overflowed(self, checks, totals) -> bool:
+        """Wait for a frame's totals; whether a counted pass's records or lists did not fit.
+        Such a pass forgets its room, so the frame rendered again sizes it by ReadBack (and
+        learns new room).  The host array goes back to the pool."""
+        counts, event = totals
+        event.wait()
+        try:
+            overflow = False
+            for check in checks:
+                if check is None:
+                    continue
+                key, slot, (cap_s, cap_p) = check
+                need_s, need_p = int(counts[slot]), check_pairs(int(counts[slot + 1]))
+                if need_s > cap_s or need_p > cap_p:
+                    if self._capacity.get(key) == (cap_s, cap_p):
+                        del self._capacity[key]
+                    overflow = True
+            return overflow
+        finally:
+            self._stats_pool.append(counts)

@@ -1,0 +1,174 @@
+"""The shadow passes: each shadow-casting light's depth map(s), rendered by the same
+Rasterizer in its depth-only mode, into one atlas that the shading kernels read.
+
+The atlas's layout (every face's frustum and place) is made once a frame, for all shadow
+passes and for the lights that point at their faces (``atlas_layout``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import DeviceError
+from ..frame.graph import Pass
+from ..gpu import structs
+from ..passes.common import shader_inserts
+from ..passes.vertex import object_xforms, vertex_defines
+from ..raster.rasterizer import Rasterizer, RasterJob
+from ..raster.scan import SCAN_ENTRIES
+from ..scene.lights import active_lights
+from .filters import filter_of
+from .frusta import light_faces, scene_bounds
+
+
+@dataclass(eq=False)
+class ShadowPass(Pass):
+    """Light ``light``'s map(s): its faces' vertices transformed, rasterised into the atlas."""
+
+    def prepare(self, fc) -> None:
+        layout = atlas_layout(fc)
+        fc.raster_passes += sum(1 for s, _, _ in layout.faces if s is self)
+
+    def encode(self, fc) -> None:
+        layout, pool, nv = fc.shared["shadow_layout"], fc.pool, fc.nv
+        atlas = fc.buf("shadow_atlas")
+        sm_pos, sm_nrm, sm_clip = (pool.get(f"sm_{k}", 16 * nv)
+                                   for k in ("eye_pos", "eye_nrm", "clip"))
+        views = fc.components.get("atlas_views")
+        for j, (s, f, off) in enumerate(layout.faces):
+            if s is not self:
+                continue
+            if nv and fc.ncasters:
+                fc.launch("vertex.cl", "transform_vertices", (nv,), None, fc.buf("positions"),
+                          fc.buf("normals"), fc.buf("vertex_obj"), pool[f"sm_xforms{j}"],
+                          pool[f"sm_projection{j}"], sm_pos, sm_nrm, sm_clip, np.uint32(nv),
+                          fc.t_now, defines=vertex_defines(fc.settings) or None,
+                          inserts=shader_inserts(fc.settings, "vertex_shader"))
+            npix = f.width * f.height
+            view = views.get(fc, atlas, off, npix) if views is not None else None
+            job = RasterJob(sm_clip, fc.buf("caster_tris"), "caster_tris",
+                            fc.ncasters if nv else 0, f.width, f.height, "none",
+                            fc.profile.shadow_tile_size, depth_only=True, depth_out=view)
+            fc.rasterizer.draw(fc, job)
+            if view is None:  # not a view of the atlas: rendered, then copied there
+                fc.launch("raster.cl", "place_map", (npix,), None, pool["sm_vis_depth"], atlas,
+                          np.uint32(off), np.uint32(npix))
+
+
+@dataclass
+class AtlasLayout:
+    """The frame's shadow faces: per light (index among active lights) its first face,
+    face count and PCSS size term; every face as (pass, ShadowFace, first texel)."""
+
+    info: dict
+    faces: list
+    buffers: tuple  # the 'shadow_faces' and 'shadow_atlas' buffers
+
+
+def atlas_layout(fc) -> AtlasLayout:
+    """The frame's atlas layout, made once: faces fitted and packed, their records and
+    per-face transforms staged, the atlas allocated."""
+    return fc.once("shadow_layout", lambda: _layout(fc))
+
+
+def _layout(fc) -> AtlasLayout:
+    passes = [p for p in fc.plan if isinstance(p, ShadowPass)]
+    pool, scene, st = fc.pool, fc.scene, fc.settings
+    if not passes:
+        return AtlasLayout({}, [], (pool.get("shadow_faces", 16), pool.get("shadow_atlas", 16)))
+    lights = active_lights(scene)
+    reach = filter_of(st.shadow_filter).reach(st.shadow_radius)
+    aspect = st.width / st.height
+    bounds = scene_bounds(scene.objects)  # once for all the lights
+    face_lists = [light_faces(scene, lights[s.light],
+                              lights[s.light].shadow_map_size or st.shadow_map_size,
+                              reach, aspect, bounds) for s in passes]
+    rec, spans = structs.pack_shadow_faces(face_lists, np.linalg.inv(fc.view))
+    faces, info = [], {}
+    for s, fl, (first, count, off) in zip(passes, face_lists, spans, strict=True):
+        info[s.light] = (first, count, structs.shadow_size_term(lights[s.light]))
+        for f in fl:
+            faces.append((s, f, off))
+            off += f.width * f.height
+    texels = sum(f.width * f.height for fl in face_lists for f in fl)
+    faces_buf = fc.stage("shadow_faces", rec)
+    if texels * 4 > fc.memory_budget:
+        raise DeviceError(f"shadow maps need {texels * 4 / 2**20:.0f} MiB, more than this "
+                          f"device's budget of {fc.memory_budget / 2**20:.0f} MiB")
+    atlas = pool.get("shadow_atlas", 4 * texels)
+    for j, (_, f, _) in enumerate(faces):
+        fc.stage(f"sm_xforms{j}", object_xforms(scene, f.view, normals=False))
+        fc.stage(f"sm_projection{j}", structs.mat4(f.proj))
+    return AtlasLayout(info, faces, (faces_buf, atlas))
+
+
+def shading_layout(fc):
+    """For the shading passes: the lights' face ranges and the shadow buffers."""
+    layout = atlas_layout(fc)
+    return layout.info, layout.buffers
+
+
+class AtlasViews:
+    """Sub-buffers of the shadow atlas, one per map, so a shadow pass's fine raster writes
+    its depth in place (no copy), where the profile asks for them and the map's offset is
+    aligned as the device needs (CL_DEVICE_MEM_BASE_ADDR_ALIGN).  Released before the
+    atlas they view (NVIDIA's driver crashed releasing a sub-buffer after its buffer)."""
+
+    def __init__(self, gpu, pool) -> None:
+        self.gpu = gpu
+        self._atlas = None
+        self._views: dict = {}
+        pool.on_release.append(self._released)
+
+    def get(self, fc, atlas, off: int, npix: int):
+        if not fc.profile.atlas_views or (4 * off * 8) % self.gpu.device.mem_base_addr_align:
+            return None
+        if self._atlas is not atlas:  # a new atlas: the old views go
+            self.drop()
+            self._atlas = atlas
+        view = self._views.get((off, npix))
+        if view is None:
+            view = self._views[(off, npix)] = atlas.get_sub_region(4 * off, 4 * npix)
+        return view
+
+    def _released(self, buf) -> None:
+        if buf is self._atlas:
+            self.drop()
+
+    def drop(self) -> None:
+        for view in self._views.values():
+            view.release()
+        self._views, self._atlas = {}, None
+
+    def __len__(self) -> int:
+        return len(self._views)
+
+    def __contains__(self, key) -> bool:
+        """Whether the view (first texel, texels) exists."""
+        return key in self._views
+
+
+def shadow_passes(scene, settings) -> list[ShadowPass]:
+    """A pass per emitting light with ``shadows = true`` (culled where nothing reads its
+    map: no object receives shadows)."""
+    out = []
+    for i, lt in enumerate(active_lights(scene)):
+        if not lt.shadows:
+            continue
+        size = lt.shadow_map_size or settings.shadow_map_size
+        shape = {"directional": "orthographic, fitted to the view",
+                 "point": "cube of 6 faces"}.get(lt.type, "perspective")
+        if lt.type == "spot" and lt.outer_cone > 60.0:
+            shape = "cube of 6 faces (cone wider than 60 degrees)"
+        out.append(ShadowPass(
+            f"shadow[{i}]", "vertex.cl+setup.cl+raster.cl",
+            ("transform_vertices", "count_triangles", "setup_triangles", "clear_counts",
+             "bin_count", "bin_write", "fine_raster"),
+            f"{lt.type} light {i}, {size[0]}x{size[1]}, {shape}",
+            vertex_defines(settings),
+            reads=("positions", "normals", "vertex_obj", "caster_tris"),
+            writes=("shadow_atlas",), uploads=("shadow_faces",),
+            variants=SCAN_ENTRIES + Rasterizer.VARIANTS + ("place_map",), light=i))
+    return out
