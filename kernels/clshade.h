@@ -2,7 +2,7 @@
  *
  * Kernel ABI version 3 (CHANGELOG.md).  Every struct is built from 16-byte vectors only, so
  * its size and member offsets are the same on every OpenCL device and in the numpy
- * structured dtypes that mirror it (clshade/structs.py; tests/test_structs.py checks both
+ * structured dtypes that mirror it (clshade/gpu/structs.py; tests/test_structs.py checks both
  * against the device).
  *
  * Coordinate conventions
@@ -139,7 +139,7 @@ typedef struct {
  * arithmetic and clang's builtins, which become instructions on any target; other
  * compilers get the OpenCL builtins.  CLSHADE_LIBRARY_MATH=1 takes the OpenCL builtins for
  * sqrt, floor, rint, fmax and fmin under clang too: Oclgrind has no LLVM intrinsics for
- * them (clshade/programs.py sets it there). */
+ * them (clshade/gpu/programs.py sets it there). */
 #if defined(__clang__) && !CLSHADE_LIBRARY_MATH
 #define f_sqrt(x) __builtin_sqrtf(x)
 #define f_floor(x) __builtin_floorf(x)

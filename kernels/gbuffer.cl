@@ -2,7 +2,8 @@
  *
  * What it stores per sample is surface.h's visible_surface().
  *
- * Kernel build_gbuffer
+ * Kernel build_gbuffer(vis_id, tris, src_tris, eye_pos, eye_nrm, vcolor, color_mode, width,
+ *                     gb_depth, gb_normal, gb_pos, gb_obj, gb_tri, gb_color)
  *   vis_id      uint[N]       fine raster output (raster.cl)
  *   tris        TriSetup[]    setup.cl
  *   src_tris    uint4[T]      source triangles: vertex indices and object index

@@ -12,7 +12,7 @@
  * linear in the cosine; a step when inner == outer).  SPECULAR_MODEL 1 (Blinn-Phong) uses
  * max(N.H, 0)^s with H = normalize(L + V) instead of R.V.  The result is clamped to [0, 1].
  *
- * Defines (the scene specialises the kernels; clshade/stages.py sets them)
+ * Defines (the scene specialises the kernels; clshade/passes/lighting.py sets them)
  *   NUM_LIGHTS      number of lights (0..32)
  *   LIGHT_KINDS     2 bits per light, light i in bits 2i..2i+1: LIGHT_DIRECTIONAL/POINT/SPOT
  *   TERMS           bit 0: emission and ambient terms, bit 1: diffuse, bit 2: specular

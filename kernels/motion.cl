@@ -52,6 +52,14 @@
  *   tmax, nmax  float2[tiles]  tile_max / neighbor_max outputs
  *   packed      float4[N], speed float[N]   pack_samples outputs, reconstruct inputs
  *   out         float4[N]   out: blurred colour, w = 1
+ * Signatures
+ *   camera_blur(color, gb_obj, gb_depth, background, reproject, width, height, samples, vmax,
+ *               out)
+ *   tile_max_rows(gb_vel, width, height, tile, tiles_x, rows)
+ *   tile_max(rows, height, tile, tiles_x, tmax)
+ *   neighbor_max(tmax, tiles_x, tiles_y, nmax)
+ *   pack_samples(color, gb_obj, gb_pos, gb_vel, background, far, tile, packed, speed)
+ *   reconstruct(packed, speed, nmax, width, height, tile, tiles_x, samples, out)
  * Defines: none.
  */
 #include "clshade.h"

@@ -4,8 +4,8 @@
  * into the screen tiles their edges touch (bin_count, then an exclusive scan of the counts on
  * the host or device, then bin_write); then one work-item per tile walks its list and keeps,
  * per pixel, the nearest triangle.  One work-item per 8x8 tile with each row as an 8-wide
- * vector is the kernel style that beats native C on PoCL (RASTER-NOTES.md); TILE_SIZE 4 and
- * 16 are there to be measured (bench/test_workgroups.py).  Below, floatT, uintT, intT and
+ * vector suits PoCL, which vectorises across the row; TILE_SIZE 4 and 16 are there to be
+ * measured (bench/test_workgroups.py).  Below, floatT, uintT, intT and
  * longT are the TILE_SIZE-wide vectors (float8 ... for the default 8).
  *
  * Determinism without ordered lists: the atomics of the binning make the order of a tile's

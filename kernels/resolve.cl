@@ -1,6 +1,6 @@
 /* resolve.cl — supersample resolve and output encoding, one work-item per output pixel.
  *
- * Kernel resolve
+ * Kernel resolve(color, gb_obj, background, composited, ss, srgb, width, out_f, out_u8)
  *   color       float4[H*S x W*S]  lit samples, rgb in [0, 1] (shade.cl / gbuffer.cl)
  *   gb_obj      int[H*S x W*S]     NO_OBJECT marks samples with no surface: background
  *   background  float4             rgb of empty samples

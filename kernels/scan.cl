@@ -6,7 +6,7 @@
  *   scan_counts(in, n, out, sums)     one work-group of SCAN_GROUP work-items per block of
  *                                     SCAN_BLOCK = 4 x SCAN_GROUP counts: out = the exclusive
  *                                     scan within the block, sums[block] = the block's total
- *   scan_sums(sums, n, out, sums2)    the same over ulong block totals (64-bit, so a frame's
+ *   scan_sums(in, n, out, sums)       the same over ulong block totals (64-bit, so a frame's
  *                                     total never wraps); applied until one block remains
  *   add_offsets(out, n, offsets)      out[i] += offsets[i / SCAN_BLOCK] (uint out) and
  *   add_sum_offsets(out, n, offsets)  ... for the ulong levels

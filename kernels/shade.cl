@@ -2,18 +2,20 @@
  * (Gouraud) and per face (flat).  All evaluate shade_point() of lighting.h.
  *
  * Kernels
- *   shade_pixels(gb_normal, gb_pos, gb_obj, materials, lights, ambient, out)
+ *   shade_pixels(gb_normal, gb_pos, gb_obj, materials, lights, ambient, faces, atlas, width,
+ *                out)
  *       one work-item per sample; out[i] = lit colour, untouched where gb_obj is NO_OBJECT.
- *   light_vertices(eye_pos, eye_nrm, vertex_obj, materials, lights, ambient, count, out)
+ *   light_vertices(eye_pos, eye_nrm, vertex_obj, materials, lights, ambient, faces, atlas,
+ *                  count, out)
  *       one work-item per vertex; out = colour per vertex, for Gouraud interpolation.
  *   shade_visible(vis_id, tris, src_tris, eye_pos, eye_nrm, materials, lights, ambient,
- *                 background, srgb, out_u8)
+ *                 faces, atlas, background, srgb, width, out_u8)
  *       one work-item per pixel, for frames with one sample a pixel that keep no G-buffer:
  *       the visible surface (surface.h, as build_gbuffer stores it) lit as shade_pixels
  *       lights it and encoded as resolve encodes it, straight into the 8-bit output; the
  *       same bytes as build_gbuffer + shade_pixels + resolve, without the G-buffer's 150
  *       bytes a pixel of memory traffic.
- *   light_faces(tris, eye_pos, materials, lights, ambient, count, out)
+ *   light_faces(tris, eye_pos, materials, lights, ambient, faces, atlas, count, out)
  *       one work-item per source triangle; the equation at the face's centroid with its
  *       geometric normal, so each face has one colour (flat shading).
  * Buffers
@@ -25,7 +27,8 @@
  *   background  float4              rgb where no surface was drawn; srgb  int  1: sRGB output
  *   out_u8      uchar[3 W H]        packed rgb (resolve.cl)
  *   faces, atlas                ShadowFace[] and the shadow-map atlas (float z_ndc), read only
- *                               for lights in SHADOW_MASK; width: samples per row (shade_pixels)
+ *                               for lights in SHADOW_MASK
+ *   width       int                 samples per row;  count  int  vertices or triangles
  * Defines: NUM_LIGHTS, LIGHT_KINDS, TERMS, SPECULAR_MODEL, SHADOW_* (lighting.h, shadow.h).
  */
 #include "lighting.h"

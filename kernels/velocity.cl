@@ -8,7 +8,7 @@
  * while the shutter is open (+x right, +y down).  Samples with no surface get the camera's
  * motion of the far plane along their ray.
  *
- * Kernel motion_vertices
+ * Kernel motion_vertices(positions, vertex_obj, motions, clip_start, clip_end, count)
  *   positions   float4[V]        model-space positions (w ignored)
  *   vertex_obj  uint[V]          object index of each vertex
  *   motions     ObjectMotion[]   per object: model -> clip at the start and end (clshade.h)
@@ -16,7 +16,8 @@
  *   clip_end    float4[V]        out: ... at its end
  *   count       uint             V
  *
- * Kernel build_velocity, one work-item per sample
+ * Kernel build_velocity(vis_id, tris, src_tris, clip_start, clip_end, reproject, width, height,
+ *                      vmax, gb_vel), one work-item per sample
  *   vis_id      uint[N]          fine raster output (raster.cl)
  *   tris        TriSetup[]       setup.cl
  *   src_tris    uint4[T]         source triangles: vertex indices and object index

@@ -1,6 +1,7 @@
 /* vertex.cl — the vertex stage: model -> eye -> clip, one work-item per vertex.
  *
- * Kernel transform_vertices
+ * Kernel transform_vertices(positions, normals, vertex_obj, xforms, projection, eye_pos, eye_nrm,
+ *                          clip, count, time)
  *   positions   float4[V]     model-space positions (w ignored, taken as 1)
  *   normals     float4[V]     model-space normals (w ignored); need not be unit length
  *   vertex_obj  uint[V]       index of the object (into xforms) each vertex belongs to

@@ -107,7 +107,7 @@ fetch = GpuContext.kernel
 def no_place_map(self, name, entry, defines=None, *args, **kw):
     # the shadow maps never reach the atlas: not rendered into it, nor copied there
     if entry == "place_map" or (entry == "fine_raster" and (defines or {}).get("DEPTH_ONLY")):
-        return lambda q, *a: cl.enqueue_marker(q)
+        return lambda q, *a, **k: cl.enqueue_marker(q)
     return fetch(self, name, entry, defines, *args, **kw)
 GpuContext.kernel = no_place_map
 clshade.Renderer().render(scene(), shadow_filter="hard")

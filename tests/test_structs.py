@@ -84,11 +84,11 @@ def test_error_in_an_included_header_names_the_header(renderer, tmp_path):
 def test_errors_map_back_where_the_compiler_ignores_line_directives():
     """NVIDIA's compiler reports '<kernel>:LINE' of the assembled source; the map built while
     inlining includes names the real file and line."""
-    from clshade.gpu.programs import _first_error, assemble_mapped
+    from clshade.gpu.programs import first_error, assemble_mapped
 
     src, origin = assemble_mapped("motion.cl")
     k = next(i for i, ln in enumerate(src.split("\n"), 1) if "inline float3 sample_color" in ln)
-    msg = _first_error(f"<kernel>:{k}:10: error: use of undeclared identifier 'x'", origin)
+    msg = first_error(f"<kernel>:{k}:10: error: use of undeclared identifier 'x'", origin)
     want = next(n for n, ln in enumerate(
         (Path(__file__).parent.parent / "kernels" / "motion.cl").read_text().splitlines(), 1)
         if "inline float3 sample_color" in ln)

@@ -30,7 +30,7 @@ import trimesh  # noqa: E402
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", ".."))
 from clshade.mathutil import look_at  # noqa: E402  (numpy only)
-from clshade.scene_io import load_scene  # noqa: E402  (numpy + trimesh only, no OpenCL)
+from clshade.scene import load_scene  # noqa: E402  (numpy + trimesh only, no OpenCL)
 
 
 def pose(eye, target, up):

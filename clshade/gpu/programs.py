@@ -76,7 +76,7 @@ _ERRORS = (
 )
 
 
-def _first_error(log: str, origin: list | None = None) -> str:
+def first_error(log: str, origin: list | None = None) -> str:
     hits = [m for rx in _ERRORS for m in [rx.search(log)] if m]
     if hits:
         m = min(hits, key=lambda h: h.start())
@@ -112,7 +112,7 @@ def build(ctx, name: str | Path, defines: dict | None = None, extra_source: str 
             return program.build(options=define_flags(defines))
     except cl.RuntimeError as exc:
         log = str(exc)
-        raise KernelBuildError(f"building {name} failed: {_first_error(log, origin)}") from None
+        raise KernelBuildError(f"building {name} failed: {first_error(log, origin)}") from None
 
 
 @contextlib.contextmanager
