@@ -159,7 +159,7 @@ class Executor:
         fc.time_passes(job.plan)
         extra = {k: read(fc) for k, read in self.readers.items() if k in outputs}
         self.stages = job.plan
-        return Frame(job.image, lin, job.plan, gbuf, extra.get("shadow_maps", []))
+        return Frame(job.image, lin, job.plan, gbuf, extra.get("shadow_maps", []), fc.log)
 
     # ------------------------------------------------------------------ read-backs
 

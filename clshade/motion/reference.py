@@ -39,7 +39,7 @@ def render_reference(executor, spec: FrameSpec, plan: list) -> Frame:
     middle = min(range(len(times)), key=lambda i: abs(times[i] - mp.exposure.mid))
     static = [p for p in plan if not isinstance(p, AveragePass)]
     ms = dict.fromkeys((p.name for p in plan), 0.0)
-    acc, keep = None, None
+    acc, keep, launches = None, None, []
     for i, t in enumerate(times):
         outputs = {"linear"} | (spec.outputs - {"linear", "image"} if i == middle else set())
         sub_plan = [dataclasses.replace(p, ms=0.0) for p in static]
@@ -47,6 +47,7 @@ def render_reference(executor, spec: FrameSpec, plan: list) -> Frame:
                                       frozenset(outputs)), sub_plan)
         for p in sub_plan:
             ms[p.name] += p.ms
+        launches += f.launches
         t0 = time.perf_counter()
         acc = f.linear.astype(np.float64) if acc is None else acc + f.linear
         ms["average"] += (time.perf_counter() - t0) * 1e3
@@ -64,4 +65,4 @@ def render_reference(executor, spec: FrameSpec, plan: list) -> Frame:
     for p in plan:
         p.ms = ms[p.name]
     executor.stages = plan
-    return Frame(img, lin, plan, keep.gbuffer, keep.shadow_maps)
+    return Frame(img, lin, plan, keep.gbuffer, keep.shadow_maps, launches)

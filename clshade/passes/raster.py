@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..frame.graph import Pass
-from ..raster.rasterizer import Rasterizer, RasterJob, tile_grid
+from ..raster.rasterizer import Rasterizer, RasterJob, raster_defines, tile_grid
 from ..raster.scan import SCAN_ENTRIES
 
 
@@ -44,13 +44,14 @@ def raster_passes(scene, settings, tile: int) -> list[Pass]:
     tris = sum(o.mesh.triangle_count for o in scene.objects)
     tx, ty, _ = tile_grid(w, h, tile)
     capped = Rasterizer.VARIANTS
+    rdef = raster_defines(tile) or {}
     return [
         SetupPass("setup", "setup.cl", ("count_triangles", "setup_triangles"),
                   f"{tris} triangles, cull {settings.cull}", reads=("clip", "tris"),
                   writes=("setup",), variants=SCAN_ENTRIES + capped),
         BinPass("bin", "raster.cl", ("clear_counts", "bin_count", "bin_write"),
-                f"{tx}x{ty} tiles of {tile}x{tile}", reads=("setup",),
+                f"{tx}x{ty} tiles of {tile}x{tile}", rdef, reads=("setup",),
                 writes=("tile_lists",), variants=SCAN_ENTRIES + capped),
-        FineRasterPass("raster", "raster.cl", ("fine_raster",), f"{w}x{h} samples",
+        FineRasterPass("raster", "raster.cl", ("fine_raster",), f"{w}x{h} samples", rdef,
                        reads=("setup", "tile_lists"), writes=("vis_depth", "vis_id")),
     ]
