@@ -50,7 +50,7 @@ def _check(plan: list[Pass], frame) -> None:
     order = [n for n in ran if n in seq]
     assert seq == order * (len(seq) // len(order))
     for p in plan:
-        mine = [(f, e, dict(d)) for n, f, e, d in frame.launches if n == p.name]
+        mine = [(f, e, dict(d or {})) for n, f, e, d in frame.launches if n == p.name]
         entries = {e for _, e, _ in mine}
         assert entries <= set(p.entry) | set(p.variants), (p.name, entries)
         if p.kernel == "host":

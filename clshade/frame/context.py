@@ -22,7 +22,7 @@ class Encoder:
         self.current = ""
         self.events: dict[str, list] = {}
         self.host_ms: dict[str, float] = {}
-        #: (pass, kernel file, entry point, defines) of every launch, in order
+        #: (pass, kernel file, entry point, defines or None) of every launch, in order
         self.log: list[tuple[str, str, str, tuple]] = []
         #: the counted rasteriser passes' checks (None: every pass reads its counts back)
         self.checks: list | None = None
@@ -38,7 +38,7 @@ class Encoder:
         k = self.gpu.kernel(file, entry, defines, inserts)
         ev = k(self.gpu.queue, global_size, local_size, *args, wait_for=wait_for)
         self.events[self.current].append(ev)
-        self.log.append((self.current, file, entry, tuple(sorted((defines or {}).items()))))
+        self.log.append((self.current, file, entry, defines))
         return ev
 
     def copy(self, dst, src, byte_count: int):
@@ -100,7 +100,7 @@ class FrameContext(Encoder):
     def check(self, name: str) -> None:
         """Fail unless the current pass declared the frame resource ``name``."""
         p = self._pass
-        if p is not None and name not in p.reads + p.writes + p.uploads:
+        if p is not None and name not in p.declared:
             raise AssertionError(f"pass {p.name} uses '{name}' without declaring it")
         if name not in RESOURCES:
             raise AssertionError(f"'{name}' is not a frame resource (frame/resources.py)")

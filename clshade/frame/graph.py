@@ -31,6 +31,9 @@ class Pass:
     ms: float = 0.0
     light: int = -1  # shadow passes: the light's index among the lights that emit
 
+    def __post_init__(self) -> None:
+        self.declared = frozenset(self.reads + self.writes + self.uploads)
+
     def prepare(self, fc) -> None:
         """Host work before the frame's first kernel: arrays staged for upload."""
 

@@ -40,8 +40,8 @@ class Frame:
     """A rendered frame.  ``linear``: the float values ``image`` was rounded from (None
     when only the 8-bit image was asked for); ``stages``: the passes that ran, timed;
     ``shadow_maps``: clshade.shadows.maps.ShadowMap per shadow-casting light, if asked;
-    ``launches``: (pass, kernel file, entry point, defines) of every kernel it launched, in
-    order (what ran, for checking against the plan)."""
+    ``launches``: (pass, kernel file, entry point, defines or None) of every kernel it
+    launched, in order (what ran, for checking against the plan)."""
 
     image: np.ndarray          # (H, W, 3) uint8
     linear: np.ndarray | None  # (H, W, 3) float32
