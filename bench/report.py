@@ -1,12 +1,17 @@
-"""Accuracy versus time: a table and a picture from a pytest-benchmark JSON of
-bench/test_accuracy.py (and bench/test_peers.py, whose rows go in a table of their own).
+"""Benchmark results into tables, pictures and the documentation's pages.
 
-    python bench/report.py RESULTS.json [--md OUT.md] [--png OUT.png]
+    python bench/report.py RESULTS.json [--md OUT.md] [--png OUT.png]   # one run
+    python bench/report.py --docs [--check]        # every page from bench/results/*.json
 
-For each technique (a curve: one setting varied), the table lists each setting's median frame
-time and its errors, and marks the knee: the point farthest from the straight line between the
-curve's first and last settings (log time against error, both normalised), past which more
-time buys little accuracy.
+A results file is pytest-benchmark's JSON of one run: one device, one code version.  Each
+page and table says which (commit, date, device, driver, command), and every number in
+docs/benchmarks.md, docs/results/ and the README's Benchmarks section is written here from
+those files; ``--check`` fails when a page and the results disagree (tests/test_bench_docs.py).
+
+For each technique (a curve: one setting varied) the accuracy table lists each setting's
+median frame time and its errors, and marks the knee: the point farthest from the straight
+line between the curve's first and last settings (log time against error, both normalised),
+past which more time buys little accuracy.
 """
 
 from __future__ import annotations
@@ -14,20 +19,30 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
+import sys
 from collections import defaultdict
 from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+RESULTS = ROOT / "bench" / "results"
 
 # the metric each panel plots, and whether larger is better
 PANELS = [("shadow", "mae_area", "shadows: mean |error| vs an area light", False),
           ("shadow", "mismatch_point", "shadows: mismatch vs a point light's rays", False),
-          ("motion", "psnr_db", "motion blur: PSNR vs sub-frame mean (dB)", True),
+          ("motion", "psnr_db", "motion blur: PSNR vs the sub-frame mean (dB)", True),
           ("lighting", "mean_8bit", "lighting: mean 8-bit error vs the equation", False)]
 DEFAULTS = {"shadow filter": "pcf:4", "shadow map size": "1024", "motion blur: velocity": "16",
             "motion blur: camera": "16", "lighting: phong": "48"}
+#: the accuracy pictures in docs/images and the results they are drawn from
+PICTURES = {"accuracy-vs-time-cpu.png": "cpu-pocl-2core.json",
+            "accuracy-vs-time-gpu.png": "gpu-h200.json"}
 
+
+# ------------------------------------------------------------------ reading a run
 
 def load(path: Path):
-    data = json.loads(path.read_text())
+    data = json.loads(Path(path).read_text())
     curves = defaultdict(list)
     peers = []
     for b in data["benchmarks"]:
@@ -71,34 +86,69 @@ def knee(points, metric, larger_better) -> int | None:
     return i if dist[i] > 0 else None
 
 
+def _panel(tech: str, metrics) -> tuple | None:
+    return next((p for p in PANELS if tech.startswith(p[0]) and p[1] in metrics), None)
+
+
 def _fmt(v: float) -> str:
     return f"{v:.4f}" if abs(v) < 1 else f"{v:.2f}"
 
 
-def table(data, curves, peers) -> str:
+def _ms(v: float) -> str:
+    return f"{v:.2f}" if v < 10 else f"{v:.1f}" if v < 100 else f"{v:.0f}"
+
+
+# ------------------------------------------------------------------ provenance
+
+def device_name(data) -> str:
     m = data.get("machine_info", {})
-    ocl = m.get("opencl", {})
-    lines = [f"Device: {ocl.get('device', '?')} (driver {ocl.get('driver_version', '?')}); "
-             f"{m.get('cpu', {}).get('brand_raw', m.get('processor', '?'))}, "
-             f"{m.get('cpu_count', '?')} cores; clshade {m.get('versions', {}).get('clshade')}"
-             f"{'; quick sweep' if m.get('quick') else ''}.", ""]
+    platform, _, dev = m.get("opencl", {}).get("device", "?").partition(" | ")
+    if platform == "Portable Computing Language":  # PoCL's CPU device: say which CPU
+        cpu = m.get("cpu", {}).get("brand_raw", "a CPU")
+        return f"PoCL on {cpu}, {m.get('cpu_count', '?')} cores"
+    return dev or platform
+
+
+def provenance(data, name: str) -> list[str]:
+    """Where a run's numbers come from: a two-column Markdown table."""
+    m = data.get("machine_info", {})
+    ocl, commit = m.get("opencl", {}), data.get("commit_info", {})
+    cid = commit.get("id", "unknown")
+    code = f"`{cid[:10]}`" + (" with uncommitted changes" if commit.get("dirty") else "")
+    cpu = m.get("cpu", {}).get("brand_raw", m.get("processor", "?"))
+    rows = [("results", f"`bench/results/{name}`"), ("commit", code),
+            ("date", data.get("datetime", "?")[:16].replace("T", " ") + " UTC"),
+            ("device", ocl.get("device", "?")),
+            ("driver", f"{ocl.get('driver_version', '?')} ({ocl.get('platform_version', '?')})"),
+            ("host", f"{cpu}, {m.get('cpu_count', '?')} cores"
+                     + ("; quick sweep" if m.get("quick") else "")),
+            ("command", f"`{data.get('command', '?')}`")]
+    return ["| | |", "|---|---|"] + [f"| {k} | {v} |" for k, v in rows]
+
+
+# ------------------------------------------------------------------ tables
+
+def curve_tables(curves) -> list[str]:
+    lines = []
     for tech, pts in sorted(curves.items()):
         metrics = list(pts[0][2])
-        panel = next((p for p in PANELS if tech.startswith(p[0]) and p[1] in metrics), None)
+        panel = _panel(tech, metrics)
         k = knee(pts, panel[1], panel[3]) if panel else None
         default = next((v for key, v in DEFAULTS.items() if tech.startswith(key)), None)
         lines += [f"**{tech}**", "",
                   "| setting | ms (median) | " + " | ".join(metrics) + " | |",
                   "|---|---|" + "---|" * len(metrics) + "---|"]
         for i, (setting, ms, err) in enumerate(pts):
-            notes = []
-            if i == k:
-                notes.append("knee")
-            if setting == default:
-                notes.append("default")
+            notes = (["knee"] if i == k else []) + (["default"] if setting == default else [])
             lines.append(f"| {setting} | {ms:.2f} | " + " | ".join(_fmt(err[x]) for x in metrics)
                          + f" | {', '.join(notes)} |")
         lines.append("")
+    return lines
+
+
+def table(data, curves, peers) -> str:
+    """The accuracy-against-time tables of one run (and its peers' rows)."""
+    lines = curve_tables(curves)
     if peers:
         lines += ["**peers, the same scene (demo.toml, spot light shadowed)**", "",
                   "| row | ms (median) | |", "|---|---|---|"]
@@ -109,65 +159,244 @@ def table(data, curves, peers) -> str:
     return "\n".join(lines)
 
 
-COLOURS = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189),
-           (140, 86, 75), (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207)]
+def all_rows(data) -> list[str]:
+    """Every row of a run, by benchmark file: median, minimum, IQR and rounds."""
+    by_file = defaultdict(list)
+    for b in data["benchmarks"]:
+        by_file[b["fullname"].split("::")[0]].append(b)
+    lines = []
+    for f in sorted(by_file):
+        lines += [f"**{f}**", "", "| row | median ms | min ms | IQR ms | rounds |",
+                  "|---|---|---|---|---|"]
+        for b in by_file[f]:
+            s = b["stats"]
+            lines.append(f"| {b['name']} | {_ms(s['median'] * 1e3)} | {_ms(s['min'] * 1e3)} | "
+                         f"{_ms(s['iqr'] * 1e3)} | {s['rounds']} |")
+        lines.append("")
+    return lines
 
 
-def picture(curves, out: Path, panel_w=460, panel_h=300) -> None:
-    from PIL import Image, ImageDraw, ImageFont
+def page(path: Path) -> str:
+    """The page of one run: where it comes from, its curves with their knees, every row."""
+    data, curves, _ = load(path)
+    lines = [f"# Benchmark run: {device_name(data)}", "",
+             f"Generated by `python bench/report.py --docs` from `bench/results/{path.name}`.",
+             "Times are medians of whole frames (the 8-bit image read back to numpy) unless a",
+             "column says otherwise; compare rows of this run only.", ""]
+    lines += provenance(data, path.name) + [""]
+    if curves:
+        lines += ["## Accuracy against time", ""] + curve_tables(curves)
+    lines += ["## Every row", ""] + all_rows(data)
+    return "\n".join(lines).rstrip() + "\n"
 
-    font = ImageFont.load_default()
-    img = Image.new("RGB", (2 * panel_w, 2 * panel_h), "white")
-    d = ImageDraw.Draw(img)
-    for n, (prefix, metric, title, larger_better) in enumerate(PANELS):
-        ox, oy = (n % 2) * panel_w, (n // 2) * panel_h
-        left, top, right, bottom = ox + 56, oy + 24, ox + panel_w - 150, oy + panel_h - 36
+
+# ------------------------------------------------------------------ headline numbers
+
+def _rows(data) -> dict[str, dict]:
+    return {b["fullname"].split("::")[-1]: b for b in data["benchmarks"]}
+
+
+def _med(rows, name) -> float | None:
+    b = rows.get(name)
+    return b["stats"]["median"] * 1e3 if b else None
+
+
+def headlines(data) -> list[tuple[str, str]]:
+    """(what, value) pairs a run supports: clshade against pyrender on the same scene, and
+    the full frame alone and queued ahead."""
+    rows, out = _rows(data), []
+    sizes = sorted({re.search(r"\[(\d+x\d+)\]", n).group(1) for n in rows
+                    if n.startswith("test_pyrender_hard_shadows[")},
+                   key=lambda s: int(s.split("x")[0]))
+    for size in sizes:
+        py = _med(rows, f"test_pyrender_hard_shadows[{size}]")
+        hard = _med(rows, f"test_clshade_same_scene[hard-{size}]")
+        pcf = _med(rows, f"test_clshade_same_scene[pcf:4-{size}]")
+        if py and pcf:
+            text = (f"pyrender (hard) {_ms(py)} ms; clshade PCF 4×4 {_ms(pcf)} ms: "
+                    f"**{py / pcf:.1f}×**")
+            if hard:
+                text += f", hard {_ms(hard)} ms: {py / hard:.1f}×"
+            out.append((f"demo scene, one shadowed spot, {size.replace('x', '×')}", text))
+    alt = rows.get("test_alternating_with_pyrender[pcf:4]")
+    if alt and "times" in alt.get("extra_info", {}):
+        t = alt["extra_info"]["times"]
+        py, cl = t["pyrender"]["median_ms"], t["clshade"]["median_ms"]
+        out.append(("the same at 640×360, the two timed in turn, round by round",
+                    f"pyrender {_ms(py)} ms; clshade PCF 4×4 {_ms(cl)} ms: **{py / cl:.1f}×**"))
+    for size in ("3840x2160",):
+        alone = _med(rows, f"test_full_frame[{size}-host_array]")
+        queued = _med(rows, f"test_full_frame_pipelined[{size}]")
+        if alone or queued:
+            parts = ([f"{_ms(alone)} ms alone (into `host_array()`)"] if alone else []) + \
+                    ([f"**{_ms(queued)} ms** a frame with the next queued ahead"]
+                     if queued else [])
+            out.append((f"full frame (8 lights, two shadowed with PCF 8×8, 16-sample blur), "
+                        f"{size.replace('x', '×')}", "; ".join(parts)))
+    return out
+
+
+def _runs() -> list[tuple[Path, dict]]:
+    return [(p, json.loads(p.read_text())) for p in sorted(RESULTS.glob("*.json"))]
+
+
+def summary_block() -> str:
+    """docs/benchmarks.md's results: per run its provenance and its headline numbers."""
+    lines = []
+    for path, data in _runs():
+        m = data.get("machine_info", {}).get("opencl", {})
+        commit = data.get("commit_info", {}).get("id", "unknown")[:10]
+        lines += [f"### {device_name(data)}: `{path.name}`", "",
+                  f"Commit `{commit}`, {data.get('datetime', '?')[:10]}, driver "
+                  f"{m.get('driver_version', '?')}; `{data.get('command', '?')}`; "
+                  f"[every row](results/{path.stem}.md).", ""]
+        heads = headlines(data)
+        if heads:
+            lines += ["| | |", "|---|---|"] + [f"| {k} | {v} |" for k, v in heads] + [""]
+    return "\n".join(lines).rstrip()
+
+
+def readme_block() -> str:
+    """The README's headline numbers: per device the newest run that has some, with where
+    it comes from."""
+    newest: dict[str, tuple] = {}
+    for path, data in _runs():
+        key = device_name(data)
+        if headlines(data) and (key not in newest
+                                or data.get("datetime", "") > newest[key][1].get("datetime", "")):
+            newest[key] = (path, data)
+    lines = []
+    for path, data in sorted(newest.values(), key=lambda pd: pd[0].name):
+        heads = headlines(data)
+        m = data.get("machine_info", {}).get("opencl", {})
+        commit = data.get("commit_info", {}).get("id", "unknown")[:10]
+        lines += [f"**{device_name(data)}** (driver {m.get('driver_version', '?')}; commit "
+                  f"`{commit}`, {data.get('datetime', '?')[:10]}; `{data.get('command', '?')}`; "
+                  f"[the run](docs/results/{path.stem}.md)):", ""]
+        lines += [f"- {k}: {v}" for k, v in heads] + [""]
+    return "\n".join(lines).rstrip()
+
+
+def results_block() -> str:
+    """bench/README.md's list of the runs kept."""
+    lines = ["| results | device | commit | date | page |", "|---|---|---|---|---|"]
+    for path, data in _runs():
+        commit = data.get("commit_info", {}).get("id", "unknown")[:10]
+        lines.append(f"| `results/{path.name}` | {device_name(data)} | `{commit}` | "
+                     f"{data.get('datetime', '?')[:10]} | "
+                     f"[docs/results/{path.stem}.md](../docs/results/{path.stem}.md) |")
+    return "\n".join(lines)
+
+
+# ------------------------------------------------------------------ pictures
+
+def picture(curves, out: Path, title: str = "") -> None:
+    """Accuracy against time per frame: a panel per error metric, a curve per technique,
+    each point labelled with its setting and each curve's knee circled."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import FuncFormatter, LogLocator
+
+    fig, axes = plt.subplots(2, 2, figsize=(12, 8.5), dpi=100)
+    for ax, (prefix, metric, name, larger_better) in zip(axes.flat, PANELS, strict=True):
+        ax.set_title(name, fontsize=10)
         series = {t: p for t, p in sorted(curves.items())
                   if t.startswith(prefix) and metric in p[0][2]}
-        d.text((ox + 8, oy + 6), title, fill="black", font=font)
-        if not series:
-            continue
-        pts = [(ms, e[metric]) for p in series.values() for _, ms, e in p]
-        x0, x1 = math.log10(min(p[0] for p in pts)), math.log10(max(p[0] for p in pts))
-        y0, y1 = min(p[1] for p in pts), max(p[1] for p in pts)
-        x1, y1 = (x1 if x1 > x0 else x0 + 1), (y1 if y1 > y0 else y0 + 1)
-        y0, y1 = y0 - 0.05 * (y1 - y0), y1 + 0.05 * (y1 - y0)
-
-        def at(ms, e, x0=x0, x1=x1, y0=y0, y1=y1, left=left, right=right, top=top,
-               bottom=bottom):
-            return (left + (math.log10(ms) - x0) / (x1 - x0) * (right - left),
-                    bottom - (e - y0) / (y1 - y0) * (bottom - top))
-
-        d.rectangle([left, top, right, bottom], outline=(120, 120, 120))
-        for k in range(5):  # axis labels
-            e = y0 + (y1 - y0) * k / 4
-            d.text((ox + 4, at(1, e)[1] - 5), _fmt(e), fill=(80, 80, 80), font=font)
-            ms = 10 ** (x0 + (x1 - x0) * k / 4)
-            d.text((at(ms, y0)[0] - 12, bottom + 4), f"{ms:.3g}", fill=(80, 80, 80), font=font)
-        d.text((left + 60, bottom + 18), "ms per frame (log)", fill=(80, 80, 80), font=font)
-        for c, (tech, p) in enumerate(series.items()):
-            col = COLOURS[c % len(COLOURS)]
-            xy = [at(ms, e[metric]) for _, ms, e in p]
-            if len(xy) > 1:
-                d.line(xy, fill=col, width=2)
-            for (x, y), (setting, _, _) in zip(xy, p, strict=True):
-                d.ellipse([x - 3, y - 3, x + 3, y + 3], fill=col)
-                d.text((x + 4, y - 11), setting.split(":")[-1], fill=col, font=font)
-            k = knee(p, metric, larger_better)
+        for tech, pts in series.items():
+            xs, ys = [ms for _, ms, _ in pts], [e[metric] for _, _, e in pts]
+            line, = ax.plot(xs, ys, "o-", ms=4, lw=1.5, label=tech.split(": ", 1)[-1])
+            for (setting, x, _), y in zip(pts, ys, strict=True):
+                ax.annotate(setting.split(":")[-1], (x, y), textcoords="offset points",
+                            xytext=(4, 4), fontsize=7, color=line.get_color())
+            k = knee(pts, metric, larger_better)
             if k is not None:
-                x, y = xy[k]
-                d.ellipse([x - 7, y - 7, x + 7, y + 7], outline=col, width=2)
-            d.text((right + 8, top + 14 * c), tech.split(": ", 1)[-1][:24], fill=col, font=font)
+                ax.plot([xs[k]], [ys[k]], "o", ms=12, mfc="none", mec=line.get_color(), mew=1.5)
+                ax.annotate("knee", (xs[k], ys[k]), textcoords="offset points",
+                            xytext=(-10, -16), fontsize=7, color=line.get_color())
+        ax.set_xscale("log")
+        ax.xaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.xaxis.set_minor_formatter(FuncFormatter(lambda v, _: ""))
+        ax.set_xlabel("ms per frame (log)", fontsize=9)
+        ax.tick_params(labelsize=8)
+        ax.grid(True, which="major", alpha=0.3)
+        if series:
+            ax.legend(fontsize=7, loc="best", framealpha=0.85)
+    if title:
+        fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
     out.parent.mkdir(parents=True, exist_ok=True)
-    img.save(out)
+    fig.savefig(out, metadata={"Software": None})
+    plt.close(fig)
+
+
+# ------------------------------------------------------------------ the documentation
+
+BLOCKS = {  # file: (marker, generator)
+    ROOT / "docs" / "benchmarks.md": ("results", summary_block),
+    ROOT / "README.md": ("benchmark-headlines", readme_block),
+    ROOT / "bench" / "README.md": ("results-kept", results_block),
+}
+
+
+def _replace_block(text: str, marker: str, body: str, where: Path) -> str:
+    start, end = f"<!-- {marker}: generated by bench/report.py -->", f"<!-- end {marker} -->"
+    i, j = text.find(start), text.find(end)
+    if i < 0 or j < i:
+        raise SystemExit(f"{where}: no '{start}' ... '{end}' block")
+    return text[: i + len(start)] + "\n" + body + "\n" + text[j:]
+
+
+def documents() -> dict[Path, str]:
+    """Every generated page and block: path -> the text it should have."""
+    out = {ROOT / "docs" / "results" / f"{p.stem}.md": page(p)
+           for p in sorted(RESULTS.glob("*.json"))}
+    for path, (marker, make) in BLOCKS.items():
+        out[path] = _replace_block(path.read_text(), marker, make(), path)
+    return out
+
+
+def docs(check: bool = False) -> list[Path]:
+    """Write the pages (or, with ``check``, list those that differ from the results)."""
+    stale = []
+    wanted = documents()
+    folder = ROOT / "docs" / "results"
+    extra = [p for p in folder.glob("*.md") if p not in wanted] if folder.is_dir() else []
+    for path, text in wanted.items():
+        if not path.is_file() or path.read_text() != text:
+            stale.append(path)
+            if not check:
+                path.parent.mkdir(parents=True, exist_ok=True)
+                path.write_text(text)
+    stale += extra
+    if not check:
+        for p in extra:
+            p.unlink()
+        for image, results in PICTURES.items():
+            _, curves, _ = load(RESULTS / results)
+            data = json.loads((RESULTS / results).read_text())
+            picture(curves, ROOT / "docs" / "images" / image,
+                    f"{device_name(data)}: bench/results/{results}")
+    return stale
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("results", type=Path)
+    ap.add_argument("results", type=Path, nargs="?")
     ap.add_argument("--md", type=Path, help="write the table here (default: print it)")
     ap.add_argument("--png", type=Path, help="write the accuracy-versus-time picture here")
+    ap.add_argument("--docs", action="store_true", help="regenerate the documentation's pages")
+    ap.add_argument("--check", action="store_true", help="with --docs: fail if any is stale")
     a = ap.parse_args(argv)
+    if a.docs:
+        stale = docs(check=a.check)
+        for p in stale:
+            print(f"{'stale' if a.check else 'wrote'}: {p.relative_to(ROOT)}", file=sys.stderr)
+        return 1 if a.check and stale else 0
+    if a.results is None:
+        ap.error("give a results file, or --docs")
     data, curves, peers = load(a.results)
     text = table(data, curves, peers)
     if a.md:
@@ -175,7 +404,7 @@ def main(argv=None) -> int:
     else:
         print(text)
     if a.png:
-        picture(curves, a.png)
+        picture(curves, a.png, f"{device_name(data)}: {a.results.name}")
     return 0
 
 

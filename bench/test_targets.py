@@ -1,4 +1,4 @@
-"""The issue's targets as benchmarks: the full frame (Phong, 8 lights, two of them casting
+"""The performance targets as benchmarks: the full frame (Phong, 8 lights, two of them casting
 shadows with 8x8 PCF, 16-sample motion blur) from scenes/motion.toml with six more point
 lights, at 640x360 and 3840x2160 (the GPU target: under 5 ms), 8-bit image read back: into a
 new numpy array each frame ("new"), or into one page-locked array from Renderer.host_array()

@@ -105,7 +105,7 @@ def hit_plane_y(eye, dirs, y0):
 
 
 def phong(P, N, eye, mat, lights, ambient, model="phong"):
-    """The lighting equation of the issue at world points P with unit normals N, (..., 3)."""
+    """The Phong lighting equation at world points P with unit normals N, (..., 3)."""
     V = np.asarray(eye, float) - P
     V /= np.maximum(np.linalg.norm(V, axis=-1, keepdims=True), 1e-30)
     c = np.asarray(mat["emission"], float) + np.asarray(mat["ambient"]) * np.asarray(ambient)
