@@ -68,3 +68,33 @@ def _fuse_direct(plan: list[Pass], defines: dict, lit: str, st) -> list[Pass]:
     fused = {"gbuffer", "shade", "resolve"}
     keep = [p for p in plan if p.name not in fused]
     return keep + [shade_visible_pass(defines, lit, st.srgb, shading_layout)]
+
+
+def diagram(plan: list[Pass]) -> str:
+    """The plan as a Mermaid flowchart: a node per pass (its kernel file), an edge per
+    resource from the pass that last wrote it to each pass that reads it."""
+    ids = {p.name: f"p{i}" for i, p in enumerate(plan)}
+    lines = ["flowchart TD"]
+    inputs = sorted({r for p in plan for r in p.reads if r in INPUTS})
+    if inputs:
+        lines.append(f'  in(["meshes: {", ".join(inputs)}"])')
+    for p in plan:
+        lines.append(f'  {ids[p.name]}["{p.name}<br/><small>{p.kernel}</small>"]')
+    writer: dict[str, str] = dict.fromkeys(INPUTS, "in")
+    for p in plan:
+        edges: dict[str, list[str]] = {}
+        for r in p.reads:
+            if r in writer:
+                edges.setdefault(writer[r], []).append(r)
+        for src, names in edges.items():
+            lines.append(f'  {src} -->|"{", ".join(names)}"| {ids[p.name]}')
+        for r in p.writes:
+            writer[r] = ids[p.name]
+    return "\n".join(lines)
+
+
+def describe(plan: list[Pass]) -> str:
+    """The plan as --explain prints it, without the times."""
+    return "\n".join(str(p).split(" ms  ", 1)[-1].join((f"{p.name:<10} ", ""))
+                     for p in plan)
+

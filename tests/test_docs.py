@@ -7,6 +7,7 @@ from pathlib import Path
 import pytest
 
 from clshade import excerpts
+from clshade.apps import docs
 from clshade.apps.figures import FIGURES
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -18,6 +19,14 @@ TUTORIALS = ["pipeline.md", "phong.md", "shadows.md", "motion-blur.md"]
 def test_excerpts_match_their_sources(page):
     _, stale = excerpts.refresh(page.read_text())
     assert not stale, f"stale excerpts (python -m clshade.excerpts {page.name}): {stale}"
+
+
+def test_the_pipeline_page_opens_with_the_plan_run():
+    text = (ROOT / "docs" / "pipeline.md").read_text()
+    _, stale = docs.refresh(text)
+    assert "<!-- plan: scenes/motion.toml -->" in text
+    assert not stale, f"stale plan blocks (python -m clshade.apps.docs docs/pipeline.md): {stale}"
+    assert "```mermaid" in text and "shadow[0]" in text and "blur" in text
 
 
 def test_a_changed_source_is_caught():
