@@ -49,7 +49,7 @@ class Encoder:
 
     def local(self, n: int):
         """The local size for a launch over ``n`` items (the profile's work group)."""
-        return self.profile.local(n, self.gpu.device.max_work_group_size)
+        return self.profile.local(n, self.gpu.max_work_group_size)
 
     @contextlib.contextmanager
     def host(self):

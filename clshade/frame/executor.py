@@ -155,7 +155,10 @@ class Executor:
         fc, outputs = job.fc, job.spec.outputs
         lin = self._linear(fc) if "linear" in outputs else None
         gbuf = self._gbuffer(fc) if outputs & {"gbuffer", "velocity"} else None
-        self.gpu.queue.finish()
+        if job.image_event is None:  # a frame waited for: everything it queued is done
+            self.gpu.queue.finish()
+        # (a frame queued ahead is not: the next frame may be on the queue already, and its
+        # image's event follows every kernel of this frame on the in-order queue)
         fc.time_passes(job.plan)
         extra = {k: read(fc) for k, read in self.readers.items() if k in outputs}
         self.stages = job.plan

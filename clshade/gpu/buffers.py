@@ -29,9 +29,9 @@ class BufferPool:
         buf = self._buffers.get(name)
         if buf is not None and buf.size >= nbytes:
             return buf
-        cl, device = self.gpu.cl, self.gpu.device
-        if nbytes > device.max_mem_alloc_size:
-            limit = device.max_mem_alloc_size / 2**20
+        cl = self.gpu.cl
+        if nbytes > self.gpu.max_mem_alloc_size:
+            limit = self.gpu.max_mem_alloc_size / 2**20
             raise DeviceError(f"buffer '{name}' needs {nbytes / 2**20:.0f} MiB, more than the "
                               f"device's largest allocation ({limit:.0f} MiB); "
                               "render smaller or with less supersampling")

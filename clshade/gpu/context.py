@@ -27,6 +27,11 @@ class GpuContext:
         except cl.Error as exc:
             raise DeviceError(f"cannot open {self.entry.label}: {exc}") from None
         self.programs = ProgramCache(self.ctx)
+        # the device's limits, read once (each query is a driver call)
+        d = self.device
+        self.max_work_group_size = d.max_work_group_size
+        self.max_mem_alloc_size = d.max_mem_alloc_size
+        self.mem_base_addr_align = d.mem_base_addr_align
         self._kernels: dict = {}
         self._read_queue = None
 

@@ -123,7 +123,7 @@ class AtlasViews:
         pool.on_release.append(self._released)
 
     def get(self, fc, atlas, off: int, npix: int):
-        if not fc.profile.atlas_views or (4 * off * 8) % self.gpu.device.mem_base_addr_align:
+        if not fc.profile.atlas_views or (4 * off * 8) % self.gpu.mem_base_addr_align:
             return None
         if self._atlas is not atlas:  # a new atlas: the old views go
             self.drop()
