@@ -20,6 +20,7 @@ class Encoder:
     def __init__(self, gpu, pool, profile) -> None:
         self.gpu, self.pool, self.profile = gpu, pool, profile
         self.current = ""
+        self._events: list = []
         self.events: dict[str, list] = {}
         self.host_ms: dict[str, float] = {}
         #: (pass, kernel file, entry point, defines or None) of every launch, in order
@@ -29,22 +30,25 @@ class Encoder:
 
     def begin(self, name: str) -> None:
         self.current = name
-        self.events.setdefault(name, [])
+        self._events = self.events.setdefault(name, [])
         self.host_ms.setdefault(name, 0.0)
 
     def launch(self, file: str, entry: str, global_size, local_size, *args,
                defines: dict | None = None, inserts: dict | None = None, wait_for=None):
         """Queue kernel ``entry`` of kernels/``file``; its event is the current pass's."""
         k = self.gpu.kernel(file, entry, defines, inserts)
-        ev = k(self.gpu.queue, global_size, local_size, *args, wait_for=wait_for)
-        self.events[self.current].append(ev)
+        if wait_for is None:  # (a launch is on the host's critical path: no keyword to pass)
+            ev = k(self.gpu.queue, global_size, local_size, *args)
+        else:
+            ev = k(self.gpu.queue, global_size, local_size, *args, wait_for=wait_for)
+        self._events.append(ev)
         self.log.append((self.current, file, entry, defines))
         return ev
 
     def copy(self, dst, src, byte_count: int):
         """A device-side copy, charged to the current pass."""
         ev = self.gpu.cl.enqueue_copy(self.gpu.queue, dst, src, byte_count=byte_count)
-        self.events[self.current].append(ev)
+        self._events.append(ev)
         return ev
 
     def local(self, n: int):
@@ -108,7 +112,9 @@ class FrameContext(Encoder):
     def buf(self, name: str, nbytes: int = 0):
         """The frame buffer ``name`` (at least ``nbytes``); the current pass must have
         declared it in its reads, writes or uploads."""
-        self.check(name)
+        p = self._pass
+        if (p is not None and name not in p.declared) or name not in RESOURCES:
+            self.check(name)  # raises, saying which
         return self.pool.get(name, nbytes)
 
     def stage(self, name: str, array: np.ndarray):

@@ -49,7 +49,7 @@ class GpuContext:
         set from the source, so a launch packs its scalars directly."""
         key = (name, entry, tuple(sorted(defines.items())) if defines else (),
                fingerprint(inserts) if inserts else ())
-        k = self._kernels.get(key)
+        k = self._kernels.get(key)  # (a frame fetches ~50 kernels: this is all it costs)
         if k is None:
             k = self.cl.Kernel(self.programs.get(name, defines, inserts), entry)
             dtypes = scalar_arg_dtypes((kernel_dir() / name).read_text(), entry)

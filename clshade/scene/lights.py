@@ -7,10 +7,19 @@ def _nonzero(c) -> bool:
     return any(x > 0.0 for x in c)
 
 
+def emits(light) -> bool:
+    """Whether a light can contribute anything (all-zero colours: it is skipped).  Lights are
+    frozen, so the answer is kept on the light."""
+    e = light.__dict__.get("_emits")
+    if e is None:
+        e = _nonzero(light.ambient) or _nonzero(light.diffuse) or _nonzero(light.specular)
+        object.__setattr__(light, "_emits", e)
+    return e
+
+
 def active_lights(scene) -> list:
-    """Lights that can contribute anything (a light with all-zero colours is skipped)."""
-    return [lt for lt in scene.lights
-            if _nonzero(lt.ambient) or _nonzero(lt.diffuse) or _nonzero(lt.specular)]
+    """Lights that can contribute anything, in the scene's order."""
+    return [lt for lt in scene.lights if emits(lt)]
 
 
 def shadow_lights(scene) -> list[int]:
