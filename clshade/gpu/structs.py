@@ -91,7 +91,7 @@ def shadow_size_term(light) -> float:
 
 
 def pack_shadow_faces(face_lists, inv_view: np.ndarray):
-    """ShadowFace[] for lists of shadow-map faces (clshade.shadows.ShadowFace, one list per
+    """ShadowFace[] for lists of shadow-map faces (clshade.shadows.frusta.ShadowFace, one list per
     shadow-casting light, in order), the atlas laid out face after face.  Returns the records
     and, per list, (first record, record count, first texel)."""
     flat, spans, offset = [], [], 0

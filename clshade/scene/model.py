@@ -56,7 +56,7 @@ class RenderSettings:
     srgb            encode the output with the sRGB transfer function (default: linear values)
     cull            none | back | front; faces are two-sided (lit on the side seen) when none
     shadow_filter   hard | pcf4 | pcf16 | pcf64 | pcf:K | bilinear | bilinear:K | disk:N |
-                    pcss | pcss:N  (see clshade.shadows.ShadowFilter)
+                    pcss | pcss:N  (see clshade.shadows.filters.ShadowFilter)
     shadow_map_size default shadow-map resolution of every shadow-casting light: an
                     integer (square) or "WxH"; 4 .. 8192 per axis
     shadow_radius   radius of the disk filter, in shadow-map texels
