@@ -39,6 +39,16 @@ def pytest_benchmark_update_machine_info(config, machine_info):
     machine_info["quick"] = bool(config.getoption("--quick"))
 
 
+def pytest_benchmark_update_commit_info(config, commit_info):
+    """A copy of the tree whose .git is not the code's own (a GPU machine is sent the working
+    tree) names the commit it runs in CLSHADE_COMMIT (and CLSHADE_DIRTY=1 if it has changes
+    beyond it)."""
+    cid = os.environ.get("CLSHADE_COMMIT")
+    if cid:
+        commit_info.update(id=cid, dirty=os.environ.get("CLSHADE_DIRTY") == "1",
+                           time=os.environ.get("CLSHADE_COMMIT_TIME", commit_info.get("time")))
+
+
 @pytest.fixture(scope="session")
 def renderer():
     import clshade
