@@ -59,4 +59,6 @@ def renderer():
 def pytest_benchmark_update_json(config, benchmarks, output_json):
     import sys
 
-    output_json["command"] = " ".join(["pytest", *sys.argv[1:]])
+    env = [f"{k}={os.environ[k]}" for k in ("CLSHADE_DEVICE", "CLSHADE_PYRENDER_PYTHON")
+           if os.environ.get(k)]  # what the run depends on besides its arguments
+    output_json["command"] = " ".join([*env, "pytest", *sys.argv[1:]])
