@@ -27,10 +27,10 @@ from .scene import (
     sphere,
     torus,
 )
-
-__version__ = "0.2.0"
+from .version import __version__
 
 __all__ = [
+    "__version__",
     "Camera", "ClshadeError", "DeviceError", "Frame", "GBuffer", "KernelBuildError", "Keyframe",
     "Light", "Material", "Motion", "Mesh", "Object", "PendingFrame", "RenderSettings",
     "Renderer", "Scene",

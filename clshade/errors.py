@@ -4,7 +4,10 @@ from __future__ import annotations
 
 
 class ClshadeError(Exception):
-    """Base class: an expected failure with a message fit to show a user as is."""
+    """Base class: an expected failure with a message fit to show a user as is.
+    ``exit_code``: the command line's exit status for it."""
+
+    exit_code = 2
 
 
 class SceneError(ClshadeError):
@@ -19,6 +22,13 @@ class SceneError(ClshadeError):
         """The same error with ``prefix`` (a file, a table) put in front of its key."""
         key = f"{prefix}.{self.key}" if self.key else prefix
         return SceneError(self.message, key)
+
+
+class OutputError(ClshadeError):
+    """A result could not be written (a read-only or full disk, a missing folder): nothing
+    was left behind, and nothing existing was touched."""
+
+    exit_code = 3
 
 
 class DeviceError(ClshadeError):

@@ -17,7 +17,7 @@ PKG = ROOT / "clshade"
 #: lowest first; a module may import its own layer (without a cycle) or any below
 LAYERS = [
     ("clshade.errors", "clshade.paths", "clshade.mathutil", "clshade.validate", "clshade.codes",
-     "clshade.excerpts"),
+     "clshade.excerpts", "clshade.version"),
     ("clshade.scene", "clshade.shadows.filters", "clshade.shadows.frusta", "clshade.motion.plan"),
     ("clshade.gpu",),
     ("clshade.raster",),

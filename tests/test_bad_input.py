@@ -47,7 +47,7 @@ CASES = [
     ("corrupt mesh file", GOOD.replace('mesh = "sphere"', 'mesh = "corrupt.glb"'),
      ["objects[0].mesh", "corrupt.glb"]),
     ("bad face index", GOOD.replace('mesh = "sphere"', 'mesh = "badface.obj"'),
-     ["objects[0].mesh", "badface.obj", "cannot read mesh"]),
+     ["objects[0].mesh", "badface.obj", "cannot read it as a mesh"]),
     ("NaN", GOOD.replace("position = [1.0, 3.0, 2.0]", "position = [nan, 3.0, 2.0]"),
      ["lights[0].position[0]", "finite"]),
     ("infinity", GOOD.replace("[0.0, 1.0, 4.0]", "[0.0, inf, 4.0]"),

@@ -127,7 +127,7 @@ def render_on_ray(scene_path: str | Path, frames, paths: dict[int, Path], fps: f
                     pending[submit(f)] = (f, attempt + 1)
                 else:
                     done += 1
-            bar.update(done, f"{done}/{len(todo)} frames on Ray")
+            bar.update(done, "frames on Ray")
         if todo:
             bar.close()
     finally:

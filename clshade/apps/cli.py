@@ -13,10 +13,23 @@ import sys
 import tempfile
 from pathlib import Path
 
-from ..errors import ClshadeError, SceneError
-from .output import Progress, frame_path, public, save_atomic, video_writer_module
+from ..errors import ClshadeError, OutputError, SceneError
+from .output import (
+    Progress,
+    frame_path,
+    public,
+    save_atomic,
+    temporary_beside,
+    video_writer_module,
+)
 
+#: exit statuses: 0 done; 1 a Ray run finished with frames missing; 2 bad input (a scene,
+#: mesh, shader or option, or a device that cannot do what was asked); 3 a result could not
+#: be written (the disk: read-only, full, gone); 70 clshade's own bug; 130 interrupted
 EXIT_BAD_INPUT = 2
+EXIT_OUTPUT = 3
+EXIT_INTERNAL = 70
+EXIT_INTERRUPTED = 130
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm")
 VIDEO_SUFFIXES = (".mp4",)
 
@@ -30,9 +43,11 @@ class _Parser(argparse.ArgumentParser):
 def _parser() -> argparse.ArgumentParser:
     from ..scene.animation import MOTION_BLUR_METHODS
     from ..scene.model import CULL_MODES, SHADING_MODES
+    from ..version import __version__
 
     p = _Parser(prog="clshade", description="A renderer written as OpenCL kernels.")
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    p.add_argument("--version", action="version", version=f"clshade {__version__}")
+    sub = p.add_subparsers(dest="command", parser_class=_Parser, metavar="COMMAND")
 
     r = sub.add_parser("render", help="render a scene file to an image")
     r.add_argument("scene", nargs="?", help="scene file (TOML); default: the demo scene")
@@ -142,6 +157,9 @@ def _render(args) -> int:
             raise SceneError(f"expected 1 .. {MAX_MOTION_SAMPLES} sub-frames, got "
                              f"{args.motion_blur_reference}", "--motion-blur-reference")
         motion_blur, method = args.motion_blur_reference, "reference"
+    for flag, value in (("--timings", args.timings), ("--ray-workers", args.ray_workers)):
+        if value is not None and args.ray is None:
+            raise SceneError("applies to Ray runs only: add --ray (and --frames A:B)", flag)
     scene_file = args.scene if args.scene else scene_dir() / "demo.toml"
     scene = load_scene(scene_file)
     args.scene_file = str(scene_file)
@@ -231,25 +249,27 @@ def _sequence(args, renderer, scene, render, frames: range, output: Path, video:
     if video:
         import numpy as np
 
-        fd, tmp = tempfile.mkstemp(prefix=f".{output.name}.", suffix=".mp4", dir=output.parent)
-        os.close(fd)
+        tmp = temporary_beside(output, ".mp4")
     bar = Progress(len(frames))
 
     def finish(k, f, pending):
         nonlocal writer
         image = pending.result()
         if video:
-            if writer is None:
-                h, w = image.shape[:2]
-                writer = video_writer_module().write_frames(
-                    tmp, (w, h), fps=fps, macro_block_size=1, quality=8)
-                writer.send(None)
-            writer.send(np.ascontiguousarray(image))
+            try:
+                if writer is None:
+                    h, w = image.shape[:2]
+                    writer = video_writer_module().write_frames(
+                        tmp, (w, h), fps=fps, macro_block_size=1, quality=8)
+                    writer.send(None)
+                writer.send(np.ascontiguousarray(image))
+            except (OSError, RuntimeError) as exc:  # ffmpeg gone: the disk, most likely
+                raise OutputError(f"cannot write {output}: {exc}".splitlines()[0]) from None
         else:
             save_atomic(image, frame_path(output, f))
         if args.explain and k == 1:
             _explain(renderer, pending)
-        bar.update(k, f"frame {f} ({k}/{len(frames)})")
+        bar.update(k, f"frame {f}")
 
     try:
         # frame k + 1 is queued before frame k is written: the device renders one while the
@@ -269,12 +289,16 @@ def _sequence(args, renderer, scene, render, frames: range, output: Path, video:
             finish(*queued)
         bar.close()
         if video:
-            writer.close()
-            writer = None
-            public(tmp)
-            os.replace(tmp, output)
+            try:
+                writer.close()
+                writer = None
+                public(tmp)
+                os.replace(tmp, output)
+            except (OSError, RuntimeError) as exc:
+                raise OutputError(f"cannot write {output}: {exc}".splitlines()[0]) from None
             tmp = None
     finally:
+        bar.close()  # the bar's line ends before any message that follows
         if writer is not None:
             writer.close()
         if tmp is not None:
@@ -351,13 +375,23 @@ def _bench(args) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = _parser().parse_args(argv)
+    parser = _parser()
+    args = parser.parse_args(argv)
+    if args.command is None:  # bare 'clshade': what it can do
+        parser.print_help()
+        return EXIT_BAD_INPUT
     try:
         if args.command == "info":
-            from ..gpu.device import describe
+            from ..errors import DeviceError
+            from ..gpu.device import describe, pick_device
 
+            try:  # the list is printed either way; the status says whether the choice works
+                pick_device(args.device)
+                status = 0
+            except DeviceError:
+                status = EXIT_BAD_INPUT
             print(describe(args.device))
-            return 0
+            return status
         if args.command == "figures":
             return _figures(args)
         if args.command == "bench":
@@ -365,10 +399,17 @@ def main(argv: list[str] | None = None) -> int:
         return _render(args)
     except ClshadeError as exc:
         sys.stderr.write(f"clshade: {exc}\n")
-        return EXIT_BAD_INPUT
+        return exc.exit_code
     except KeyboardInterrupt:
         sys.stderr.write("clshade: interrupted\n")
-        return 130
+        return EXIT_INTERRUPTED
+    except Exception:  # noqa: BLE001  (not the user's doing: clshade's own bug)
+        import traceback
+
+        traceback.print_exc()
+        sys.stderr.write("clshade: internal error: the traceback above is a bug in clshade, "
+                         "not in your input; please report it with the command that ran\n")
+        return EXIT_INTERNAL
 
 
 if __name__ == "__main__":

@@ -251,14 +251,14 @@ def make_figures(out: Path, size: tuple[int, int] = (480, 270), only: list[str] 
     scenes: dict[str, Scene] = {}
     written = []
     out.mkdir(parents=True, exist_ok=True)
-    bar = Progress(len(names), width=20, enabled=progress)
+    bar = Progress(len(names), unit="figure", enabled=progress)
     for i, name in enumerate(names, 1):
         fig = FIGURES[name]
-        bar.update(i, f"{i}/{len(names)} {name:<24}")
+        bar.update(i, name)
         if fig.sheet is not None:
             img = fig.sheet()
             if img is None:
-                print(f"\n{name}: skipped (needs a source checkout's bench/results)",
+                print(f"{name}: skipped (needs a source checkout's bench/results)",
                       file=sys.stderr)
                 continue
             path = out / f"{name}.png"

@@ -8,9 +8,10 @@ import os
 import re
 import sys
 import tempfile
+import time
 from pathlib import Path
 
-from ..errors import SceneError
+from ..errors import OutputError, SceneError
 
 
 def public(path) -> None:
@@ -26,16 +27,32 @@ def save_atomic(image, output: Path) -> None:
     from PIL import Image
 
     output = Path(output)
-    fd, tmp = tempfile.mkstemp(prefix=f".{output.name}.", suffix=output.suffix,
-                               dir=output.parent)
-    os.close(fd)
+    tmp = temporary_beside(output)
     try:
         public(tmp)
         Image.fromarray(image).save(tmp)
         os.replace(tmp, output)
+    except OSError as exc:
+        Path(tmp).unlink(missing_ok=True)
+        raise OutputError(f"cannot write {output}: {_reason(exc)}") from None
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def temporary_beside(output: Path, suffix: str | None = None) -> str:
+    """A new empty file next to ``output`` (its name hidden), to write and rename into place."""
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{output.name}.", dir=output.parent,
+                                   suffix=output.suffix if suffix is None else suffix)
+    except OSError as exc:
+        raise OutputError(f"cannot write {output}: {_reason(exc)}") from None
+    os.close(fd)
+    return tmp
+
+
+def _reason(exc: OSError) -> str:
+    return (exc.strerror or str(exc)).rstrip(".").lower() if exc.strerror else str(exc)
 
 
 def frame_path(output: Path, frame: int) -> Path:
@@ -65,18 +82,38 @@ def video_writer_module():
 
 
 class Progress:
-    """A progress bar on stderr: ``[#####    ] TEXT``, redrawn in place."""
+    """Progress of a long run on stderr: on a terminal a bar redrawn in place with the rate
+    and time left (tqdm); into a file or a pipe, plain lines (each tenth of the run and the
+    last), so logs hold no carriage returns.  ``close()`` ends the bar's line, so whatever is
+    printed next (an error, 'interrupted') starts a line of its own."""
 
-    def __init__(self, total: int, width: int = 24, enabled: bool = True) -> None:
-        self.total, self.width, self.enabled = max(total, 1), width, enabled
+    def __init__(self, total: int, unit: str = "frame", enabled: bool = True) -> None:
+        self.total, self.enabled, self._bar, self._shown = max(total, 1), enabled, None, -1
+        self._t0 = time.perf_counter()
+        if enabled and sys.stderr.isatty():
+            from tqdm import tqdm
+
+            self._bar = tqdm(total=self.total, unit=unit, file=sys.stderr, leave=True,
+                             dynamic_ncols=True)
 
     def update(self, done: int, text: str) -> None:
-        if self.enabled:
-            bar = "#" * (self.width * done // self.total)
-            sys.stderr.write(f"\r[{bar:<{self.width}}] {text}")
+        if not self.enabled:
+            return
+        if self._bar is not None:
+            self._bar.set_postfix_str(text, refresh=False)
+            self._bar.update(done - self._bar.n)
+            return
+        step = 10 * done // self.total
+        if step > self._shown or done == self.total:
+            self._shown = step
+            elapsed = time.perf_counter() - self._t0
+            left = elapsed / done * (self.total - done) if done else 0.0
+            sys.stderr.write(f"{text}: {done}/{self.total}, {elapsed:.1f} s, "
+                             f"about {left:.0f} s left\n")
             sys.stderr.flush()
 
     def close(self) -> None:
-        if self.enabled:
-            sys.stderr.write("\n")
-            sys.stderr.flush()
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
+        self.enabled = False

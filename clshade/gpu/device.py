@@ -2,7 +2,8 @@
 
 The default is PoCL's CPU device; ``--device`` or the CLSHADE_DEVICE environment variable picks
 another by index (``1``, or ``platform:device`` such as ``0:1``) or by a case-insensitive part
-of its platform or device name (``nvidia``, ``pthread``).
+of its platform or device name (``nvidia``, ``pthread``).  Without either, pyopencl's own
+PYOPENCL_CTX (``platform:device`` indices, or ``platform`` alone) is honoured.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ from dataclasses import dataclass
 from ..errors import DeviceError
 
 ENV_VAR = "CLSHADE_DEVICE"
+PYOPENCL_VAR = "PYOPENCL_CTX"
 INSTALL_HINT = ("install an OpenCL driver: Debian/Ubuntu 'apt install pocl-opencl-icd', "
                 "or 'pip install pocl-binary-distribution'")
 
@@ -69,6 +71,8 @@ def pick_device(spec: str | int | None = None) -> DeviceEntry:
     entries = enumerate_devices()
     if spec is None:
         spec = os.environ.get(ENV_VAR) or None
+    if spec is None and os.environ.get(PYOPENCL_VAR, "").strip():
+        return _pyopencl_ctx(entries, os.environ[PYOPENCL_VAR].strip())
     if spec is None:
         return _default(entries)
     s = str(spec).strip()
@@ -90,12 +94,28 @@ def pick_device(spec: str | int | None = None) -> DeviceEntry:
     raise DeviceError(f"device {s!r}: no OpenCL device matches (see 'clshade info')")
 
 
+def _pyopencl_ctx(entries: list[DeviceEntry], value: str) -> DeviceEntry:
+    """The device pyopencl's PYOPENCL_CTX names: 'P:D', 'P' (its first device) or 'P:'."""
+    pi, _, di = value.partition(":")
+    if pi.isdigit() and (di.isdigit() or not di):
+        for e in entries:
+            if e.platform_index == int(pi) and e.device_index == int(di or 0):
+                return e
+    raise DeviceError(f"${PYOPENCL_VAR}={value!r}: no such OpenCL platform:device "
+                      "(see 'clshade info')")
+
+
 def describe(spec: str | None = None) -> str:
-    """What ``clshade info`` prints: every device, what matters about it, and the choice."""
+    """What ``clshade info`` prints: every device, what matters about it, and the choice
+    (or, where ``spec`` or the environment names no device, why not: the list is still
+    printed)."""
     import pyopencl as cl
 
     entries = enumerate_devices()
-    chosen = pick_device(spec)
+    try:
+        chosen = pick_device(spec)
+    except DeviceError as exc:
+        chosen, problem = None, str(exc)
     lines = []
     last_platform = None
     for e in entries:
@@ -104,7 +124,7 @@ def describe(spec: str | None = None) -> str:
             lines.append(f"platform {e.platform_index}: {p.name.strip()} ({p.version.strip()})")
             last_platform = e.platform_index
         d = e.device
-        mark = "  <- clshade uses this" if e.index == chosen.index else ""
+        mark = "  <- clshade uses this" if chosen and e.index == chosen.index else ""
         lines.append(f"  device {e.index} ({e.platform_index}:{e.device_index}): "
                      f"{d.name.strip()} [{cl.device_type.to_string(d.type)}]{mark}")
         fp64 = "yes" if d.double_fp_config else "no"
@@ -115,6 +135,10 @@ def describe(spec: str | None = None) -> str:
                      f"{d.max_mem_alloc_size / 2**30:.1f} GiB, local memory "
                      f"{d.local_mem_size // 1024} KiB, fp64 {fp64}")
         lines.append(f"    {d.version.strip()}, driver {d.driver_version.strip()}")
-    src = "--device" if spec else (f"${ENV_VAR}" if os.environ.get(ENV_VAR) else "default")
+    if chosen is None:
+        lines.append(f"clshade cannot choose: {problem}")
+        return "\n".join(lines)
+    src = ("--device" if spec else f"${ENV_VAR}" if os.environ.get(ENV_VAR)
+           else f"${PYOPENCL_VAR}" if os.environ.get(PYOPENCL_VAR, "").strip() else "default")
     lines.append(f"clshade uses device {chosen.index}: {chosen.label} ({src})")
     return "\n".join(lines)

@@ -7,6 +7,7 @@ from dataclasses import fields
 from pathlib import Path
 
 from ..errors import SceneError
+from ..paths import scene_dir
 from .meshes import PRIMITIVES, Mesh, load_mesh, primitive
 from .model import Camera, Light, Material, Object, RenderSettings, Scene
 
@@ -103,13 +104,31 @@ def scene_from_dict(data: dict, base: Path = Path("."), source: str = "<scene>")
         raise SceneError(exc.message, f"{source}: {exc.key}" if exc.key else source) from None
 
 
+def bundled_scenes() -> list[str]:
+    """The scenes that ship with clshade, by name (``demo``, ``motion``, ...)."""
+    return sorted(p.stem for p in scene_dir().glob("*.toml"))
+
+
+def _scene_path(path: str | Path) -> Path:
+    """``path`` itself, or where it does not exist and names a bundled scene (``"demo"``,
+    ``"motion.toml"``), that scene's file."""
+    p = Path(path)
+    if not p.exists() and p.parent == Path(".") and p.stem in bundled_scenes() \
+            and p.suffix in ("", ".toml"):
+        return scene_dir() / f"{p.stem}.toml"
+    return p
+
+
 def load_scene(path: str | Path) -> Scene:
-    """Read a scene file (TOML).  Raises SceneError naming the file and key on bad input."""
-    path = Path(path)
+    """Read a scene file (TOML), or a bundled scene by name (``load_scene("demo")``; see
+    bundled_scenes()).  Raises SceneError naming the file and key on bad input."""
+    path = _scene_path(path)
+    if path.is_dir():
+        raise SceneError(f"{path} is a folder, not a scene file")
     if not path.is_file():
         raise SceneError(f"no such scene file: {path}")
-    try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    try:  # (a byte-order mark, as some editors write, is not TOML's but is harmless)
+        data = tomllib.loads(path.read_text(encoding="utf-8-sig"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise SceneError(f"{path}: not valid TOML: {exc}") from None
     return scene_from_dict(data, path.parent, str(path))

@@ -204,18 +204,32 @@ def load_mesh(path: str | Path) -> Mesh:
 
     A multi-part file (glTF scene, OBJ with groups) is flattened with its node transforms.
     """
+    import warnings
+
     import trimesh
 
     path = Path(path)
+    if path.is_dir():
+        raise SceneError(f"{path} is a folder, not a mesh file")
     if not path.is_file():
-        raise SceneError(f"no such mesh file: {path}")
+        raise SceneError(f"no such mesh file: {path}" + _primitive_hint(path))
     if path.suffix.lower() not in MESH_SUFFIXES:
         raise SceneError(f"{path}: unsupported mesh format {path.suffix!r} "
                          f"(expected {', '.join(MESH_SUFFIXES)})")
-    try:
-        loaded = trimesh.load(str(path), process=False)
+    kind = _not_a_mesh(path)
+    if kind:
+        raise SceneError(f"{path}: {kind}, not a mesh")
+    what = (f"cannot read it as a mesh ({path.suffix[1:].upper()}): truncated, or another kind "
+            "of file")
+    try:  # numpy's warnings on NaN or huge vertices: the check below says it in one line
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore")
+            loaded = trimesh.load(str(path), process=False)
+    except ImportError:  # a reader trimesh could not load for what it took the file to be
+        raise SceneError(f"{path}: {what}") from None
     except Exception as exc:  # trimesh raises many kinds on corrupt files
-        raise SceneError(f"{path}: cannot read mesh: {exc}".splitlines()[0]) from None
+        detail = (str(exc).splitlines() or [type(exc).__name__])[0]
+        raise SceneError(f"{path}: {what} ({detail})") from None
     if isinstance(loaded, trimesh.Trimesh):
         parts = [(loaded, np.eye(4))]
     elif isinstance(loaded, trimesh.Scene):
@@ -228,7 +242,22 @@ def load_mesh(path: str | Path) -> Mesh:
     else:
         parts = []
     if not parts:
-        raise SceneError(f"{path}: the file holds no triangle mesh")
+        raise SceneError(f"{path}: no triangles in it: {what}")
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore")
+        ps, ns, fs = _merge_parts(parts)
+    try:
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore")
+            return Mesh(np.concatenate(ps), np.concatenate(ns), np.concatenate(fs), path.name)
+    except SceneError as exc:
+        raise SceneError(f"{path}: {exc}") from None
+
+
+def _merge_parts(parts):
+    """Positions, normals and faces of each (trimesh, transform) part, in world units."""
+    import trimesh
+
     ps, ns, fs, base = [], [], [], 0
     for m, xf in parts:
         p = np.asarray(m.vertices, dtype=np.float64)
@@ -247,7 +276,33 @@ def load_mesh(path: str | Path) -> Mesh:
         ns.append(n)
         fs.append(f + base)
         base += len(p)
+    return ps, ns, fs
+
+
+_MAGIC = [(b"\x89PNG", "a PNG image"), (b"\xff\xd8\xff", "a JPEG image"), (b"GIF8", "a GIF image"),
+          (b"%PDF", "a PDF document"), (b"PK\x03\x04", "a ZIP archive"),
+          (b"\x7fELF", "a program")]
+
+
+def _not_a_mesh(path: Path) -> str | None:
+    """What a file is, where its first bytes say it is a common kind of non-mesh file."""
     try:
-        return Mesh(np.concatenate(ps), np.concatenate(ns), np.concatenate(fs), path.name)
-    except SceneError as exc:
-        raise SceneError(f"{path}: {exc}") from None
+        with open(path, "rb") as f:
+            head = f.read(8)
+    except OSError as exc:
+        raise SceneError(f"{path}: cannot read: {exc.strerror}") from None
+    if not head:
+        return "an empty file"
+    return next((what for magic, what in _MAGIC if head.startswith(magic)), None)
+
+
+def _primitive_hint(path: Path) -> str:
+    """For a missing file that looks like a misspelt primitive: the closest built-in name."""
+    import difflib
+
+    name = path.name
+    if path.suffix:
+        return ""
+    close = difflib.get_close_matches(name.lower(), list(PRIMITIVES), n=1, cutoff=0.6)
+    hint = f"; did you mean the primitive {close[0]!r}?" if close else ""
+    return f" (and no built-in primitive of that name{hint} Primitives: {', '.join(PRIMITIVES)})"

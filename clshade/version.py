@@ -1,0 +1,3 @@
+"""clshade's version (the package's, as pyproject.toml gives it)."""
+
+__version__ = "0.2.0"

@@ -1,0 +1,196 @@
+"""Failures a user meets beyond a bad scene value: the disk refusing the output, files that
+are not what they say, flags that would do nothing, first contact with the command line.
+Each ends in one line on stderr, a documented exit status, no traceback, no partial file and
+nothing existing overwritten."""
+
+import errno
+import os
+
+import numpy as np
+import pytest
+import trimesh
+from PIL import Image
+
+import clshade
+from clshade.apps.cli import main
+
+SCENE = """
+[render]
+width = 32
+height = 18
+[[lights]]
+type = "point"
+position = [1.0, 3.0, 2.0]
+[[objects]]
+mesh = {mesh!r}
+"""
+
+
+def run(capsys, *args):
+    code = main([str(a) for a in args])
+    cap = capsys.readouterr()
+    return code, cap.out, cap.err
+
+
+def one_line(err: str) -> str:
+    lines = [ln for ln in err.strip().splitlines() if ln.strip()]
+    assert len(lines) == 1 and "Traceback" not in err, err
+    return lines[0]
+
+
+def scene_with(tmp_path, mesh: str):
+    p = tmp_path / "scene.toml"
+    p.write_text(SCENE.format(mesh=str(mesh)))
+    return p
+
+
+# ------------------------------------------------------------------ the disk
+
+def test_a_folder_that_refuses_files(tmp_path, capsys, monkeypatch):
+    """A read-only folder (made so for the process, as root may write anywhere): exit 3."""
+    import tempfile
+
+    def refuse(*a, **k):
+        raise PermissionError(errno.EACCES, "Permission denied")
+
+    monkeypatch.setattr(tempfile, "mkstemp", refuse)
+    out = tmp_path / "out.png"
+    code, _, err = run(capsys, "render", "demo", "--size", "32x18", "-o", out)
+    assert code == 3
+    assert "cannot write" in one_line(err) and "permission denied" in err and str(out) in err
+    assert not out.exists()
+
+
+def test_a_full_disk_leaves_the_existing_image_and_no_temporary(tmp_path, capsys, monkeypatch):
+    out = tmp_path / "out.png"
+    out.write_bytes(b"the picture from before")
+
+    def full(self, *a, **k):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(Image.Image, "save", full)
+    code, _, err = run(capsys, "render", "demo", "--size", "32x18", "-o", out)
+    assert code == 3 and "no space left on device" in one_line(err)
+    assert out.read_bytes() == b"the picture from before"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.png"]
+
+
+def test_a_disk_that_fills_during_a_sequence_keeps_the_frames_written(tmp_path, capsys,
+                                                                    monkeypatch):
+    saves = []
+    real = Image.Image.save
+
+    def fills(self, fp, *a, **k):
+        saves.append(fp)
+        if len(saves) > 2:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(self, fp, *a, **k)
+
+    monkeypatch.setattr(Image.Image, "save", fills)
+    code, _, err = run(capsys, "render", "motion", "--size", "32x18", "--frames", "0:4",
+                       "-o", tmp_path / "f.png")
+    assert code == 3 and "Traceback" not in err
+    assert err.strip().splitlines()[-1].startswith("clshade: cannot write")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["f_0000.png", "f_0001.png"]
+
+
+# ------------------------------------------------------------------ files that are not meshes
+
+def _bad_meshes(tmp_path):
+    box = tmp_path / "box.stl"
+    trimesh.creation.box().export(box)
+    (tmp_path / "cut.stl").write_bytes(box.read_bytes()[:300])
+    Image.new("RGB", (4, 4)).save(tmp_path / "photo.png")
+    (tmp_path / "photo.png").rename(tmp_path / "photo.obj")
+    (tmp_path / "folder.obj").mkdir()
+    (tmp_path / "nan.obj").write_text("v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n")
+    (tmp_path / "huge.obj").write_text("v 0 0 0\nv 1 0 1e39\nv 0 1 0\nf 1 2 3\n")
+    (tmp_path / "empty.ply").write_bytes(b"")
+    return {"cut.stl": "truncated", "photo.obj": "a PNG image", "folder.obj": "folder",
+            "nan.obj": "NaN or infinity", "huge.obj": "NaN or infinity",
+            "empty.ply": "an empty file", "sphre": "did you mean the primitive 'sphere'"}
+
+
+def test_mesh_files_that_are_not_what_they_say(tmp_path, capsys):
+    for name, words in _bad_meshes(tmp_path).items():
+        code, _, err = run(capsys, "render", scene_with(tmp_path, name), "-o",
+                           tmp_path / "o.png")
+        line = one_line(err)  # no numpy warnings either
+        assert code == 2 and words in line and name in line, line
+    assert not (tmp_path / "o.png").exists()
+
+
+def test_a_folder_given_as_the_scene(tmp_path, capsys):
+    code, _, err = run(capsys, "render", tmp_path, "-o", tmp_path / "o.png")
+    assert code == 2 and "is a folder, not a scene file" in one_line(err)
+
+
+# ------------------------------------------------------------------ flags and first contact
+
+@pytest.mark.parametrize("flag,value", [("--timings", "t.json"), ("--ray-workers", "2")])
+def test_ray_flags_without_ray(tmp_path, capsys, flag, value):
+    code, _, err = run(capsys, "render", "demo", flag, value, "-o", tmp_path / "o.png")
+    assert code == 2 and flag in one_line(err) and "--ray" in err
+    assert not (tmp_path / "o.png").exists()
+
+
+def test_version_and_a_bare_command(capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["--version"])
+    assert e.value.code == 0 and capsys.readouterr().out.strip() == f"clshade {clshade.__version__}"
+    code, out, _ = run(capsys)
+    assert code == 2 and "render" in out and "figures" in out and "info" in out
+
+
+def test_info_lists_the_devices_when_the_choice_names_none(capsys, monkeypatch):
+    monkeypatch.setenv("CLSHADE_DEVICE", "no-such-device")
+    code, out, _ = run(capsys, "info")
+    assert code == 2 and "device 0" in out and "cannot choose" in out and "no-such-device" in out
+
+
+def test_pyopencl_ctx_is_honoured(monkeypatch):
+    from clshade.gpu.device import enumerate_devices, pick_device
+
+    monkeypatch.delenv("CLSHADE_DEVICE", raising=False)
+    last = enumerate_devices()[-1]
+    monkeypatch.setenv("PYOPENCL_CTX", f"{last.platform_index}:{last.device_index}")
+    assert pick_device().index == last.index
+    monkeypatch.setenv("PYOPENCL_CTX", "99:0")
+    with pytest.raises(clshade.DeviceError, match="PYOPENCL_CTX"):
+        pick_device()
+
+
+def test_a_scene_with_a_byte_order_mark(tmp_path, renderer):
+    p = tmp_path / "bom.toml"
+    p.write_bytes(b"\xef\xbb\xbf" + SCENE.format(mesh="sphere").encode())
+    assert renderer.render(clshade.load_scene(p)).max() > 0
+
+
+def test_bundled_scenes_by_name(tmp_path, monkeypatch):
+    from clshade.scene.loader import bundled_scenes
+
+    monkeypatch.chdir(tmp_path)  # anywhere: not only from the repository's root
+    assert {"demo", "motion", "shadows"} <= set(bundled_scenes())
+    assert clshade.load_scene("demo").lights == clshade.load_scene("demo.toml").lights
+    with pytest.raises(clshade.SceneError, match="no such scene file"):
+        clshade.load_scene("dmeo")
+
+
+def test_a_bug_in_clshade_asks_for_a_report(tmp_path, capsys, monkeypatch):
+    from clshade.renderer import Renderer
+
+    def broken(self, *a, **k):
+        raise ZeroDivisionError("a bug")
+
+    monkeypatch.setattr(Renderer, "render_frame", broken)
+    code, _, err = run(capsys, "render", "demo", "-o", tmp_path / "o.png")
+    assert code == 70 and "Traceback" in err and "please report it" in err.splitlines()[-1]
+
+
+def test_progress_in_a_log_is_plain_lines(tmp_path, capsys):
+    code, _, err = run(capsys, "render", "motion", "--size", "32x18", "--frames", "0:2",
+                       "-o", tmp_path / "f.png")
+    assert code == 0 and "\r" not in err
+    assert err.strip().splitlines()[-1].startswith("frame 2: 3/3")
+    assert all(os.path.exists(tmp_path / f"f_000{i}.png") for i in range(3))
+    assert np.asarray(Image.open(tmp_path / "f_0002.png")).std() > 0
