@@ -10,6 +10,8 @@ atlas's views; builds each frame's plan (pipeline.build_plan) and hands it to th
 from __future__ import annotations
 
 import dataclasses
+import difflib
+from typing import TypedDict, Unpack
 
 import numpy as np
 
@@ -32,6 +34,43 @@ from .shadows.maps import ShadowMap, read_shadow_maps
 from .shadows.passes import AtlasViews
 
 __all__ = ["Frame", "GBuffer", "PendingFrame", "Renderer", "ShadowMap"]
+
+class RenderOverrides(TypedDict, total=False):
+    """What a render call may override of a scene's [render] settings (RenderSettings's
+    fields, documented there); None leaves a setting as the scene has it."""
+
+    width: int | None
+    height: int | None
+    background: tuple[float, float, float] | None
+    shading: str | None
+    supersample: int | None
+    srgb: bool | None
+    cull: str | None
+    shadow_filter: str | None
+    shadow_map_size: tuple[int, int] | int | str | None
+    shadow_radius: float | None
+    time: float | None
+    motion_blur: int | None
+    shutter: float | None
+    fps: float | None
+    motion_blur_method: str | None
+    pixel_shader: str | None
+    vertex_shader: str | None
+
+
+OVERRIDES = tuple(RenderOverrides.__annotations__)
+assert set(OVERRIDES) == {f.name for f in dataclasses.fields(RenderSettings)}
+
+
+def check_overrides(overrides: dict) -> None:
+    """A TypeError naming the unknown keyword, its closest valid name and the list."""
+    for key in overrides:
+        if key not in OVERRIDES:
+            close = difflib.get_close_matches(key, OVERRIDES, n=1)
+            hint = f" (did you mean {close[0]!r}?)" if close else ""
+            raise TypeError(f"unknown render setting {key!r}{hint}; the settings are "
+                            f"{', '.join(OVERRIDES)}")
+
 
 #: the knobs a renderer exposes as attributes (each a field of its DeviceProfile)
 _KNOBS = ("work_group", "tile_size", "shadow_tile_size", "device_scan", "device_counts",
@@ -100,8 +139,9 @@ class Renderer:
 
     # ------------------------------------------------------------------ settings and plan
 
-    def settings(self, scene: Scene, **overrides) -> RenderSettings:
+    def settings(self, scene: Scene, **overrides: Unpack[RenderOverrides]) -> RenderSettings:
         """The scene's [render] settings with this renderer's size and ``overrides`` applied."""
+        check_overrides(overrides)
         changes = {k: v for k, v in overrides.items() if v is not None}
         if self.width is not None and "width" not in changes:
             changes["width"] = self.width
@@ -109,7 +149,8 @@ class Renderer:
             changes["height"] = self.height
         return dataclasses.replace(scene.render, **changes)
 
-    def plan(self, scene: Scene, outputs=("image",), **overrides) -> list[Pass]:
+    def plan(self, scene: Scene, outputs=("image",),
+             **overrides: Unpack[RenderOverrides]) -> list[Pass]:
         """The passes render() would run for ``scene`` (for ``outputs``: 'image', 'linear',
         'gbuffer', 'velocity', 'shadow_maps'), in order, without running them."""
         st = self.settings(scene, **overrides)
@@ -117,7 +158,8 @@ class Renderer:
 
     # ------------------------------------------------------------------ rendering
 
-    def render(self, scene: Scene, out: np.ndarray | None = None, **overrides) -> np.ndarray:
+    def render(self, scene: Scene, out: np.ndarray | None = None,
+               **overrides: Unpack[RenderOverrides]) -> np.ndarray:
         """The image as (H, W, 3) uint8.  Overrides: any [render] setting (width, height,
         shading, supersample, srgb, background, cull, shadow_*, time, motion_blur, shutter,
         fps, motion_blur_method).
@@ -128,7 +170,7 @@ class Renderer:
         return self.render_frame(scene, want_linear=False, out=out, **overrides).image
 
     def render_async(self, scene: Scene, out: np.ndarray | None = None,
-                     **overrides) -> PendingFrame:
+                     **overrides: Unpack[RenderOverrides]) -> PendingFrame:
         """render(), but returning once the frame is queued: a PendingFrame whose result()
         is the image.  Queue frame N + 1 before taking frame N's result and the host's
         preparation of one overlaps the device's work on the other (on a CPU each frame
@@ -138,19 +180,20 @@ class Renderer:
         ("reference") is rendered at once."""
         return self.render_frame(scene, want_linear=False, out=out, wait=False, **overrides)
 
-    def render_float(self, scene: Scene, **overrides) -> np.ndarray:
+    def render_float(self, scene: Scene, **overrides: Unpack[RenderOverrides]) -> np.ndarray:
         """The image as (H, W, 3) float32 in [0, 1], before rounding to 8 bits."""
         return self.render_frame(scene, **overrides).linear
 
-    def gbuffer(self, scene: Scene, **overrides) -> GBuffer:
+    def gbuffer(self, scene: Scene, **overrides: Unpack[RenderOverrides]) -> GBuffer:
         """Depth, normal, eye position and object index of every sample."""
         return self.render_frame(scene, want_gbuffer=True, **overrides).gbuffer
 
-    def shadow_maps(self, scene: Scene, **overrides) -> list[ShadowMap]:
+    def shadow_maps(self, scene: Scene,
+                    **overrides: Unpack[RenderOverrides]) -> list[ShadowMap]:
         """The shadow maps a frame of ``scene`` renders, one per shadow-casting light."""
         return self.render_frame(scene, want_shadow_maps=True, **overrides).shadow_maps
 
-    def velocity(self, scene: Scene, **overrides) -> np.ndarray:
+    def velocity(self, scene: Scene, **overrides: Unpack[RenderOverrides]) -> np.ndarray:
         """(H*S, W*S, 2) float32 (S the supersampling): each sample's screen motion, in
         samples, over the exposure ending at ``time`` (see GBuffer.velocity); zero where
         nothing moves."""
@@ -161,7 +204,8 @@ class Renderer:
     def render_frame(self, scene: Scene, want_gbuffer: bool = False,
                      want_shadow_maps: bool = False, want_velocity: bool = False,
                      want_linear: bool = True, out: np.ndarray | None = None,
-                     wait: bool = True, **overrides) -> Frame | PendingFrame:
+                     wait: bool = True,
+                     **overrides: Unpack[RenderOverrides]) -> Frame | PendingFrame:
         """Render one frame; the image, its float values, the passes that ran, and the
         buffers asked for.  ``wait=False`` (the 8-bit image alone): a PendingFrame, as
         render_async() returns."""

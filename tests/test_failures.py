@@ -194,3 +194,24 @@ def test_progress_in_a_log_is_plain_lines(tmp_path, capsys):
     assert err.strip().splitlines()[-1].startswith("frame 2: 3/3")
     assert all(os.path.exists(tmp_path / f"f_000{i}.png") for i in range(3))
     assert np.asarray(Image.open(tmp_path / "f_0002.png")).std() > 0
+
+
+# ------------------------------------------------------------------ the Python API
+
+def test_a_misspelt_setting_fails_at_the_call_with_the_names(renderer):
+    s = clshade.load_scene("demo")
+    with pytest.raises(TypeError, match=r"'shadingg' \(did you mean 'shading'\?\).*supersample"):
+        renderer.render(s, shadingg="blinn")
+    with pytest.raises(TypeError, match="unknown render setting 'widht'"):
+        renderer.plan(s, widht=10)
+
+
+def test_api_errors_speak_of_the_api(tmp_path, monkeypatch):
+    import sys
+
+    from clshade.apps.batch import render_on_ray
+
+    monkeypatch.setitem(sys.modules, "ray", None)  # as if Ray were not installed
+    with pytest.raises(clshade.SceneError) as e:
+        render_on_ray("demo", range(1), {0: tmp_path / "f.png"}, fps=30.0, overrides={})
+    assert "render_on_ray() needs Ray" in str(e.value) and "--ray" not in str(e.value)

@@ -26,12 +26,14 @@ from .output import Progress
 _WORKER: dict = {}  # per worker process: the Renderer and the scenes it loaded
 
 
-def ray_module():
+def ray_module(needed_by: str = "render_on_ray()"):
+    """The ray package, or a SceneError saying how to install it (``needed_by``: what asked,
+    '--ray' from the command line)."""
     try:
         import ray
     except ImportError:
-        raise SceneError("--ray needs Ray (pip install 'clshade[ray]' or pip install ray)",
-                         "--ray") from None
+        raise SceneError(f"{needed_by} needs Ray (pip install 'clshade[ray]' or pip install "
+                         "ray)") from None
     return ray
 
 
@@ -98,7 +100,8 @@ def render_on_ray(scene_path: str | Path, frames, paths: dict[int, Path], fps: f
             summary.skipped += 1
         else:
             todo.append(f)
-    scene_path = str(Path(scene_path).resolve())
+    # a file by its absolute path (workers start elsewhere); a bundled scene by its name
+    scene_path = str(Path(scene_path).resolve()) if Path(scene_path).exists() else str(scene_path)
 
     def submit(f):
         return task.remote(scene_path, f, f / fps, str(paths[f]), overrides, device)

@@ -172,7 +172,7 @@ def _render(args) -> int:
             raise SceneError("--ray writes numbered images, not a video", f"-o {output}")
         if args.ray_workers is not None and args.ray_workers < 1:
             raise SceneError(f"expected at least 1, got {args.ray_workers}", "--ray-workers")
-        ray_module()
+        ray_module("--ray")
         renderer = None
     else:
         renderer = Renderer(device=args.device)
