@@ -215,3 +215,47 @@ def test_api_errors_speak_of_the_api(tmp_path, monkeypatch):
     with pytest.raises(clshade.SceneError) as e:
         render_on_ray("demo", range(1), {0: tmp_path / "f.png"}, fps=30.0, overrides={})
     assert "render_on_ray() needs Ray" in str(e.value) and "--ray" not in str(e.value)
+
+
+# ------------------------------------------------------------------ outputs
+
+def test_outputs_say_their_colour_space_and_no_srgb_undoes_a_scene(tmp_path, capsys):
+    srgb_scene = tmp_path / "srgb.toml"
+    srgb_scene.write_text(SCENE.format(mesh="sphere").replace("[render]", "[render]\nsrgb = true"))
+    a, b, c = (tmp_path / n for n in ("a.png", "b.png", "c.png"))
+    assert main(["render", str(srgb_scene), "-o", str(a)]) == 0
+    assert main(["render", str(srgb_scene), "--no-srgb", "-o", str(b)]) == 0
+    assert main(["render", str(scene_with(tmp_path, "sphere")), "-o", str(c)]) == 0
+    capsys.readouterr()
+    ia, ib, ic = (Image.open(p) for p in (a, b, c))
+    assert "srgb" in ia.info and ib.info.get("gamma") == 1.0 and "srgb" not in ib.info
+    assert np.array_equal(np.asarray(ib), np.asarray(ic))  # --no-srgb: the linear image
+    assert np.asarray(ia).mean() > np.asarray(ib).mean()   # the sRGB one is brighter
+
+
+def test_float_output_and_standard_output(tmp_path, capsys, renderer):
+    s = scene_with(tmp_path, "sphere")
+    assert main(["render", str(s), "-o", str(tmp_path / "f.npy")]) == 0
+    lin = np.load(tmp_path / "f.npy")
+    want = renderer.render_float(clshade.load_scene(s))
+    assert lin.dtype == np.float32 and np.array_equal(lin, want)
+    capsys.readouterr()
+    import io
+    import sys
+
+    buf = io.BytesIO()
+
+    class Out:
+        buffer = buf
+
+    real = sys.stdout
+    sys.stdout = Out()
+    try:
+        assert main(["render", str(s), "-o", "-"]) == 0
+    finally:
+        sys.stdout = real
+    img = np.asarray(Image.open(io.BytesIO(buf.getvalue())))
+    assert np.array_equal(img, np.rint(want * 255).astype(np.uint8))
+    assert "wrote standard output" in capsys.readouterr().err
+    code, _, err = run(capsys, "render", s, "--frames", "0:1", "-o", tmp_path / "f.npy")
+    assert code == 2 and ".npy takes one frame" in one_line(err)

@@ -59,7 +59,8 @@ def render_frame_file(scene_path: str, frame: int, t: float, out: str, overrides
     t0 = time.perf_counter()
     f = r.render_frame(scenes[scene_path], want_linear=False, time=t, **overrides)
     ms = (time.perf_counter() - t0) * 1e3
-    save_atomic(f.image, Path(out))
+    srgb = r.settings(scenes[scene_path], **overrides).srgb
+    save_atomic(f.image, Path(out), srgb)  # tagged as the command line tags its images
     return {"frame": frame, "ms": ms, "worker": f"{platform.node()}:{os.getpid()}",
             "stages_ms": {s.name: round(s.ms, 3) for s in f.stages}}
 

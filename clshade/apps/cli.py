@@ -17,6 +17,7 @@ from ..errors import ClshadeError, OutputError, SceneError
 from .output import (
     Progress,
     frame_path,
+    png_bytes,
     public,
     save_atomic,
     temporary_beside,
@@ -31,6 +32,7 @@ EXIT_OUTPUT = 3
 EXIT_INTERNAL = 70
 EXIT_INTERRUPTED = 130
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm")
+FLOAT_SUFFIXES = (".npy",)  # the float32 image the 8-bit one is rounded from
 VIDEO_SUFFIXES = (".mp4",)
 
 
@@ -51,11 +53,16 @@ def _parser() -> argparse.ArgumentParser:
 
     r = sub.add_parser("render", help="render a scene file to an image")
     r.add_argument("scene", nargs="?", help="scene file (TOML); default: the demo scene")
-    r.add_argument("-o", "--output", default="render.png", help="output image (default render.png)")
+    r.add_argument("-o", "--output", default="render.png",
+                   help="output image (default render.png): .png (tagged sRGB or linear), "
+                   ".jpg, ..., .npy (float32, the values before rounding), '-' (PNG to "
+                   "standard output), or with --frames numbered files or an .mp4")
     r.add_argument("--size", help="WIDTHxHEIGHT, e.g. 1280x720 (default: the scene's)")
     r.add_argument("--shading", choices=SHADING_MODES, help="shading mode")
     r.add_argument("--supersample", type=int, metavar="S", help="S x S samples per pixel")
-    r.add_argument("--srgb", action="store_true", default=None, help="sRGB-encode the output")
+    r.add_argument("--srgb", action=argparse.BooleanOptionalAction, default=None,
+                   help="sRGB-encode the output (--no-srgb: linear values, whatever the "
+                   "scene says)")
     r.add_argument("--cull", choices=CULL_MODES, help="face culling")
     r.add_argument("--shadow-filter", metavar="F",
                    help="hard, pcf4, pcf16, pcf64, pcf:K, bilinear[:K], disk[:N], pcss[:N]")
@@ -130,16 +137,26 @@ def _render(args) -> int:
     from ..scene.animation import MAX_MOTION_SAMPLES
     from ..scene.loader import load_scene
 
-    output = Path(args.output)
+    to_stdout = args.output == "-"
+    output = Path("stdout.png" if to_stdout else args.output)
     frames = _frames(args.frames) if args.frames is not None else None
+    if to_stdout and (frames is not None or args.ray is not None):
+        raise SceneError("standard output takes one image: give a file name with --frames",
+                         "-o -")
     video = output.suffix.lower() in VIDEO_SUFFIXES
     if video and frames is None:
         raise SceneError("a video needs a frame range (--frames A:B)", f"-o {output}")
-    if output.suffix.lower() not in IMAGE_SUFFIXES + VIDEO_SUFFIXES:
+    kinds = IMAGE_SUFFIXES + FLOAT_SUFFIXES + VIDEO_SUFFIXES
+    if output.suffix.lower() not in kinds:
         raise SceneError(f"unsupported image type {output.suffix!r} "
-                         f"(expected {', '.join(IMAGE_SUFFIXES + VIDEO_SUFFIXES)})",
+                         f"(expected {', '.join(kinds)}, or - for standard output)",
                          f"-o {output}")
-    if not output.parent.is_dir():
+    if output.suffix.lower() in FLOAT_SUFFIXES and frames is not None:
+        raise SceneError("--frames writes images or a video; .npy takes one frame",
+                         f"-o {output}")
+    if to_stdout:
+        pass
+    elif not output.parent.is_dir():
         raise SceneError(f"folder {output.parent} does not exist", f"-o {output}")
     if output.is_dir():
         raise SceneError("is a folder", f"-o {output}")
@@ -184,7 +201,7 @@ def _render(args) -> int:
 
     def render(**extra):
         try:
-            return renderer.render_frame(scene, want_linear=False, **{**overrides, **extra})
+            return renderer.render_frame(scene, **{"want_linear": False, **overrides, **extra})
         except SceneError as exc:  # an override was out of range
             key = (exc.key or "").replace("_", "-")
             flag = {"width": "--size", "height": "--size"}.get(key, f"--{key}")
@@ -196,11 +213,19 @@ def _render(args) -> int:
         return _ray(args, scene, frames, output, video, overrides)
     if frames is not None:
         return _sequence(args, renderer, scene, render, frames, output, video)
-    frame = render()
-    save_atomic(frame.image, output)
+    as_float = output.suffix.lower() in FLOAT_SUFFIXES
+    frame = render(want_linear=True) if as_float else render()
+    srgb = renderer.settings(scene, **overrides).srgb
+    if to_stdout:
+        sys.stdout.buffer.write(png_bytes(frame.image, srgb))
+        sys.stdout.buffer.flush()
+    else:
+        save_atomic(frame.linear if as_float else frame.image, output, srgb)
     if args.explain:
-        _explain(renderer, frame)
-    print(f"wrote {output} ({frame.image.shape[1]}x{frame.image.shape[0]})")
+        _explain(renderer, frame, sys.stderr if to_stdout else sys.stdout)
+    h, w = frame.image.shape[:2]
+    print(f"wrote {'standard output' if to_stdout else output} ({w}x{h})",
+          file=sys.stderr if to_stdout else sys.stdout)
     return 0
 
 
@@ -231,17 +256,18 @@ def _ray(args, scene, frames, output: Path, video: bool, overrides: dict) -> int
     return 0
 
 
-def _explain(renderer, frame) -> None:
-    print(f"device: {renderer.device_entry.label}")
+def _explain(renderer, frame, file=None) -> None:
+    print(f"device: {renderer.device_entry.label}", file=file)
     for s in frame.stages:
-        print(s)
-    print(f"{'total':<10} {sum(s.ms for s in frame.stages):9.3f} ms")
+        print(s, file=file)
+    print(f"{'total':<10} {sum(s.ms for s in frame.stages):9.3f} ms", file=file)
 
 
 def _sequence(args, renderer, scene, render, frames: range, output: Path, video: bool) -> int:
     """Frames first..last at t = frame / fps, each written as soon as it is done (so an
     interrupted sequence keeps its finished frames), with a progress bar on stderr."""
     fps = args.fps if args.fps is not None else scene.render.fps
+    srgb = args.srgb if args.srgb is not None else scene.render.srgb
     if args.time is not None:
         raise SceneError("--frames sets each frame's time; leave --time out", "--time")
     writer = None
@@ -266,7 +292,7 @@ def _sequence(args, renderer, scene, render, frames: range, output: Path, video:
             except (OSError, RuntimeError) as exc:  # ffmpeg gone: the disk, most likely
                 raise OutputError(f"cannot write {output}: {exc}".splitlines()[0]) from None
         else:
-            save_atomic(image, frame_path(output, f))
+            save_atomic(image, frame_path(output, f), srgb)
         if args.explain and k == 1:
             _explain(renderer, pending)
         bar.update(k, f"frame {f}")

@@ -21,16 +21,41 @@ def public(path) -> None:
     os.chmod(path, 0o666 & ~umask)
 
 
-def save_atomic(image, output: Path) -> None:
-    """Write ``image`` (a numpy array) to ``output`` through a temporary file renamed into
-    place: a failed write leaves no partial file and never touches an existing one."""
+def png_colour_space(srgb: bool):
+    """PNG chunks saying how the values are encoded, so viewers show them as meant: sRGB
+    (rendering intent perceptual) or linear (gAMA 1.0: viewers brighten it themselves)."""
+    import struct
+
+    from PIL.PngImagePlugin import PngInfo
+
+    info = PngInfo()
+    if srgb:
+        info.add(b"sRGB", b"\x00")
+        info.add(b"gAMA", struct.pack(">I", 45455))  # 1 / 2.2, the sRGB chunk's companion
+    else:
+        info.add(b"gAMA", struct.pack(">I", 100000))
+    return info
+
+
+def save_atomic(image, output: Path, srgb: bool | None = None) -> None:
+    """Write ``image`` (a uint8 numpy array; a float32 one to .npy) to ``output`` through a
+    temporary file renamed into place: a failed write leaves no partial file and never
+    touches an existing one.  ``srgb`` (PNG): tag the values as sRGB or as linear."""
     from PIL import Image
 
     output = Path(output)
     tmp = temporary_beside(output)
     try:
         public(tmp)
-        Image.fromarray(image).save(tmp)
+        if output.suffix.lower() == ".npy":
+            import numpy as np
+
+            with open(tmp, "wb") as f:
+                np.save(f, image)
+        elif srgb is not None and output.suffix.lower() == ".png":
+            Image.fromarray(image).save(tmp, pnginfo=png_colour_space(srgb))
+        else:
+            Image.fromarray(image).save(tmp)
         os.replace(tmp, output)
     except OSError as exc:
         Path(tmp).unlink(missing_ok=True)
@@ -38,6 +63,19 @@ def save_atomic(image, output: Path) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def png_bytes(image, srgb: bool | None = None) -> bytes:
+    """The PNG encoding of a uint8 image (for writing to standard output)."""
+    import io
+
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.fromarray(image).save(buf, format="PNG",
+                                **({"pnginfo": png_colour_space(srgb)} if srgb is not None
+                                   else {}))
+    return buf.getvalue()
 
 
 def temporary_beside(output: Path, suffix: str | None = None) -> str:
