@@ -31,6 +31,12 @@ class OutputError(ClshadeError):
     exit_code = 3
 
 
+class ClusterError(ClshadeError):
+    """A Ray cluster could not be reached at the address given."""
+
+    exit_code = 4
+
+
 class DeviceError(ClshadeError):
     """No usable OpenCL platform or device, or a request the device cannot hold."""
 

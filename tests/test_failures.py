@@ -259,3 +259,17 @@ def test_float_output_and_standard_output(tmp_path, capsys, renderer):
     assert "wrote standard output" in capsys.readouterr().err
     code, _, err = run(capsys, "render", s, "--frames", "0:1", "-o", tmp_path / "f.npy")
     assert code == 2 and ".npy takes one frame" in one_line(err)
+
+
+def test_an_unreachable_ray_cluster(tmp_path, capsys):
+    """Ray retries an address that does not answer for minutes; clshade asks first."""
+    pytest.importorskip("ray")
+    import socket
+
+    with socket.socket() as s:  # a port nothing listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    code, _, err = run(capsys, "render", "motion", "--size", "16x9", "--frames", "0:1",
+                       "--ray", f"127.0.0.1:{port}", "-o", tmp_path / "f.png")
+    assert code == 4 and f"cannot reach a Ray cluster at 127.0.0.1:{port}" in one_line(err)
+    assert not list(tmp_path.iterdir())

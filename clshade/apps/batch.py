@@ -20,7 +20,7 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..errors import ClshadeError, SceneError
+from ..errors import ClshadeError, ClusterError, SceneError
 from .output import Progress
 
 _WORKER: dict = {}  # per worker process: the Renderer and the scenes it loaded
@@ -35,6 +35,24 @@ def ray_module(needed_by: str = "render_on_ray()"):
         raise SceneError(f"{needed_by} needs Ray (pip install 'clshade[ray]' or pip install "
                          "ray)") from None
     return ray
+
+
+def probe(address: str, timeout: float = 5.0) -> None:
+    """A ClusterError unless something answers at a Ray address ('HOST:PORT' of the head's
+    GCS, default port 6379, or 'ray://HOST:PORT' of its client server, default 10001)."""
+    import socket
+
+    client = address.startswith("ray://")
+    hostport = address[len("ray://"):] if client else address
+    host, _, port = hostport.rpartition(":") if ":" in hostport else (hostport, "", "")
+    if not port.isdigit():
+        host, port = hostport, "10001" if client else "6379"
+    try:
+        socket.create_connection((host.strip("[]"), int(port)), timeout=timeout).close()
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+        raise ClusterError(f"cannot reach a Ray cluster at {address}: {reason.lower()} "
+                           f"(host {host}, port {port})") from None
 
 
 def render_frame_file(scene_path: str, frame: int, t: float, out: str, overrides: dict,
@@ -86,7 +104,8 @@ def render_on_ray(scene_path: str | Path, frames, paths: dict[int, Path], fps: f
     cluster (``workers`` CPUs) when ``address`` is None."""
     ray = ray_module()
     started = False
-    if not ray.is_initialized():
+    if not ray.is_initialized() and address not in (None, "auto"):
+        probe(address)  # Ray itself retries an unreachable address for minutes, loudly
         env = {k: v for k, v in os.environ.items()
                if k.startswith(("CLSHADE_", "OCL_", "POCL_", "PYOPENCL_"))}
         ray.init(address=address, num_cpus=workers if address is None else None,

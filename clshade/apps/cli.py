@@ -26,9 +26,11 @@ from .output import (
 
 #: exit statuses: 0 done; 1 a Ray run finished with frames missing; 2 bad input (a scene,
 #: mesh, shader or option, or a device that cannot do what was asked); 3 a result could not
-#: be written (the disk: read-only, full, gone); 70 clshade's own bug; 130 interrupted
+#: be written (the disk: read-only, full, gone); 4 a Ray cluster could not be reached;
+#: 70 clshade's own bug; 130 interrupted
 EXIT_BAD_INPUT = 2
 EXIT_OUTPUT = 3
+EXIT_CLUSTER = 4
 EXIT_INTERNAL = 70
 EXIT_INTERRUPTED = 130
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm")
