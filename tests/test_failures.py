@@ -106,9 +106,14 @@ def _bad_meshes(tmp_path):
     (tmp_path / "nan.obj").write_text("v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n")
     (tmp_path / "huge.obj").write_text("v 0 0 0\nv 1 0 1e39\nv 0 1 0\nf 1 2 3\n")
     (tmp_path / "empty.ply").write_bytes(b"")
+    (tmp_path / "badface.ply").write_text(
+        "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
+        "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+        "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 9\n")  # (found by tests/test_fuzz.py)
     return {"cut.stl": "truncated", "photo.obj": "a PNG image", "folder.obj": "folder",
             "nan.obj": "NaN or infinity", "huge.obj": "NaN or infinity",
-            "empty.ply": "an empty file", "sphre": "did you mean the primitive 'sphere'"}
+            "empty.ply": "an empty file", "badface.ply": "refers to vertex 9",
+            "sphre": "did you mean the primitive 'sphere'"}
 
 
 def test_mesh_files_that_are_not_what_they_say(tmp_path, capsys):

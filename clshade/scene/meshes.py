@@ -243,9 +243,15 @@ def load_mesh(path: str | Path) -> Mesh:
         parts = []
     if not parts:
         raise SceneError(f"{path}: no triangles in it: {what}")
-    with warnings.catch_warnings(), np.errstate(all="ignore"):
-        warnings.simplefilter("ignore")
-        ps, ns, fs = _merge_parts(parts)
+    try:
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore")
+            ps, ns, fs = _merge_parts(parts)
+    except SceneError as exc:
+        raise SceneError(f"{path}: {exc}") from None
+    except Exception as exc:  # trimesh's processing of data it read but cannot use
+        detail = (str(exc).splitlines() or [type(exc).__name__])[0]
+        raise SceneError(f"{path}: {what} ({detail})") from None
     try:
         with warnings.catch_warnings(), np.errstate(all="ignore"):
             warnings.simplefilter("ignore")
@@ -262,6 +268,10 @@ def _merge_parts(parts):
     for m, xf in parts:
         p = np.asarray(m.vertices, dtype=np.float64)
         f = np.asarray(m.faces, dtype=np.int64).reshape(-1, 3)
+        if len(f) and (f.min() < 0 or f.max() >= len(p)):
+            bad = int(f.max() if f.max() >= len(p) else f.min())
+            raise SceneError(f"a face refers to vertex {bad}, but there are {len(p)} "
+                             "vertices (a corrupt file?)")
         if "vertex_normals" in m._cache:  # normals that came with the file
             n = np.asarray(m.vertex_normals, dtype=np.float64)
         else:  # a triangle soup (STL) or no normals: weld, then smooth
