@@ -33,6 +33,14 @@ def rss_kib(pid: int) -> int | None:
     return None
 
 
+def device() -> str:
+    """The OpenCL device the run used, as `clshade info` names it."""
+    p = subprocess.run([sys.executable, "-m", "clshade", "info"], capture_output=True,
+                       text=True)
+    line = next((ln for ln in p.stdout.splitlines() if ln.startswith("clshade uses")), "")
+    return line.split(": ", 1)[-1].rsplit(" (", 1)[0] or "?"
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--frames", type=int, default=10000)
@@ -64,6 +72,7 @@ def main(argv=None) -> int:
     out = {"frames": a.frames, "size": a.size, "scene": a.scene, "wall_s": round(wall, 1),
            "rss_kib_after_warmup": r0, "rss_kib_at_end": r1, "frames_measured": f1 - f0,
            "growth_kib_per_1000_frames": round(per_k, 1), "samples": samples,
+           "device": device(),
            "command": " ".join(["python", "bench/long_run.py", *sys.argv[1:]]),
            "datetime": datetime.datetime.now(datetime.timezone.utc).isoformat(),
            "commit": subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT,

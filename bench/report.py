@@ -334,10 +334,33 @@ def picture(curves, out: Path, title: str = "") -> None:
 
 # ------------------------------------------------------------------ the documentation
 
+def long_block() -> str:
+    """docs/robustness.md's long runs: the fuzzing and memory runs in bench/results/long/."""
+    lines = []
+    for path in sorted((RESULTS / "long").glob("*.json")):
+        d = json.loads(path.read_text())
+        when = f"commit `{d['commit'][:10]}`, {d['datetime'][:10]}; `{d['command']}`"
+        if "growth_kib_per_1000_frames" in d:
+            warm = next(f for f, _ in d["samples"] if f >= min(1000, d["frames"] // 10))
+            lines.append(f"- {d['frames']} frames of `{d['scene']}` at {d['size']} on "
+                         f"{d.get('device', 'the CPU device')} in {d['wall_s']:.0f} s: resident "
+                         f"memory {d['rss_kib_after_warmup'] / 1024:.1f} MiB after {warm} "
+                         f"frames, {d['rss_kib_at_end'] / 1024:.1f} MiB at the end: "
+                         f"**{d['growth_kib_per_1000_frames']:.0f} KiB per 1000 frames** "
+                         f"({when}; `bench/results/long/{path.name}`)")
+        elif "examples_per_test" in d:
+            verdict = "every one clean" if d["passed"] else "**failures**"
+            lines.append(f"- fuzzing: {d['examples_per_test']} examples of each of "
+                         f"{len(d['tests'])} tests in {d['wall_s']:.0f} s, {verdict} "
+                         f"({when}; `bench/results/long/{path.name}`)")
+    return "\n".join(lines) or "(no long runs kept)"
+
+
 BLOCKS = {  # file: (marker, generator)
     ROOT / "docs" / "benchmarks.md": ("results", summary_block),
     ROOT / "README.md": ("benchmark-headlines", readme_block),
     ROOT / "bench" / "README.md": ("results-kept", results_block),
+    ROOT / "docs" / "robustness.md": ("long-runs", long_block),
 }
 
 
