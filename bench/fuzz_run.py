@@ -37,7 +37,7 @@ def main(argv=None) -> int:
     out = {"examples_per_test": a.examples, "tests": TESTS, "passed": passed,
            "wall_s": round(wall, 1), "summary": (p.stdout.strip().splitlines() or [""])[-1],
            "command": " ".join(["python", "bench/fuzz_run.py", *sys.argv[1:]]),
-           "datetime": datetime.datetime.now(datetime.timezone.utc).isoformat(),
+           "datetime": datetime.datetime.now(datetime.UTC).isoformat(),
            "commit": subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT,
                                     capture_output=True, text=True).stdout.strip()}
     print(f"{a.examples} examples x {len(TESTS)} tests in {wall:.0f} s: "

@@ -74,7 +74,7 @@ def main(argv=None) -> int:
            "growth_kib_per_1000_frames": round(per_k, 1), "samples": samples,
            "device": device(),
            "command": " ".join(["python", "bench/long_run.py", *sys.argv[1:]]),
-           "datetime": datetime.datetime.now(datetime.timezone.utc).isoformat(),
+           "datetime": datetime.datetime.now(datetime.UTC).isoformat(),
            "commit": subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT,
                                     capture_output=True, text=True).stdout.strip()}
     print(f"{a.frames} frames in {wall:.0f} s; RSS {r0 / 1024:.1f} MiB after {f0} frames, "
