@@ -95,6 +95,10 @@ class FrameContext(Encoder):
         self.plan: list = []
         self.raster_passes = 0  # rasteriser passes the frame runs (for their totals)
         self.components = {}  # the renderer's long-lived parts passes use (atlas views)
+        #: image_target(nbytes) -> (buffer, events to wait for): where the pass writing the
+        #: 8-bit image writes it (the executor sets it: one buffer, or two in turn)
+        self.image_target = None
+        self.memory_budget = 0  # bytes the frame's buffers may take (the executor sets it)
         self._pass = None
 
     def enter(self, p) -> None:
