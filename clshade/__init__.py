@@ -20,6 +20,7 @@ from .scene import (
     cube,
     cylinder,
     load_mesh,
+    load_mesh_groups,
     load_scene,
     plane,
     primitive,
@@ -34,6 +35,7 @@ __all__ = [
     "Camera", "ClshadeError", "DeviceError", "Frame", "GBuffer", "KernelBuildError", "Keyframe",
     "Light", "Material", "Motion", "Mesh", "Object", "PendingFrame", "RenderSettings",
     "Renderer", "Scene",
-    "SceneError", "cube", "cylinder", "load_mesh", "load_scene", "plane", "primitive",
+    "SceneError", "cube", "cylinder", "load_mesh", "load_mesh_groups", "load_scene", "plane",
+    "primitive",
     "scene_from_dict", "sphere", "torus",
 ]

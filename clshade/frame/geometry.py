@@ -21,7 +21,7 @@ class Geometry:
 
     def upload(self, scene) -> tuple[int, int, int]:
         """(vertices, triangles, shadow-casting triangles) of ``scene``, uploaded if new."""
-        key = tuple((id(o.mesh), o.cast_shadows) for o in scene.objects)
+        key = tuple((id(o.mesh), o.cast_shadows, o.mirrored) for o in scene.objects)
         meshes = [o.mesh for o in scene.objects]
         nv = sum(len(m.positions) for m in meshes)
         nt = sum(m.triangle_count for m in meshes)
@@ -31,11 +31,14 @@ class Geometry:
             vobj = np.zeros(max(nv, 1), np.uint32)
             tris = np.zeros((max(nt, 1), 4), np.uint32)
             v0 = t0 = 0
-            for i, m in enumerate(meshes):
+            for i, (o, m) in enumerate(zip(scene.objects, meshes, strict=True)):
                 n, t = len(m.positions), m.triangle_count
                 pos[v0:v0 + n, :3], nrm[v0:v0 + n, :3] = m.positions, m.normals
                 vobj[v0:v0 + n] = i
-                tris[t0:t0 + t, :3] = m.faces + v0
+                # a mirroring transform turns counter-clockwise triangles clockwise: wound
+                # the other way, they stay front faces for culling and two-sided lighting
+                faces = m.faces[:, [0, 2, 1]] if o.mirrored else m.faces
+                tris[t0:t0 + t, :3] = faces + v0
                 tris[t0:t0 + t, 3] = i
                 v0, t0 = v0 + n, t0 + t
             casters = np.concatenate(

@@ -2,10 +2,12 @@
 loader.  Nothing here touches a device (no pyopencl)."""
 
 from .animation import Exposure, Keyframe, Motion
+from .files import load_mesh, load_mesh_groups
 from .loader import load_scene, scene_from_dict
-from .meshes import Mesh, cube, cylinder, load_mesh, plane, primitive, sphere, torus
+from .meshes import Mesh, cube, cylinder, plane, primitive, sphere, torus
 from .model import Camera, Light, Material, Object, RenderSettings, Scene
 
 __all__ = ["Camera", "Exposure", "Keyframe", "Light", "Material", "Mesh", "Motion", "Object",
-           "RenderSettings", "Scene", "cube", "cylinder", "load_mesh", "load_scene", "plane",
+           "RenderSettings", "Scene", "cube", "cylinder", "load_mesh", "load_mesh_groups",
+           "load_scene", "plane",
            "primitive", "scene_from_dict", "sphere", "torus"]

@@ -8,12 +8,15 @@ from pathlib import Path
 
 from ..errors import SceneError
 from ..paths import scene_dir
-from .meshes import PRIMITIVES, Mesh, load_mesh, primitive
+from .files import DEFAULT_SMOOTH_ANGLE, load_mesh_groups
+from .meshes import PRIMITIVES, primitive
 from .model import Camera, Light, Material, Object, RenderSettings, Scene
 
 TOP_LEVEL = ("render", "camera", "ambient", "lights", "objects")
 OBJECT_KEYS = ("mesh", "material", "translate", "rotate", "scale", "name", "cast_shadows",
                "receive_shadows", "motion")
+#: object keys the loader uses itself (not Object fields)
+LOADER_KEYS = ("smooth_angle",)
 
 
 def _table(value, key: str) -> dict:
@@ -34,7 +37,9 @@ def _build(cls, table: dict, key: str, allowed: tuple[str, ...] | None = None):
         raise exc.within(key) from None
 
 
-def _mesh(value, key: str, base: Path, cache: dict) -> Mesh:
+def _mesh(value, key: str, base: Path, cache: dict, smooth_angle=None) -> list:
+    """The meshes an object's ``mesh`` names, each with its file's material fields (None
+    for a primitive or a file without materials): one, or one per material of a file."""
     if isinstance(value, str):
         spec = {"type": value} if value in PRIMITIVES else {"file": value}
     else:
@@ -46,13 +51,23 @@ def _mesh(value, key: str, base: Path, cache: dict) -> Mesh:
             f = spec.pop("file")
             if not isinstance(f, str):
                 raise SceneError(f"expected a path string, got {f!r}", "file")
+            angle = spec.pop("smooth_angle", smooth_angle)
             if spec:
-                raise SceneError("a mesh file takes no parameters", next(iter(spec)))
+                raise SceneError("a mesh file takes only smooth_angle", next(iter(spec)))
+            angle = DEFAULT_SMOOTH_ANGLE if angle is None else angle
             path = (base / f).resolve()
-            if path not in cache:
-                cache[path] = load_mesh(path)
-            return cache[path]
-        return primitive(spec.pop("type"), **spec)
+            if (path, angle) not in cache:
+                try:
+                    cache[(path, angle)] = load_mesh_groups(path, angle)
+                except SceneError as exc:
+                    if exc.key == "smooth_angle":
+                        raise
+                    raise SceneError(exc.message) from None
+            return cache[(path, angle)]
+        if smooth_angle is not None:
+            raise SceneError("smooth_angle applies to mesh files (built-in primitives have "
+                             "their own normals)", "smooth_angle")
+        return [(primitive(spec.pop("type"), **spec), None)]
     except SceneError as exc:
         raise exc.within(key) from None
 
@@ -87,11 +102,18 @@ def scene_from_dict(data: dict, base: Path = Path("."), source: str = "<scene>")
             t = dict(_table(t, key))
             if "mesh" not in t:
                 raise SceneError("missing key", f"{key}.mesh")
-            t["mesh"] = _mesh(t["mesh"], f"{key}.mesh", base, cache)
-            if "material" in t:
-                t["material"] = _build(Material, _table(t["material"], f"{key}.material"),
-                                       f"{key}.material")
-            objects.append(_build(Object, t, key, OBJECT_KEYS))
+            angle = t.pop("smooth_angle", None)
+            groups = _mesh(t["mesh"], f"{key}.mesh", base, cache, angle)
+            given = _table(t.pop("material", {}), f"{key}.material")
+            for mesh, from_file in groups:  # one object per material of the file
+                one = dict(t, mesh=mesh)
+                if len(groups) > 1:
+                    one["name"] = f"{t.get('name') or ''}{mesh.name}"
+                if from_file is not None or given:
+                    # the scene's [objects.material] keys win over the file's
+                    one["material"] = _build(Material, {**(from_file or {}), **given},
+                                             f"{key}.material")
+                objects.append(_build(Object, one, key, OBJECT_KEYS))
         kwargs = {"ambient": amb["color"]} if "color" in amb else {}
         try:
             return Scene(render=render, camera=camera, lights=lights, objects=objects,

@@ -313,6 +313,13 @@ class Object:
         _check(self, {"translate": v.vec, "rotate": v.vec, "scale": _scale3,
                       "cast_shadows": v.boolean, "receive_shadows": v.boolean})
 
+    @property
+    def mirrored(self) -> bool:
+        """Whether the transform mirrors (an odd number of negative scale factors: its
+        determinant is negative), so the mesh's triangles wind the other way in the world."""
+        s = self.scale
+        return (s[0] * s[1] * s[2] if isinstance(s, tuple) else s) < 0
+
     def world_bounds(self) -> np.ndarray:
         """(2, 3) world-space axis-aligned bounds [min, max] (zeros for an empty mesh)."""
         cached = self.__dict__.get("_world_bounds")

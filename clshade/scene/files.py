@@ -1,0 +1,201 @@
+"""Mesh files through trimesh: their triangles and normals (creased where a file has none),
+their materials, and one clear error for a file that is not what it says."""
+
+from __future__ import annotations
+
+import contextlib
+import warnings
+from pathlib import Path
+
+import numpy as np
+
+from .. import validate as v
+from ..errors import SceneError
+from .materials import material_of
+from .meshes import PRIMITIVES, Mesh, smooth_normals
+
+MESH_SUFFIXES = (".obj", ".stl", ".ply", ".gltf", ".glb", ".off")
+
+
+#: where a file has no normals, faces meeting at up to this many degrees share smooth ones
+DEFAULT_SMOOTH_ANGLE = 30.0
+
+
+def _read_parts(path: Path) -> list:
+    """The (trimesh.Trimesh, node transform) parts of a mesh file, checked."""
+    import trimesh
+
+    if path.is_dir():
+        raise SceneError(f"{path} is a folder, not a mesh file")
+    if not path.is_file():
+        raise SceneError(f"no such mesh file: {path}" + _primitive_hint(path))
+    if path.suffix.lower() not in MESH_SUFFIXES:
+        raise SceneError(f"{path}: unsupported mesh format {path.suffix!r} "
+                         f"(expected {', '.join(MESH_SUFFIXES)})")
+    kind = _not_a_mesh(path)
+    if kind:
+        raise SceneError(f"{path}: {kind}, not a mesh")
+    try:  # numpy's warnings on NaN or huge vertices: the checks say it in one line
+        with _quiet():
+            loaded = trimesh.load(str(path), process=False)
+    except ImportError:  # a reader trimesh could not load for what it took the file to be
+        raise SceneError(f"{path}: {_unreadable(path)}") from None
+    except Exception as exc:  # trimesh raises many kinds on corrupt files
+        raise SceneError(f"{path}: {_unreadable(path)} ({_first_line(exc)})") from None
+    if isinstance(loaded, trimesh.Trimesh):
+        parts = [(loaded, np.eye(4))]
+    elif isinstance(loaded, trimesh.Scene):
+        parts = []
+        for node in sorted(loaded.graph.nodes_geometry, key=str):  # (an order of its own)
+            xf, geom_name = loaded.graph[node]
+            g = loaded.geometry[geom_name]
+            if isinstance(g, trimesh.Trimesh):
+                parts.append((g, xf))
+    else:
+        parts = []
+    if not parts:
+        raise SceneError(f"{path}: no triangles in it: {_unreadable(path)}")
+    return parts
+
+
+def _build(path: Path, parts: list, smooth_angle: float, name: str) -> Mesh:
+    """One Mesh of the parts, in the file's units (node transforms applied)."""
+    try:
+        with _quiet():
+            ps, ns, fs = _merge_parts(parts, smooth_angle)
+            return Mesh(np.concatenate(ps), np.concatenate(ns), np.concatenate(fs), name)
+    except SceneError as exc:
+        raise SceneError(f"{path}: {exc}") from None
+    except Exception as exc:  # trimesh's processing of data it read but cannot use
+        raise SceneError(f"{path}: {_unreadable(path)} ({_first_line(exc)})") from None
+
+
+def load_mesh(path: str | Path, smooth_angle: float = DEFAULT_SMOOTH_ANGLE) -> Mesh:
+    """Load a mesh file through trimesh, keeping its normals.  Where it has none (an STL, an
+    OBJ without vn), faces meeting at up to ``smooth_angle`` degrees share smooth normals and
+    sharper edges stay creased (0: every face flat, 180: everything smooth).
+
+    A multi-part file (glTF scene, OBJ with groups) is flattened with its node transforms;
+    load_mesh_groups() keeps its materials apart.
+    """
+    smooth_angle = v.number(smooth_angle, "smooth_angle", lo=0.0, hi=180.0)
+    path = Path(path)
+    return _build(path, _read_parts(path), smooth_angle, path.name)
+
+
+def load_mesh_groups(path: str | Path, smooth_angle: float = DEFAULT_SMOOTH_ANGLE
+                     ) -> list[tuple[Mesh, dict | None]]:
+    """A mesh file's parts grouped by material, by the file's node names: (Mesh, the material's
+    fields as clshade's Material takes them, or None where the file gives none).  glTF
+    metallic-roughness and OBJ/MTL materials are mapped as docs/scene-format.md says."""
+    smooth_angle = v.number(smooth_angle, "smooth_angle", lo=0.0, hi=180.0)
+    path = Path(path)
+    groups: dict = {}
+    for g, xf in _read_parts(path):
+        mat = material_of(g)
+        key = None if mat is None else (mat.pop("name", ""), tuple(sorted(mat.items())))
+        groups.setdefault(key, []).append((g, xf))
+    out = []
+    for key, parts in groups.items():
+        label = f"{path.name}[{key[0]}]" if key and key[0] else path.name
+        out.append((_build(path, parts, smooth_angle, label),
+                    None if key is None else dict(key[1])))
+    return out
+
+
+def _unreadable(path: Path) -> str:
+    return (f"cannot read it as a mesh ({path.suffix[1:].upper()}): truncated, or another "
+            "kind of file")
+
+
+def _first_line(exc: Exception) -> str:
+    return (str(exc).splitlines() or [type(exc).__name__])[0]
+
+
+@contextlib.contextmanager
+def _quiet():
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore")
+        yield
+
+
+def _crease_split(p: np.ndarray, f: np.ndarray, angle: float):
+    """Vertices welded where faces meet at less than ``angle`` degrees and kept apart across
+    sharper edges (trimesh's smooth_shade), the faces in their order: smoothing them gives
+    round surfaces round normals and leaves a cube's faces flat."""
+    import trimesh
+
+    welded = trimesh.Trimesh(p, f, process=False)
+    welded.merge_vertices()
+    wp = np.asarray(welded.vertices, dtype=np.float64)
+    wf = np.asarray(welded.faces, dtype=np.int64).reshape(-1, 3)
+    if angle >= 180.0 or not len(wf):
+        return wp, wf
+    if angle <= 0.0:  # every face on its own: three corners of its own each
+        return wp[wf].reshape(-1, 3), np.arange(3 * len(wf), dtype=np.int64).reshape(-1, 3)
+    split = trimesh.graph.smooth_shade(welded, angle=np.radians(angle), facet_minarea=None)
+    sp = np.asarray(split.vertices, dtype=np.float64)
+    sf = np.asarray(split.faces, dtype=np.int64).reshape(-1, 3)
+    if len(sf) != len(wf):
+        return wp, wf
+    # smooth_shade regroups the faces: put them back in the file's order, matched by corners
+    key_w, key_s = wp[wf].reshape(-1, 9), sp[sf].reshape(-1, 9)
+    out = np.empty_like(sf)
+    out[np.lexsort(key_w.T[::-1])] = sf[np.lexsort(key_s.T[::-1])]
+    return sp, out
+
+
+def _merge_parts(parts, smooth_angle: float):
+    """Positions, normals and faces of each (trimesh, transform) part, in world units."""
+
+    ps, ns, fs, base = [], [], [], 0
+    for m, xf in parts:
+        p = np.asarray(m.vertices, dtype=np.float64)
+        f = np.asarray(m.faces, dtype=np.int64).reshape(-1, 3)
+        if len(f) and (f.min() < 0 or f.max() >= len(p)):
+            bad = int(f.max() if f.max() >= len(p) else f.min())
+            raise SceneError(f"a face refers to vertex {bad}, but there are {len(p)} "
+                             "vertices (a corrupt file?)")
+        if "vertex_normals" in m._cache:  # normals that came with the file
+            n = np.asarray(m.vertex_normals, dtype=np.float64)
+        else:  # a triangle soup (STL) or no normals: weld, split at creases, smooth
+            p, f = _crease_split(p, f, smooth_angle)
+            n = smooth_normals(p, f) if len(f) else np.zeros_like(p)
+        p = p @ xf[:3, :3].T + xf[:3, 3]
+        n = n @ np.linalg.inv(xf[:3, :3])  # inverse-transpose, applied to row vectors
+        if np.linalg.det(xf[:3, :3]) < 0:  # a mirroring node: wind the triangles back
+            f = f[:, [0, 2, 1]]
+        ps.append(p)
+        ns.append(n)
+        fs.append(f + base)
+        base += len(p)
+    return ps, ns, fs
+
+
+_MAGIC = [(b"\x89PNG", "a PNG image"), (b"\xff\xd8\xff", "a JPEG image"), (b"GIF8", "a GIF image"),
+          (b"%PDF", "a PDF document"), (b"PK\x03\x04", "a ZIP archive"),
+          (b"\x7fELF", "a program")]
+
+
+def _not_a_mesh(path: Path) -> str | None:
+    """What a file is, where its first bytes say it is a common kind of non-mesh file."""
+    try:
+        with open(path, "rb") as f:
+            head = f.read(8)
+    except OSError as exc:
+        raise SceneError(f"{path}: cannot read: {exc.strerror}") from None
+    if not head:
+        return "an empty file"
+    return next((what for magic, what in _MAGIC if head.startswith(magic)), None)
+
+
+def _primitive_hint(path: Path) -> str:
+    """For a missing file that looks like a misspelt primitive: the closest built-in name."""
+    import difflib
+
+    name = path.name
+    if path.suffix:
+        return ""
+    close = difflib.get_close_matches(name.lower(), list(PRIMITIVES), n=1, cutoff=0.6)
+    hint = f"; did you mean the primitive {close[0]!r}?" if close else ""
+    return f" (and no built-in primitive of that name{hint} Primitives: {', '.join(PRIMITIVES)})"
