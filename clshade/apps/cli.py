@@ -132,13 +132,9 @@ def _frames(text: str) -> range:
     return range(first, last + 1)
 
 
-def _render(args) -> int:
-    from .. import validate
-    from ..paths import scene_dir
-    from ..renderer import Renderer
-    from ..scene.animation import MAX_MOTION_SAMPLES
-    from ..scene.loader import load_scene
-
+def _output(args) -> tuple[Path, bool, range | None, bool]:
+    """The output the options name, checked before anything renders: (path, to standard
+    output, the frame range, a video)."""
     to_stdout = args.output == "-"
     output = Path("stdout.png" if to_stdout else args.output)
     frames = _frames(args.frames) if args.frames is not None else None
@@ -156,14 +152,40 @@ def _render(args) -> int:
     if output.suffix.lower() in FLOAT_SUFFIXES and frames is not None:
         raise SceneError("--frames writes images or a video; .npy takes one frame",
                          f"-o {output}")
-    if to_stdout:
-        pass
-    elif not output.parent.is_dir():
+    if not to_stdout and not output.parent.is_dir():
         raise SceneError(f"folder {output.parent} does not exist", f"-o {output}")
     if output.is_dir():
         raise SceneError("is a folder", f"-o {output}")
     if video:
         video_writer_module()  # fail before rendering anything
+    return output, to_stdout, frames, video
+
+
+def _write_one(args, renderer, scene, overrides, frame, output: Path, to_stdout: bool) -> int:
+    """The single frame written: to the file (image or .npy) or standard output."""
+    srgb = renderer.settings(scene, **overrides).srgb
+    if to_stdout:
+        sys.stdout.buffer.write(png_bytes(frame.image, srgb))
+        sys.stdout.buffer.flush()
+    else:
+        as_float = output.suffix.lower() in FLOAT_SUFFIXES
+        save_atomic(frame.linear if as_float else frame.image, output, srgb)
+    if args.explain:
+        _explain(renderer, frame, sys.stderr if to_stdout else sys.stdout)
+    h, w = frame.image.shape[:2]
+    print(f"wrote {'standard output' if to_stdout else output} ({w}x{h})",
+          file=sys.stderr if to_stdout else sys.stdout)
+    return 0
+
+
+def _render(args) -> int:
+    from .. import validate
+    from ..paths import scene_dir
+    from ..renderer import Renderer
+    from ..scene.animation import MAX_MOTION_SAMPLES
+    from ..scene.loader import load_scene
+
+    output, to_stdout, frames, video = _output(args)
     width = height = None
     if args.size is not None:
         width, height = validate.size(args.size)
@@ -215,20 +237,8 @@ def _render(args) -> int:
         return _ray(args, scene, frames, output, video, overrides)
     if frames is not None:
         return _sequence(args, renderer, scene, render, frames, output, video)
-    as_float = output.suffix.lower() in FLOAT_SUFFIXES
-    frame = render(want_linear=True) if as_float else render()
-    srgb = renderer.settings(scene, **overrides).srgb
-    if to_stdout:
-        sys.stdout.buffer.write(png_bytes(frame.image, srgb))
-        sys.stdout.buffer.flush()
-    else:
-        save_atomic(frame.linear if as_float else frame.image, output, srgb)
-    if args.explain:
-        _explain(renderer, frame, sys.stderr if to_stdout else sys.stdout)
-    h, w = frame.image.shape[:2]
-    print(f"wrote {'standard output' if to_stdout else output} ({w}x{h})",
-          file=sys.stderr if to_stdout else sys.stdout)
-    return 0
+    frame = render(want_linear=output.suffix.lower() in FLOAT_SUFFIXES)
+    return _write_one(args, renderer, scene, overrides, frame, output, to_stdout)
 
 
 def _ray(args, scene, frames, output: Path, video: bool, overrides: dict) -> int:
