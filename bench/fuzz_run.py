@@ -28,6 +28,8 @@ def main(argv=None) -> int:
     ap.add_argument("--json", type=Path)
     a = ap.parse_args(argv)
     env = dict(os.environ, CLSHADE_FUZZ_EXAMPLES=str(a.examples))
+    commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True,
+                            text=True).stdout.strip()  # the code that runs: as it starts
     t0 = time.perf_counter()
     p = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
                         "tests/test_fuzz.py", "-k", " or ".join(TESTS)],
@@ -38,8 +40,7 @@ def main(argv=None) -> int:
            "wall_s": round(wall, 1), "summary": (p.stdout.strip().splitlines() or [""])[-1],
            "command": " ".join(["python", "bench/fuzz_run.py", *sys.argv[1:]]),
            "datetime": datetime.datetime.now(datetime.UTC).isoformat(),
-           "commit": subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT,
-                                    capture_output=True, text=True).stdout.strip()}
+           "commit": commit}
     print(f"{a.examples} examples x {len(TESTS)} tests in {wall:.0f} s: "
           f"{'all clean' if passed else 'FAILED'}")
     if not passed:

@@ -48,6 +48,8 @@ def main(argv=None) -> int:
     ap.add_argument("--scene", default="motion")
     ap.add_argument("--json", type=Path)
     a = ap.parse_args(argv)
+    commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True,
+                            text=True).stdout.strip()  # the code that runs: as it starts
     with tempfile.TemporaryDirectory() as d:
         cmd = [sys.executable, "-m", "clshade", "render", a.scene, "--size", a.size,
                "--frames", f"0:{a.frames - 1}", "-o", str(Path(d) / "f_#####.png")]
@@ -75,8 +77,7 @@ def main(argv=None) -> int:
            "device": device(),
            "command": " ".join(["python", "bench/long_run.py", *sys.argv[1:]]),
            "datetime": datetime.datetime.now(datetime.UTC).isoformat(),
-           "commit": subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT,
-                                    capture_output=True, text=True).stdout.strip()}
+           "commit": commit}
     print(f"{a.frames} frames in {wall:.0f} s; RSS {r0 / 1024:.1f} MiB after {f0} frames, "
           f"{r1 / 1024:.1f} MiB after {f1}: {per_k:.0f} KiB per 1000 frames")
     if a.json:
