@@ -278,3 +278,38 @@ def test_an_unreachable_ray_cluster(tmp_path, capsys):
                        "--ray", f"127.0.0.1:{port}", "-o", tmp_path / "f.png")
     assert code == 4 and f"cannot reach a Ray cluster at 127.0.0.1:{port}" in one_line(err)
     assert not list(tmp_path.iterdir())
+
+
+def _png_rgb16(data: bytes):
+    """A 16-bit RGB PNG's samples, decoded here (Pillow reads 16-bit colour as 8 bits)."""
+    import struct
+    import zlib
+
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    pos, chunks = 8, {}
+    while pos < len(data):
+        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + n]
+        assert zlib.crc32(kind + body) & 0xFFFFFFFF == struct.unpack(
+            ">I", data[pos + 8 + n:pos + 12 + n])[0]
+        chunks[kind] = chunks.get(kind, b"") + body
+        pos += 12 + n
+    w, h, depth, colour = struct.unpack(">IIBB", chunks[b"IHDR"][:10])
+    assert (depth, colour) == (16, 2)
+    raw = np.frombuffer(zlib.decompress(chunks[b"IDAT"]), np.uint8).reshape(h, 1 + 6 * w)
+    assert (raw[:, 0] == 0).all()
+    return raw[:, 1:].copy().view(">u2").reshape(h, w, 3).astype(np.uint16), chunks
+
+
+def test_a_16_bit_png(tmp_path, capsys, renderer):
+    s = scene_with(tmp_path, "sphere")
+    out = tmp_path / "deep.png"
+    assert main(["render", str(s), "--bit-depth", "16", "--srgb", "-o", str(out)]) == 0
+    got, chunks = _png_rgb16(out.read_bytes())
+    want = renderer.render_float(clshade.load_scene(s), srgb=True)
+    assert np.array_equal(got, np.rint(want * 65535).astype(np.uint16))
+    assert b"sRGB" in chunks and (got % 257 != 0).any()  # values 8 bits cannot hold
+    for args, word in ((["-o", tmp_path / "d.jpg"], "for PNG"),
+                       (["--frames", "0:1", "-o", tmp_path / "f.png"], "one frame at a time")):
+        code, _, err = run(capsys, "render", s, "--bit-depth", "16", *args)
+        assert code == 2 and word in one_line(err)

@@ -17,6 +17,7 @@ from ..errors import ClshadeError, OutputError, SceneError
 from .output import (
     Progress,
     frame_path,
+    png16_bytes,
     png_bytes,
     public,
     save_atomic,
@@ -62,6 +63,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--size", help="WIDTHxHEIGHT, e.g. 1280x720 (default: the scene's)")
     r.add_argument("--shading", choices=SHADING_MODES, help="shading mode")
     r.add_argument("--supersample", type=int, metavar="S", help="S x S samples per pixel")
+    r.add_argument("--bit-depth", type=int, choices=(8, 16), default=8,
+                   help="bits a channel of a PNG (default 8; 16 from the float image)")
     r.add_argument("--srgb", action=argparse.BooleanOptionalAction, default=None,
                    help="sRGB-encode the output (--no-srgb: linear values, whatever the "
                    "scene says)")
@@ -152,6 +155,11 @@ def _output(args) -> tuple[Path, bool, range | None, bool]:
     if output.suffix.lower() in FLOAT_SUFFIXES and frames is not None:
         raise SceneError("--frames writes images or a video; .npy takes one frame",
                          f"-o {output}")
+    if args.bit_depth == 16 and output.suffix.lower() != ".png" and not to_stdout:
+        raise SceneError("16 bits a channel are for PNG output", "--bit-depth")
+    if args.bit_depth == 16 and (frames is not None or args.ray is not None):
+        raise SceneError("16-bit PNGs are written one frame at a time (no --frames)",
+                         "--bit-depth")
     if not to_stdout and not output.parent.is_dir():
         raise SceneError(f"folder {output.parent} does not exist", f"-o {output}")
     if output.is_dir():
@@ -164,11 +172,13 @@ def _output(args) -> tuple[Path, bool, range | None, bool]:
 def _write_one(args, renderer, scene, overrides, frame, output: Path, to_stdout: bool) -> int:
     """The single frame written: to the file (image or .npy) or standard output."""
     srgb = renderer.settings(scene, **overrides).srgb
+    deep = args.bit_depth == 16
     if to_stdout:
-        sys.stdout.buffer.write(png_bytes(frame.image, srgb))
+        sys.stdout.buffer.write(png16_bytes(frame.linear, srgb) if deep
+                                else png_bytes(frame.image, srgb))
         sys.stdout.buffer.flush()
     else:
-        as_float = output.suffix.lower() in FLOAT_SUFFIXES
+        as_float = output.suffix.lower() in FLOAT_SUFFIXES or deep
         save_atomic(frame.linear if as_float else frame.image, output, srgb)
     if args.explain:
         _explain(renderer, frame, sys.stderr if to_stdout else sys.stdout)
@@ -237,7 +247,7 @@ def _render(args) -> int:
         return _ray(args, scene, frames, output, video, overrides)
     if frames is not None:
         return _sequence(args, renderer, scene, render, frames, output, video)
-    frame = render(want_linear=output.suffix.lower() in FLOAT_SUFFIXES)
+    frame = render(want_linear=output.suffix.lower() in FLOAT_SUFFIXES or args.bit_depth == 16)
     return _write_one(args, renderer, scene, overrides, frame, output, to_stdout)
 
 

@@ -37,10 +37,36 @@ def png_colour_space(srgb: bool):
     return info
 
 
+def png16_bytes(image, srgb: bool | None = None) -> bytes:
+    """A 16-bit RGB PNG of a float image in [0, 1] (round(65535 v)): Pillow writes 16 bits
+    for grey images only, and the format is a few chunks of zlib-compressed rows."""
+    import struct
+    import zlib
+
+    import numpy as np
+
+    h, w = image.shape[:2]
+    rows = np.rint(np.clip(image, 0.0, 1.0) * 65535.0).astype(">u2").reshape(h, w * 3)
+    raw = np.zeros((h, 1 + 6 * w), np.uint8)  # each row: filter type 0, then the samples
+    raw[:, 1:] = rows.view(np.uint8).reshape(h, 6 * w)
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return (struct.pack(">I", len(data)) + kind + data
+                + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF))
+
+    tags = b""
+    if srgb is not None:
+        tags = (chunk(b"sRGB", b"\x00") + chunk(b"gAMA", struct.pack(">I", 45455)) if srgb
+                else chunk(b"gAMA", struct.pack(">I", 100000)))
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 16, 2, 0, 0, 0))
+            + tags + chunk(b"IDAT", zlib.compress(raw.tobytes(), 6)) + chunk(b"IEND", b""))
+
+
 def save_atomic(image, output: Path, srgb: bool | None = None) -> None:
-    """Write ``image`` (a uint8 numpy array; a float32 one to .npy) to ``output`` through a
-    temporary file renamed into place: a failed write leaves no partial file and never
-    touches an existing one.  ``srgb`` (PNG): tag the values as sRGB or as linear."""
+    """Write ``image`` to ``output`` through a temporary file renamed into place: a failed
+    write leaves no partial file and never touches an existing one.  A uint8 image goes
+    through Pillow; a float one to .npy as it is, or to .png with 16 bits a channel.
+    ``srgb`` (PNG): tag the values as sRGB or as linear."""
     from PIL import Image
 
     output = Path(output)
@@ -52,6 +78,9 @@ def save_atomic(image, output: Path, srgb: bool | None = None) -> None:
 
             with open(tmp, "wb") as f:
                 np.save(f, image)
+        elif image.dtype.kind == "f":  # a 16-bit PNG
+            with open(tmp, "wb") as f:
+                f.write(png16_bytes(image, srgb))
         elif srgb is not None and output.suffix.lower() == ".png":
             Image.fromarray(image).save(tmp, pnginfo=png_colour_space(srgb))
         else:
