@@ -313,3 +313,41 @@ def test_a_16_bit_png(tmp_path, capsys, renderer):
                        (["--frames", "0:1", "-o", tmp_path / "f.png"], "one frame at a time")):
         code, _, err = run(capsys, "render", s, "--bit-depth", "16", *args)
         assert code == 2 and word in one_line(err)
+
+
+def test_an_exr_holds_the_linear_float_image(tmp_path, capsys, renderer, monkeypatch):
+    OpenEXR = pytest.importorskip("OpenEXR")
+    s = tmp_path / "srgb.toml"
+    s.write_text(SCENE.format(mesh="sphere").replace("[render]", "[render]\nsrgb = true"))
+    out = tmp_path / "f.exr"
+    assert main(["render", str(s), "-o", str(out)]) == 0
+    with OpenEXR.File(str(out)) as f:
+        got = f.channels()["RGB"].pixels
+    want = renderer.render_float(clshade.load_scene(s), srgb=False)  # linear, not sRGB
+    assert got.dtype == np.float32 and np.array_equal(got, want)
+    capsys.readouterr()
+    code, _, err = run(capsys, "render", s, "--srgb", "-o", tmp_path / "g.exr")
+    assert code == 2 and "linear" in one_line(err)
+    import sys
+
+    monkeypatch.setitem(sys.modules, "OpenEXR", None)
+    code, _, err = run(capsys, "render", s, "-o", tmp_path / "h.exr")
+    assert code == 2 and "pip install OpenEXR" in one_line(err)
+    assert not (tmp_path / "g.exr").exists() and not (tmp_path / "h.exr").exists()
+
+
+def test_a_reader_trimesh_cannot_import(tmp_path, capsys, monkeypatch):
+    """trimesh may take a file for a format whose reader needs a missing module (seen:
+    charset_normalizer): the file's error, not the module's."""
+    import trimesh
+
+    def missing(*a, **k):
+        raise ModuleNotFoundError("No module named 'charset_normalizer'",
+                                  name="charset_normalizer")
+
+    monkeypatch.setattr(trimesh, "load", missing)
+    (tmp_path / "m.obj").write_text("v 0 0 0\n")
+    code, _, err = run(capsys, "render", scene_with(tmp_path, "m.obj"), "-o", tmp_path / "o.png")
+    line = one_line(err)
+    assert code == 2 and "m.obj" in line and "cannot read it as a mesh" in line
+    assert "charset_normalizer" not in line

@@ -16,6 +16,7 @@ from pathlib import Path
 from ..errors import ClshadeError, OutputError, SceneError
 from .output import (
     Progress,
+    exr_module,
     frame_path,
     png16_bytes,
     png_bytes,
@@ -35,7 +36,7 @@ EXIT_CLUSTER = 4
 EXIT_INTERNAL = 70
 EXIT_INTERRUPTED = 130
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".ppm")
-FLOAT_SUFFIXES = (".npy",)  # the float32 image the 8-bit one is rounded from
+FLOAT_SUFFIXES = (".npy", ".exr")  # the float32 image the 8-bit one is rounded from
 VIDEO_SUFFIXES = (".mp4",)
 
 
@@ -153,7 +154,7 @@ def _output(args) -> tuple[Path, bool, range | None, bool]:
                          f"(expected {', '.join(kinds)}, or - for standard output)",
                          f"-o {output}")
     if output.suffix.lower() in FLOAT_SUFFIXES and frames is not None:
-        raise SceneError("--frames writes images or a video; .npy takes one frame",
+        raise SceneError(f"--frames writes images or a video; {output.suffix} takes one frame",
                          f"-o {output}")
     if args.bit_depth == 16 and output.suffix.lower() != ".png" and not to_stdout:
         raise SceneError("16 bits a channel are for PNG output", "--bit-depth")
@@ -166,6 +167,10 @@ def _output(args) -> tuple[Path, bool, range | None, bool]:
         raise SceneError("is a folder", f"-o {output}")
     if video:
         video_writer_module()  # fail before rendering anything
+    if output.suffix.lower() == ".exr":
+        exr_module()
+        if args.srgb:
+            raise SceneError("an EXR holds linear values: leave --srgb out", "--srgb")
     return output, to_stdout, frames, video
 
 
@@ -247,6 +252,8 @@ def _render(args) -> int:
         return _ray(args, scene, frames, output, video, overrides)
     if frames is not None:
         return _sequence(args, renderer, scene, render, frames, output, video)
+    if output.suffix.lower() == ".exr":
+        overrides["srgb"] = False  # EXR's values are linear, whatever the scene says
     frame = render(want_linear=output.suffix.lower() in FLOAT_SUFFIXES or args.bit_depth == 16)
     return _write_one(args, renderer, scene, overrides, frame, output, to_stdout)
 

@@ -37,6 +37,26 @@ def png_colour_space(srgb: bool):
     return info
 
 
+def exr_module():
+    """OpenEXR's Python module, or a SceneError saying how to install it."""
+    try:
+        import OpenEXR
+    except ImportError:
+        raise SceneError("writing .exr needs OpenEXR (pip install OpenEXR, or "
+                         "clshade[exr])") from None
+    return OpenEXR
+
+
+def write_exr(path, image) -> None:
+    """A float32 RGB OpenEXR file (scanlines, ZIP compression) of ``image``: linear values."""
+    import numpy as np
+
+    exr = exr_module()
+    header = {"compression": exr.ZIP_COMPRESSION, "type": exr.scanlineimage}
+    with exr.File(header, {"RGB": np.ascontiguousarray(image, np.float32)}) as f:
+        f.write(str(path))
+
+
 def png16_bytes(image, srgb: bool | None = None) -> bytes:
     """A 16-bit RGB PNG of a float image in [0, 1] (round(65535 v)): Pillow writes 16 bits
     for grey images only, and the format is a few chunks of zlib-compressed rows."""
@@ -73,7 +93,9 @@ def save_atomic(image, output: Path, srgb: bool | None = None) -> None:
     tmp = temporary_beside(output)
     try:
         public(tmp)
-        if output.suffix.lower() == ".npy":
+        if output.suffix.lower() == ".exr":
+            write_exr(tmp, image)
+        elif output.suffix.lower() == ".npy":
             import numpy as np
 
             with open(tmp, "wb") as f:
