@@ -351,3 +351,19 @@ def test_a_reader_trimesh_cannot_import(tmp_path, capsys, monkeypatch):
     line = one_line(err)
     assert code == 2 and "m.obj" in line and "cannot read it as a mesh" in line
     assert "charset_normalizer" not in line
+
+
+def test_progress_on_a_terminal_is_a_bar_with_the_time_left(monkeypatch, capsys):
+    import sys
+
+    from clshade.apps.output import Progress
+
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True, raising=False)
+    bar = Progress(4)
+    for k in range(1, 5):
+        bar.update(k, f"frame {k}")
+    bar.close()
+    print("clshade: interrupted", file=sys.stderr)
+    err = capsys.readouterr().err
+    assert "\r" in err and "4/4" in err and "frame 4" in err and "<" in err  # tqdm's ETA
+    assert "\nclshade: interrupted" in err  # on a line of its own after the bar
