@@ -106,6 +106,7 @@ def _bad_meshes(tmp_path):
     (tmp_path / "nan.obj").write_text("v 0 0 0\nv 1 0 nan\nv 0 1 0\nf 1 2 3\n")
     (tmp_path / "huge.obj").write_text("v 0 0 0\nv 1 0 1e39\nv 0 1 0\nf 1 2 3\n")
     (tmp_path / "empty.ply").write_bytes(b"")
+    (tmp_path / "nomtl.obj").write_text("mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
     (tmp_path / "badface.ply").write_text(
         "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
         "property float z\nelement face 1\nproperty list uchar int vertex_indices\n"
@@ -113,6 +114,7 @@ def _bad_meshes(tmp_path):
     return {"cut.stl": "truncated", "photo.obj": "a PNG image", "folder.obj": "folder",
             "nan.obj": "NaN or infinity", "huge.obj": "NaN or infinity",
             "empty.ply": "an empty file", "badface.ply": "refers to vertex 9",
+            "nomtl.obj": "material library gone.mtl",
             "sphre": "did you mean the primitive 'sphere'"}
 
 

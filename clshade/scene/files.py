@@ -35,6 +35,8 @@ def _read_parts(path: Path) -> list:
     kind = _not_a_mesh(path)
     if kind:
         raise SceneError(f"{path}: {kind}, not a mesh")
+    if path.suffix.lower() == ".obj":
+        _check_mtllib(path)
     try:  # numpy's warnings on NaN or huge vertices: the checks say it in one line
         with _quiet():
             loaded = trimesh.load(str(path), process=False)
@@ -101,6 +103,17 @@ def load_mesh_groups(path: str | Path, smooth_angle: float = DEFAULT_SMOOTH_ANGL
         out.append((_build(path, parts, smooth_angle, label),
                     None if key is None else dict(key[1])))
     return out
+
+
+def _check_mtllib(path: Path) -> None:
+    """An OBJ's material libraries must be there (trimesh drops a missing one silently)."""
+    with open(path, encoding="utf-8", errors="replace") as f:
+        for line in f:
+            if line.startswith("mtllib"):
+                for name in line.split()[1:]:
+                    if not (path.parent / name).is_file():
+                        raise SceneError(f"{path}: its material library {name} is not in "
+                                         f"{path.parent}")
 
 
 def _unreadable(path: Path) -> str:
