@@ -41,7 +41,8 @@ def build_plan(scene, settings, motion: MotionPlan, profile,
     passes += shadow_passes(scene, st)
     if shading in PER_VERTEX:
         passes.append(light_pass(shading, defines, lit, shading_layout))
-    passes.append(gbuffer_pass(shading))
+    tint = "VERTEX_TINT" in defines
+    passes.append(gbuffer_pass(shading, tint and shading not in PER_VERTEX))
     if shading not in PER_VERTEX:
         passes.append(shade_pass(defines, lit, shading_layout))
     if mp.anything_moves or "velocity" in outputs:
@@ -56,7 +57,7 @@ def build_plan(scene, settings, motion: MotionPlan, profile,
     wanted = {r for o in outputs for r in OUTPUTS[o]}
     plan = cull(passes, wanted)
     if (profile.direct_shading and outputs - {"shadow_maps"} == {"image"}
-            and st.supersample == 1 and shading not in PER_VERTEX
+            and st.supersample == 1 and shading not in PER_VERTEX and not tint
             and not any(p.name in ("velocity", "blur", "average") for p in plan)):
         plan = _fuse_direct(plan, defines, lit, st)
     check_order(plan, INPUTS)

@@ -29,11 +29,34 @@
  *   faces, atlas                ShadowFace[] and the shadow-map atlas (float z_ndc), read only
  *                               for lights in SHADOW_MASK
  *   width       int                 samples per row;  count  int  vertices or triangles
- * Defines: NUM_LIGHTS, LIGHT_KINDS, TERMS, SPECULAR_MODEL, SHADOW_* (lighting.h, shadow.h).
+ * Defines: NUM_LIGHTS, LIGHT_KINDS, TERMS, SPECULAR_MODEL, SHADOW_* (lighting.h, shadow.h);
+ * VERTEX_TINT 1 (shade_pixels, light_vertices, light_faces): out holds, on entry, each
+ * point's vertex colour (interpolated by build_gbuffer, or per vertex or face from the
+ * mesh), which multiplies the material's ambient and diffuse colours before lighting.
  */
 #include "lighting.h"
 #include "surface.h"
 #include "encode.h"
+
+#ifndef VERTEX_TINT
+#define VERTEX_TINT 0
+#endif
+
+/* the material at a point, its ambient and diffuse colours times the point's vertex colour
+ * c (out[i] on entry) where VERTEX_TINT is on.  A macro, so that without it out is not read
+ * (and no pointer is passed to an inline function: Oclgrind cannot run the noalias scopes
+ * LLVM then adds). */
+inline Material tint_material(Material m, const float4 c)
+{
+    m.ambient = (float4)(m.ambient.xyz * c.xyz, m.ambient.w);
+    m.diffuse = (float4)(m.diffuse.xyz * c.xyz, m.diffuse.w);
+    return m;
+}
+#if VERTEX_TINT
+#define TINTED(m, colours, i) tint_material(m, colours[i])
+#else
+#define TINTED(m, colours, i) (m)
+#endif
 
 #if SHADOW_MASK
 #define ROTATION(x, y) pixel_rotation(x, y)
@@ -51,8 +74,9 @@ __kernel void shade_pixels(__global const float4 *gb_normal, __global const floa
     const int obj = gb_obj[i];
     if (obj == NO_OBJECT)
         return;
-    const float3 c = shade_point(gb_pos[i].xyz, gb_normal[i].xyz, materials[obj], lights,
-                                 ambient.xyz, faces, atlas, ROTATION(i % width, i / width));
+    const float3 c = shade_point(gb_pos[i].xyz, gb_normal[i].xyz,
+                                 TINTED(materials[obj], out, i), lights, ambient.xyz,
+                                 faces, atlas, ROTATION(i % width, i / width));
     out[i] = (float4)(c, 1.0f);
 }
 
@@ -89,8 +113,8 @@ __kernel void light_vertices(__global const float4 *eye_pos, __global const floa
     float3 n = eye_nrm[i].xyz;
     const float nl = length(n);
     n = (nl > 1e-20f && isfinite(nl)) ? n / nl : (float3)(0.0f, 0.0f, 1.0f);
-    const float3 c = shade_point(eye_pos[i].xyz, n, materials[vertex_obj[i]], lights,
-                                 ambient.xyz, faces, atlas, ROTATION((int)i, 0));
+    const float3 c = shade_point(eye_pos[i].xyz, n, TINTED(materials[vertex_obj[i]], out, i),
+                                 lights, ambient.xyz, faces, atlas, ROTATION((int)i, 0));
     out[i] = (float4)(c, 1.0f);
 }
 
@@ -112,7 +136,7 @@ __kernel void light_faces(__global const uint4 *tris, __global const float4 *eye
     /* two-sided, as per-pixel shading is: light the side the eye sees */
     if (dot(n, -centroid) < 0.0f)
         n = -n;
-    const float3 col = shade_point(centroid, n, materials[t.w], lights, ambient.xyz, faces,
-                                   atlas, ROTATION((int)i, 0));
+    const float3 col = shade_point(centroid, n, TINTED(materials[t.w], out, i), lights,
+                                   ambient.xyz, faces, atlas, ROTATION((int)i, 0));
     out[i] = (float4)(col, 1.0f);
 }

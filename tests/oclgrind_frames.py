@@ -7,6 +7,8 @@ kernel entry points that ran, one per line, after 'kernels:'.
 
 import dataclasses
 
+import numpy as np
+
 import clshade
 
 W, H = 24, 16
@@ -46,6 +48,13 @@ def main() -> None:
     r.render(s, shadow_filter="pcf:2", motion_blur=0, srgb=True)       # shade_visible
     r.render(s, shading="gouraud", shadow_filter="hard")
     r.render(s, shading="flat", shadow_filter="hard")
+    # vertex colours tinting the materials (VERTEX_TINT), per pixel, per vertex and per face
+    ball = s.objects[1].mesh
+    tinted = dataclasses.replace(s, objects=[dataclasses.replace(s.objects[1], mesh=clshade.Mesh(
+        ball.positions, ball.normals, ball.faces, "tinted",
+        (ball.positions - ball.positions.min(0)) / np.ptp(ball.positions, 0)))])
+    for mode in ("phong", "gouraud", "flat"):
+        r.render(tinted, shading=mode, shadow_filter="hard")
     # a GPU's paths: prefix sums on the device (blocks of 16, so three levels run), binning
     # and fine raster split over several work-items per triangle and tile
     g = clshade.Renderer()

@@ -232,3 +232,71 @@ def test_obj_mtl_groups_and_the_scenes_precedence(tmp_path):
             plain.material.specular, plain.material.shininess)
     assert [o.mesh.triangle_count for o in s.objects] == [1, 1, 1, 1]
     assert s.objects[2].name.startswith("over")
+
+
+# ------------------------------------------------------------------ vertex colours
+
+def _tinted_scene(mesh, material=None, **render):
+    return clshade.Scene(
+        render=clshade.RenderSettings(width=80, height=60, **render),
+        camera=clshade.Camera(position=(0.0, 0.5, 3.5), target=(0.0, 0.0, 0.0)),
+        lights=[clshade.Light(type="directional", direction=(-0.4, -0.6, -1.0))],
+        objects=[clshade.Object(mesh=mesh, material=material or clshade.Material())])
+
+
+@pytest.mark.parametrize("shading", ["phong", "gouraud", "flat"])
+def test_a_uniform_vertex_colour_is_the_material_times_it(renderer, shading):
+    base = clshade.sphere(1.0, segments=24, rings=12)
+    tint = np.array([0.5, 0.25, 1.0])  # powers of two: the products are exact in fp32
+    coloured = clshade.Mesh(base.positions, base.normals, base.faces, "tinted",
+                            np.tile(tint, (len(base.positions), 1)))
+    m = clshade.Material()
+    by_hand = clshade.Material(ambient=tuple(np.array(m.ambient) * tint),
+                               diffuse=tuple(np.array(m.diffuse) * tint))
+    a = renderer.render(_tinted_scene(coloured), shading=shading).astype(int)
+    b = renderer.render(_tinted_scene(base, by_hand), shading=shading).astype(int)
+    d = np.abs(a - b)
+    if shading == "phong":  # per pixel the colour is interpolated: within an 8-bit step
+        assert d.max() <= 1 and (d == 0).mean() > 0.999
+    else:
+        assert d.max() == 0
+    assert a[..., 2].mean() > a[..., 0].mean() > a[..., 1].mean()  # blue, then red
+
+
+def test_vertex_colours_are_interpolated_across_a_face(renderer):
+    """A quad facing the camera and the light, red on the left, blue on the right: each
+    pixel's colour is the material's diffuse times the interpolated vertex colour."""
+    p = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], float)
+    n = np.tile([0.0, 0.0, 1.0], (4, 1))
+    c = np.array([[1, 0, 0], [0, 0, 1], [0, 0, 1], [1, 0, 0]], float)
+    quad = clshade.Mesh(p, n, [[0, 1, 2], [0, 2, 3]], "quad", c)
+    s = clshade.Scene(
+        render=clshade.RenderSettings(width=64, height=64),
+        camera=clshade.Camera(position=(0.0, 0.0, 3.0), target=(0.0, 0.0, 0.0), fov=45.0),
+        ambient=(0.0, 0.0, 0.0),
+        lights=[clshade.Light(type="directional", direction=(0.0, 0.0, -1.0),
+                              ambient=(0, 0, 0), specular=(0, 0, 0))],
+        objects=[clshade.Object(mesh=quad, material=clshade.Material(
+            ambient=(0, 0, 0), diffuse=(0.8, 0.8, 0.8), specular=(0, 0, 0)))])
+    g = renderer.gbuffer(s)
+    img = renderer.render_float(s)
+    hit = g.object == 0
+    u = (g.position[..., 0][hit] + 1.0) / 2.0  # 0 at the red edge, 1 at the blue
+    want = 0.8 * np.stack([1.0 - u, np.zeros_like(u), u], axis=1)
+    assert hit.mean() > 0.3 and np.abs(img[hit] - want).max() < 2.5 / 255
+
+
+def test_ply_colours_are_decoded_from_srgb_and_gltf_kept_linear(tmp_path):
+    import trimesh
+
+    m = trimesh.creation.icosphere(1)
+    m.visual.vertex_colors = np.tile([128, 255, 0, 255], (len(m.vertices), 1))
+    m.export(tmp_path / "c.ply")
+    m.export(tmp_path / "c.glb")
+    ply = clshade.load_mesh(tmp_path / "c.ply").colors
+    glb = clshade.load_mesh(tmp_path / "c.glb").colors
+    srgb = 128 / 255
+    assert ply[0] == pytest.approx([((srgb + 0.055) / 1.055) ** 2.4, 1.0, 0.0], abs=1e-6)
+    assert glb[0] == pytest.approx([srgb, 1.0, 0.0], abs=1e-6)
+    with pytest.raises(clshade.SceneError, match="colors must be"):
+        clshade.Mesh(m.vertices, m.vertex_normals, m.faces, "bad", np.full((3, 3), 2.0))

@@ -19,9 +19,25 @@ class Geometry:
         """Forget the upload (something else wrote the 'tris' buffer)."""
         self._key = None
 
+    def _upload_colours(self, meshes, nv: int, nt: int) -> None:
+        """'vertex_colors' (white for meshes without) and 'face_colors', the mean of each
+        triangle's three."""
+        col = np.ones((max(nv, 1), 4), np.float32)
+        fcol = np.ones((max(nt, 1), 4), np.float32)
+        v0 = t0 = 0
+        for m in meshes:
+            n, t = len(m.positions), m.triangle_count
+            if m.colors is not None:
+                col[v0:v0 + n, :3] = m.colors
+                fcol[t0:t0 + t, :3] = m.colors[m.faces].mean(axis=1)
+            v0, t0 = v0 + n, t0 + t
+        self.pool.upload("vertex_colors", col)
+        self.pool.upload("face_colors", fcol)
+
     def upload(self, scene) -> tuple[int, int, int]:
         """(vertices, triangles, shadow-casting triangles) of ``scene``, uploaded if new."""
         key = tuple((id(o.mesh), o.cast_shadows, o.mirrored) for o in scene.objects)
+        # (a mesh's colours are part of it: the same mesh object, the same colours)
         meshes = [o.mesh for o in scene.objects]
         nv = sum(len(m.positions) for m in meshes)
         nt = sum(m.triangle_count for m in meshes)
@@ -50,6 +66,8 @@ class Geometry:
             for name, a in (("positions", pos), ("normals", nrm), ("vertex_obj", vobj),
                             ("tris", tris), ("caster_tris", ctris)):
                 self.pool.upload(name, a)
+            if any(m.colors is not None for m in meshes):
+                self._upload_colours(meshes, nv, nt)
             self._key = key
             # hold the meshes: while they live their id()s cannot be reused by new meshes
             # (a freed mesh's id going to a new one would leave the old geometry in place)

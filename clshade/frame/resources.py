@@ -15,6 +15,8 @@ INPUTS = {
     "vertex_obj": "uint per vertex: its object",
     "tris": "uint4 per triangle: three vertex indices and the object",
     "caster_tris": "uint4 per shadow-casting triangle",
+    "vertex_colors": "float4 per vertex: linear RGB that tints the material (1 where none)",
+    "face_colors": "float4 per triangle: the mean of its vertices' colours",
 }
 
 #: resources passes write

@@ -21,18 +21,26 @@ class GBufferPass(Pass):
         n = fc.n
         out = [fc.buf(k, b * n) for k, b in zip(GBUFFER, (4, 16, 16, 4, 4, 16), strict=True)]
         depth, normal, pos, obj, tri, color = out
-        # per-pixel modes carry no colour in: the kernel leaves 'vcolor' unread
-        vcolor = fc.buf("vcolor") if "vcolor" in self.reads else fc.pool.get("vcolor", 16)
+        # per-pixel modes carry no colour in (the kernel leaves 'vcolor' unread), or the
+        # vertex colours that tint the materials (interpolated like Gouraud's colours)
+        if "vertex_colors" in self.reads:
+            vcolor = fc.buf("vertex_colors")
+        else:
+            vcolor = fc.buf("vcolor") if "vcolor" in self.reads else fc.pool.get("vcolor", 16)
         fc.launch("gbuffer.cl", "build_gbuffer", (n,), fc.local(n), fc.buf("vis_id"),
                   fc.buf("setup"), fc.buf("tris"), fc.buf("eye_pos"), fc.buf("eye_nrm"),
                   vcolor, np.int32(COLOR_MODE[self.mode]), np.int32(fc.w), depth, normal, pos,
                   obj, tri, color)
 
 
-def gbuffer_pass(shading: str) -> GBufferPass:
+def gbuffer_pass(shading: str, tint: bool = False) -> GBufferPass:
+    """``tint``: per-pixel shading of meshes with vertex colours, carried in 'color'."""
     mode = shading if shading in ("gouraud", "flat") else "none"
     reads = ("vis_id", "setup", "tris", "eye_pos", "eye_nrm")
+    if mode != "none":
+        reads += ("vcolor",)
+    elif tint:
+        mode, reads = "gouraud", reads + ("vertex_colors",)
     return GBufferPass("gbuffer", "gbuffer.cl", ("build_gbuffer",),
-                       "depth, normal, eye position",
-                       reads=reads + (("vcolor",) if mode != "none" else ()), writes=GBUFFER,
-                       mode=mode)
+                       "depth, normal, eye position" + (", vertex colour" if tint else ""),
+                       reads=reads, writes=GBUFFER, mode=mode)

@@ -56,7 +56,14 @@ def lighting_defines(scene, shading: str, settings=None) -> tuple[dict, list]:
         defines["SHADOW_ONLY"] = 1
     if st.pixel_shader:
         defines["USER_PIXEL_SHADER"] = 1
+    if has_vertex_colours(scene):
+        defines["VERTEX_TINT"] = 1
     return defines, lights
+
+
+def has_vertex_colours(scene) -> bool:
+    """Whether any object's mesh has vertex colours (which tint its material)."""
+    return any(o.mesh.colors is not None for o in scene.objects)
 
 
 def describe_lighting(defines: dict, lights: list, shading: str) -> str:
@@ -113,24 +120,32 @@ class LightPass(Pass):
     def encode(self, fc) -> None:
         args = shading_args(fc)
         ins = shader_inserts(fc.settings, "pixel_shader")
+        tint = "VERTEX_TINT" in self.defines  # the kernel reads the colours from out first
         if self.mode == "gouraud":
             if fc.nv:
                 out = fc.buf("vcolor", 16 * fc.nv)
+                if tint:
+                    fc.copy(out, fc.buf("vertex_colors"), 16 * fc.nv)
                 fc.launch("shade.cl", "light_vertices", (fc.nv,), None, fc.buf("eye_pos"),
                           fc.buf("eye_nrm"), fc.buf("vertex_obj"), *args, np.uint32(fc.nv),
                           out, defines=self.defines, inserts=ins)
         elif fc.nt:
             out = fc.buf("vcolor", 16 * fc.nt)
+            if tint:
+                fc.copy(out, fc.buf("face_colors"), 16 * fc.nt)
             fc.launch("shade.cl", "light_faces", (fc.nt,), None, fc.buf("tris"),
                       fc.buf("eye_pos"), *args, np.uint32(fc.nt), out, defines=self.defines,
                       inserts=ins)
 
 
 def light_pass(mode: str, defines: dict, text: str, atlas_layout) -> LightPass:
+    tint = "VERTEX_TINT" in defines
     if mode == "gouraud":
         entry, reads, what = "light_vertices", ("eye_pos", "eye_nrm", "vertex_obj"), "per vertex"
+        reads += ("vertex_colors",) if tint else ()
     else:
         entry, reads, what = "light_faces", ("tris", "eye_pos"), "per face"
+        reads += ("face_colors",) if tint else ()
     return LightPass("light", "shade.cl", (entry,), f"{what}; {text}", defines,
                      reads=reads + shading_reads(defines), writes=("vcolor",),
                      uploads=SHADING_UPLOADS, mode=mode, atlas_layout=atlas_layout)

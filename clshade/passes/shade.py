@@ -48,8 +48,9 @@ class ShadeVisiblePass(Pass):
 
 
 def shade_pass(defines: dict, text: str, atlas_layout) -> ShadePass:
+    tint = ("color",) if "VERTEX_TINT" in defines else ()  # the vertex colours, in 'color'
     return ShadePass("shade", "shade.cl", ("shade_pixels",), "per pixel; " + text, defines,
-                     reads=("gb_normal", "gb_pos", "gb_obj") + shading_reads(defines),
+                     reads=("gb_normal", "gb_pos", "gb_obj") + tint + shading_reads(defines),
                      writes=("color",), uploads=SHADING_UPLOADS, atlas_layout=atlas_layout)
 
 

@@ -64,8 +64,11 @@ def _build(path: Path, parts: list, smooth_angle: float, name: str) -> Mesh:
     """One Mesh of the parts, in the file's units (node transforms applied)."""
     try:
         with _quiet():
-            ps, ns, fs = _merge_parts(parts, smooth_angle)
-            return Mesh(np.concatenate(ps), np.concatenate(ns), np.concatenate(fs), name)
+            ps, ns, fs, cs = _merge_parts(parts, smooth_angle, _linear_colours(path))
+            colours = (None if all(c is None for c in cs) else np.concatenate(
+                [np.ones_like(p) if c is None else c for p, c in zip(ps, cs, strict=True)]))
+            return Mesh(np.concatenate(ps), np.concatenate(ns), np.concatenate(fs), name,
+                        colours)
     except SceneError as exc:
         raise SceneError(f"{path}: {exc}") from None
     except Exception as exc:  # trimesh's processing of data it read but cannot use
@@ -158,10 +161,28 @@ def _crease_split(p: np.ndarray, f: np.ndarray, angle: float):
     return sp, out
 
 
-def _merge_parts(parts, smooth_angle: float):
-    """Positions, normals and faces of each (trimesh, transform) part, in world units."""
+def _linear_colours(path: Path) -> bool:
+    """Whether a file's vertex colours are linear (glTF's COLOR_0) or sRGB-encoded bytes (PLY,
+    OFF and OBJ colours, as image editors and scanners write them)."""
+    return path.suffix.lower() in (".gltf", ".glb")
 
-    ps, ns, fs, base = [], [], [], 0
+
+def vertex_colours(m, linear: bool) -> np.ndarray | None:
+    """A trimesh geometry's per-vertex colours as linear RGB in [0, 1] (None: it has none)."""
+    visual = getattr(m, "visual", None)
+    if getattr(visual, "kind", None) != "vertex":
+        return None
+    c = np.asarray(visual.vertex_colors, dtype=np.float64)[:, :3] / 255.0
+    if not linear:  # the sRGB transfer function, undone (IEC 61966-2-1)
+        c = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    return np.clip(c, 0.0, 1.0)
+
+
+def _merge_parts(parts, smooth_angle: float, linear_colours: bool = False):
+    """Positions, normals, faces and vertex colours (or None) of each (trimesh, transform)
+    part, in world units."""
+
+    ps, ns, fs, cs, base = [], [], [], [], 0
     for m, xf in parts:
         p = np.asarray(m.vertices, dtype=np.float64)
         f = np.asarray(m.faces, dtype=np.int64).reshape(-1, 3)
@@ -169,8 +190,13 @@ def _merge_parts(parts, smooth_angle: float):
             bad = int(f.max() if f.max() >= len(p) else f.min())
             raise SceneError(f"a face refers to vertex {bad}, but there are {len(p)} "
                              "vertices (a corrupt file?)")
+        colours = vertex_colours(m, linear_colours)
+        if colours is not None and len(colours) != len(p):
+            colours = None
         if "vertex_normals" in m._cache:  # normals that came with the file
             n = np.asarray(m.vertex_normals, dtype=np.float64)
+        elif colours is not None:  # welding would merge vertices of different colours
+            n = smooth_normals(p, f) if len(f) else np.zeros_like(p)
         else:  # a triangle soup (STL) or no normals: weld, split at creases, smooth
             p, f = _crease_split(p, f, smooth_angle)
             n = smooth_normals(p, f) if len(f) else np.zeros_like(p)
@@ -181,8 +207,9 @@ def _merge_parts(parts, smooth_angle: float):
         ps.append(p)
         ns.append(n)
         fs.append(f + base)
+        cs.append(colours)
         base += len(p)
-    return ps, ns, fs
+    return ps, ns, fs, cs
 
 
 _MAGIC = [(b"\x89PNG", "a PNG image"), (b"\xff\xd8\xff", "a JPEG image"), (b"GIF8", "a GIF image"),

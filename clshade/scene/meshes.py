@@ -18,10 +18,15 @@ from ..errors import SceneError
 
 @dataclass(frozen=True, eq=False)
 class Mesh:
+    """Triangles: positions (V, 3), normals (V, 3), faces (F, 3) vertex indices, counter-
+    clockwise seen from the front; ``colors`` (V, 3) linear RGB in [0, 1] per vertex, which
+    multiply the material's diffuse and ambient colours (None: none)."""
+
     positions: np.ndarray
     normals: np.ndarray
     faces: np.ndarray
     name: str = ""
+    colors: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         p = np.ascontiguousarray(self.positions, dtype=np.float32)
@@ -39,7 +44,15 @@ class Mesh:
         if len(f) and (f.min() < 0 or f.max() >= len(p)):
             raise SceneError(f"{what}: a face refers to a vertex that does not exist")
         n = np.where(np.isfinite(n), n, 0.0).astype(np.float32)
-        for name, a in (("positions", p), ("normals", n), ("faces", f.astype(np.uint32))):
+        arrays = [("positions", p), ("normals", n), ("faces", f.astype(np.uint32))]
+        if self.colors is not None:
+            c = np.ascontiguousarray(self.colors, dtype=np.float32)
+            if c.shape != p.shape:
+                raise SceneError(f"{what}: colors must be (V, 3) like the positions")
+            if not np.isfinite(c).all() or c.min() < 0.0 or c.max() > 1.0:
+                raise SceneError(f"{what}: colors must be finite, in [0, 1]")
+            arrays.append(("colors", c))
+        for name, a in arrays:
             a.setflags(write=False)
             object.__setattr__(self, name, a)
         # the arrays are read-only, so the bounds are computed once (renderers ask per frame)
