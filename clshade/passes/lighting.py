@@ -10,6 +10,7 @@ import numpy as np
 from ..codes import (
     LIGHT_KIND,
     MODE_TERMS,
+    SHADOW_FILTER,
     SPECULAR_MODEL,
     TERM_AMBIENT,
     TERM_DIFFUSE,
@@ -17,7 +18,7 @@ from ..codes import (
 )
 from ..frame.graph import Pass
 from ..gpu import structs
-from ..scene.lights import _nonzero, active_lights, shadow_lights
+from ..scene.lights import active_lights, nonzero, shadow_lights
 from ..shadows.filters import ShadowFilter, filter_of
 from .common import float4, shader_inserts
 
@@ -32,14 +33,14 @@ def lighting_defines(scene, shading: str, settings=None) -> tuple[dict, list]:
     lights = active_lights(scene)
     mats = [o.material for o in scene.objects]
     terms = MODE_TERMS[shading]
-    if not (any(_nonzero(m.emission) for m in mats)
-            or (any(_nonzero(m.ambient) for m in mats)
-                and (_nonzero(scene.ambient) or any(_nonzero(lt.ambient) for lt in lights)))):
+    if not (any(nonzero(m.emission) for m in mats)
+            or (any(nonzero(m.ambient) for m in mats)
+                and (nonzero(scene.ambient) or any(nonzero(lt.ambient) for lt in lights)))):
         terms &= ~TERM_AMBIENT
-    if not (any(_nonzero(m.diffuse) for m in mats) and any(_nonzero(lt.diffuse) for lt in lights)):
+    if not (any(nonzero(m.diffuse) for m in mats) and any(nonzero(lt.diffuse) for lt in lights)):
         terms &= ~TERM_DIFFUSE
-    if not (any(_nonzero(m.specular) for m in mats)
-            and any(_nonzero(lt.specular) for lt in lights)):
+    if not (any(nonzero(m.specular) for m in mats)
+            and any(nonzero(lt.specular) for lt in lights)):
         terms &= ~TERM_SPECULAR
     kinds = 0
     for i, lt in enumerate(lights):
@@ -74,8 +75,6 @@ def describe_lighting(defines: dict, lights: list, shading: str) -> str:
     text = (f"{shading}; {defines['NUM_LIGHTS']} light(s): {kinds}; "
             f"terms: {'+'.join(names) or 'none'}")
     if "SHADOW_MASK" in defines:
-        from ..codes import SHADOW_FILTER
-
         kind = {v: k for k, v in SHADOW_FILTER.items()}
         f = ShadowFilter(kind[defines["SHADOW_FILTER"]], defines["SHADOW_TAPS"])
         text += f"; shadows {f} (mask {defines['SHADOW_MASK']})"

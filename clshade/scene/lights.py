@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 
-def _nonzero(c) -> bool:
+def nonzero(c) -> bool:
+    """Whether any component of a colour is above zero."""
     return any(x > 0.0 for x in c)
 
 
@@ -12,7 +13,7 @@ def emits(light) -> bool:
     frozen, so the answer is kept on the light."""
     e = light.__dict__.get("_emits")
     if e is None:
-        e = _nonzero(light.ambient) or _nonzero(light.diffuse) or _nonzero(light.specular)
+        e = nonzero(light.ambient) or nonzero(light.diffuse) or nonzero(light.specular)
         object.__setattr__(light, "_emits", e)
     return e
 
