@@ -75,14 +75,15 @@ def refresh(text: str) -> tuple[str, list[str]]:
     return _REF.sub(sub, text), changed
 
 
-def main(argv: list[str] | None = None) -> int:
-    args = sys.argv[1:] if argv is None else argv
+def refresh_pages(args: list[str], refresh_text, what: str) -> int:
+    """``[--check] PAGE.md ...``: rewrite each page's generated blocks with ``refresh_text``
+    (text -> (new text, the blocks that changed)), or with --check list the stale ones and
+    return 1; 2 where a block cannot be made."""
     check = "--check" in args
-    pages = [Path(a) for a in args if a != "--check"]
     stale = []
-    for page in pages:
+    for page in (Path(a) for a in args if a != "--check"):
         try:
-            new, changed = refresh(page.read_text())
+            new, changed = refresh_text(page.read_text())
         except ExcerptError as exc:
             print(f"{page}: {exc}", file=sys.stderr)
             return 2
@@ -90,10 +91,14 @@ def main(argv: list[str] | None = None) -> int:
             stale += [f"{page}: {c}" for c in changed]
         elif changed:
             page.write_text(new)
-            print(f"{page}: refreshed {len(changed)} excerpt(s)")
+            print(f"{page}: refreshed {len(changed)} {what}(s)")
     for s in stale:
-        print(f"stale excerpt: {s}", file=sys.stderr)
+        print(f"stale {what}: {s}", file=sys.stderr)
     return 1 if stale else 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    return refresh_pages(sys.argv[1:] if argv is None else argv, refresh, "excerpt")
 
 
 if __name__ == "__main__":

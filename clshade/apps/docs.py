@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import re
 import sys
-from pathlib import Path
 
+from ..excerpts import refresh_pages
 from ..gpu.profile import DeviceProfile
 from ..motion.plan import motion_plan
 from ..paths import kernel_dir
@@ -49,19 +49,7 @@ def refresh(text: str) -> tuple[str, list[str]]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = sys.argv[1:] if argv is None else argv
-    check = "--check" in args
-    stale = []
-    for page in (Path(a) for a in args if a != "--check"):
-        new, changed = refresh(page.read_text())
-        if check:
-            stale += [f"{page}: {c}" for c in changed]
-        elif changed:
-            page.write_text(new)
-            print(f"{page}: refreshed {len(changed)} plan block(s)")
-    for s in stale:
-        print(f"stale plan block: {s}", file=sys.stderr)
-    return 1 if stale else 0
+    return refresh_pages(sys.argv[1:] if argv is None else argv, refresh, "plan block")
 
 
 if __name__ == "__main__":

@@ -107,14 +107,21 @@ def prepare_shading(fc, atlas_layout) -> None:
 
 
 @dataclass(eq=False)
-class LightPass(Pass):
-    """Gouraud (per vertex) or flat (per face) lighting into 'vcolor'."""
+class ShadingPass(Pass):
+    """A pass that evaluates the lighting equation: it stages the lights and materials (and
+    the shadow atlas's layout, from ``atlas_layout``) before the frame's first kernel."""
 
-    mode: str = "gouraud"
     atlas_layout: object = None
 
     def prepare(self, fc) -> None:
         prepare_shading(fc, self.atlas_layout)
+
+
+@dataclass(eq=False)
+class LightPass(ShadingPass):
+    """Gouraud (per vertex) or flat (per face) lighting into 'vcolor'."""
+
+    mode: str = "gouraud"
 
     def encode(self, fc) -> None:
         args = shading_args(fc)

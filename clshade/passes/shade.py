@@ -8,18 +8,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..frame.graph import Pass
 from .common import float4, shader_inserts
-from .lighting import SHADING_UPLOADS, prepare_shading, shading_args, shading_reads
+from .lighting import SHADING_UPLOADS, ShadingPass, shading_args, shading_reads
 
 
 @dataclass(eq=False)
-class ShadePass(Pass):
-    atlas_layout: object = None
-
-    def prepare(self, fc) -> None:
-        prepare_shading(fc, self.atlas_layout)
-
+class ShadePass(ShadingPass):
     def encode(self, fc) -> None:
         n = fc.n
         fc.launch("shade.cl", "shade_pixels", (n,), fc.local(n), fc.buf("gb_normal"),
@@ -29,12 +23,7 @@ class ShadePass(Pass):
 
 
 @dataclass(eq=False)
-class ShadeVisiblePass(Pass):
-    atlas_layout: object = None
-
-    def prepare(self, fc) -> None:
-        prepare_shading(fc, self.atlas_layout)
-
+class ShadeVisiblePass(ShadingPass):
     def encode(self, fc) -> None:
         st, n = fc.settings, fc.n
         out, after = fc.image_target(3 * n)
