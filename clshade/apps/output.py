@@ -21,19 +21,24 @@ def public(path) -> None:
     os.chmod(path, 0o666 & ~umask)
 
 
-def png_colour_space(srgb: bool):
+def colour_space_chunks(srgb: bool) -> list[tuple[bytes, bytes]]:
     """PNG chunks saying how the values are encoded, so viewers show them as meant: sRGB
-    (rendering intent perceptual) or linear (gAMA 1.0: viewers brighten it themselves)."""
+    (rendering intent perceptual, with its companion gAMA of 1 / 2.2) or linear (gAMA 1.0:
+    viewers brighten it themselves)."""
     import struct
 
+    if srgb:
+        return [(b"sRGB", b"\x00"), (b"gAMA", struct.pack(">I", 45455))]
+    return [(b"gAMA", struct.pack(">I", 100000))]
+
+
+def png_colour_space(srgb: bool):
+    """colour_space_chunks() for Pillow's PNG writer."""
     from PIL.PngImagePlugin import PngInfo
 
     info = PngInfo()
-    if srgb:
-        info.add(b"sRGB", b"\x00")
-        info.add(b"gAMA", struct.pack(">I", 45455))  # 1 / 2.2, the sRGB chunk's companion
-    else:
-        info.add(b"gAMA", struct.pack(">I", 100000))
+    for kind, data in colour_space_chunks(srgb):
+        info.add(kind, data)
     return info
 
 
@@ -74,10 +79,7 @@ def png16_bytes(image, srgb: bool | None = None) -> bytes:
         return (struct.pack(">I", len(data)) + kind + data
                 + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF))
 
-    tags = b""
-    if srgb is not None:
-        tags = (chunk(b"sRGB", b"\x00") + chunk(b"gAMA", struct.pack(">I", 45455)) if srgb
-                else chunk(b"gAMA", struct.pack(">I", 100000)))
+    tags = b"".join(chunk(k, d) for k, d in colour_space_chunks(srgb)) if srgb is not None else b""
     return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 16, 2, 0, 0, 0))
             + tags + chunk(b"IDAT", zlib.compress(raw.tobytes(), 6)) + chunk(b"IEND", b""))
 
