@@ -316,7 +316,10 @@ def picture(curves, out: Path, title: str = "") -> None:
                 ax.annotate("knee", (xs[k], ys[k]), textcoords="offset points",
                             xytext=(-10, -16), fontsize=7, color=line.get_color())
         ax.set_xscale("log")
-        ax.xaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+        spans = [ms for p in series.values() for _, ms, _ in p]
+        narrow = bool(spans) and max(spans) / min(spans) < 10  # under a decade: more ticks
+        subs = (1.0, 1.5, 2.0, 3.0, 4.0, 5.0, 7.0) if narrow else (1.0, 2.0, 5.0)
+        ax.xaxis.set_major_locator(LogLocator(base=10, subs=subs))
         ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
         ax.xaxis.set_minor_formatter(FuncFormatter(lambda v, _: ""))
         ax.set_xlabel("ms per frame (log)", fontsize=9)
