@@ -30,6 +30,16 @@ SPECULAR_MODEL = {"phong": 0, "blinn": 1}
 #: gbuffer.cl's ``color_mode`` (COLOR_NONE, COLOR_PER_VERTEX, COLOR_PER_FACE)
 COLOR_MODE = {"none": 0, "gouraud": 1, "flat": 2}
 
+#: texture.h's wrap modes (WRAP_REPEAT, WRAP_CLAMP, WRAP_MIRROR), ObjectMaps.sampler
+WRAP = {"repeat": 0, "clamp": 1, "mirror": 2}
+
+#: TEXTURE_FILTER (texture.h: FILTER_NEAREST, FILTER_BILINEAR, FILTER_TRILINEAR,
+#: FILTER_ANISOTROPIC)
+TEXTURE_FILTER = {"nearest": 0, "bilinear": 1, "trilinear": 2, "anisotropic": 3}
+
+#: ObjectMaps.maps.w flag bits (texture.h: MAPS_ALPHA_MASK)
+MAPS_ALPHA_MASK = 1
+
 #: (file, define prefix, table) for the check against the kernel headers
 HEADER_CODES = [
     ("clshade.h", "CULL_", CULL),
@@ -39,4 +49,7 @@ HEADER_CODES = [
                              "specular": TERM_SPECULAR}),
     ("lighting.h", "SPECULAR_", SPECULAR_MODEL),
     ("gbuffer.cl", "COLOR_", {"none": 0, "per_vertex": 1, "per_face": 2}),
+    ("texture.h", "WRAP_", WRAP),
+    ("texture.h", "FILTER_", TEXTURE_FILTER),
+    ("texture.h", "MAPS_", {"alpha_mask": MAPS_ALPHA_MASK}),
 ]

@@ -15,10 +15,16 @@ from .motion.passes import blur_passes, velocity_pass
 from .motion.plan import MotionPlan
 from .motion.reference import average_pass
 from .passes.gbuffer import gbuffer_pass
-from .passes.lighting import describe_lighting, light_pass, lighting_defines
+from .passes.lighting import (
+    describe_lighting,
+    has_vertex_colours,
+    light_pass,
+    lighting_defines,
+)
 from .passes.raster import raster_passes
 from .passes.resolve import resolve_pass
 from .passes.shade import shade_pass, shade_visible_pass
+from .passes.texture import has_surface_maps, is_textured, texture_pass
 from .passes.vertex import vertex_pass
 from .shadows.passes import shading_layout, shadow_passes
 
@@ -42,9 +48,14 @@ def build_plan(scene, settings, motion: MotionPlan, profile,
     if shading in PER_VERTEX:
         passes.append(light_pass(shading, defines, lit, shading_layout))
     tint = "VERTEX_TINT" in defines
-    passes.append(gbuffer_pass(shading, tint and shading not in PER_VERTEX))
+    vertex_tint = has_vertex_colours(scene)
+    passes.append(gbuffer_pass(shading, vertex_tint and shading not in PER_VERTEX))
+    textured = is_textured(scene)
+    maps = textured and has_surface_maps(scene) and shading not in PER_VERTEX
+    if textured:  # after the G-buffer's colours (vertex, Gouraud), which the texel multiplies
+        passes.append(texture_pass(scene, st, vertex_tint or shading in PER_VERTEX, maps))
     if shading not in PER_VERTEX:
-        passes.append(shade_pass(defines, lit, shading_layout))
+        passes.append(shade_pass(defines, lit, shading_layout, maps))
     if mp.anything_moves or "velocity" in outputs:
         passes.append(velocity_pass(mp))
     blurred = mp.method in ("velocity", "camera")

@@ -56,6 +56,7 @@ class RenderOverrides(TypedDict, total=False):
     motion_blur_method: str | None
     pixel_shader: str | None
     vertex_shader: str | None
+    texture_filter: str | None
 
 
 OVERRIDES = tuple(RenderOverrides.__annotations__)

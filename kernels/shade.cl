@@ -8,6 +8,10 @@
  *   light_vertices(eye_pos, eye_nrm, vertex_obj, materials, lights, ambient, faces, atlas,
  *                  count, out)
  *       one work-item per vertex; out = colour per vertex, for Gouraud interpolation.
+ *   shade_pixels_mapped(gb_normal, gb_pos, gb_obj, materials, lights, ambient, faces, atlas,
+ *                       width, maps, out)
+ *       shade_pixels for textured frames with specular or emission maps: maps[2i] multiplies
+ *       the material's specular colour and maps[2i + 1] its emission (texture.cl).
  *   shade_visible(vis_id, tris, src_tris, eye_pos, eye_nrm, materials, lights, ambient,
  *                 faces, atlas, background, srgb, width, out_u8)
  *       one work-item per pixel, for frames with one sample a pixel that keep no G-buffer:
@@ -30,9 +34,10 @@
  *                               for lights in SHADOW_MASK
  *   width       int                 samples per row;  count  int  vertices or triangles
  * Defines: NUM_LIGHTS, LIGHT_KINDS, TERMS, SPECULAR_MODEL, SHADOW_* (lighting.h, shadow.h);
- * VERTEX_TINT 1 (shade_pixels, light_vertices, light_faces): out holds, on entry, each
- * point's vertex colour (interpolated by build_gbuffer, or per vertex or face from the
- * mesh), which multiplies the material's ambient and diffuse colours before lighting.
+ * VERTEX_TINT 1 (shade_pixels, shade_pixels_mapped, light_vertices, light_faces): out holds,
+ * on entry, each point's colour (its vertex colour, interpolated by build_gbuffer, or per
+ * vertex or face from the mesh; times its base-colour texel, texture.cl), which multiplies
+ * the material's ambient and diffuse colours before lighting.
  */
 #include "lighting.h"
 #include "surface.h"
@@ -76,6 +81,34 @@ __kernel void shade_pixels(__global const float4 *gb_normal, __global const floa
         return;
     const float3 c = shade_point(gb_pos[i].xyz, gb_normal[i].xyz,
                                  TINTED(materials[obj], out, i), lights, ambient.xyz,
+                                 faces, atlas, ROTATION(i % width, i / width));
+    out[i] = (float4)(c, 1.0f);
+}
+
+/* the material with its specular and emission colours times the specular and emission
+ * maps' texels at the point (texture.cl's maps_out) */
+inline Material mapped_material(Material m, const float4 spec, const float4 emit)
+{
+    m.specular = (float4)(m.specular.xyz * spec.xyz, m.specular.w);
+    m.emission = (float4)(m.emission.xyz * emit.xyz, m.emission.w);
+    return m;
+}
+
+__kernel void shade_pixels_mapped(__global const float4 *gb_normal, __global const float4 *gb_pos,
+                                  __global const int *gb_obj,
+                                  __global const Material *materials,
+                                  __global const Light *lights, const float4 ambient,
+                                  __global const ShadowFace *faces, __global const float *atlas,
+                                  const int width, __global const float4 *maps,
+                                  __global float4 *out)
+{
+    const int i = get_global_id(0);
+    const int obj = gb_obj[i];
+    if (obj == NO_OBJECT)
+        return;
+    const Material m = mapped_material(TINTED(materials[obj], out, i), maps[2 * i],
+                                       maps[2 * i + 1]);
+    const float3 c = shade_point(gb_pos[i].xyz, gb_normal[i].xyz, m, lights, ambient.xyz,
                                  faces, atlas, ROTATION(i % width, i / width));
     out[i] = (float4)(c, 1.0f);
 }

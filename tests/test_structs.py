@@ -12,6 +12,7 @@ from clshade.gpu.programs import build
 
 PROBE = r"""
 #include "clshade.h"
+#include "texture.h"
 #define OFF(T, m) ((uint)(size_t)&(((T *)0)->m))
 __kernel void probe(__global uint *out)
 {
@@ -37,6 +38,9 @@ __kernel void probe(__global uint *out)
     out[i++] = OFF(TriSetup, bbox); out[i++] = OFF(TriSetup, depth);
     out[i++] = OFF(TriSetup, invw); out[i++] = OFF(TriSetup, bary0);
     out[i++] = OFF(TriSetup, bary1); out[i++] = OFF(TriSetup, bary2);
+    out[i++] = sizeof(ObjectMaps);
+    out[i++] = OFF(ObjectMaps, maps); out[i++] = OFF(ObjectMaps, sampler);
+    out[i++] = OFF(ObjectMaps, uv); out[i++] = OFF(ObjectMaps, alpha);
     out[i++] = CLSHADE_ABI_VERSION;
 }
 """
@@ -45,7 +49,7 @@ __kernel void probe(__global uint *out)
 def expected():
     out = []
     for dt in (structs.LIGHT, structs.MATERIAL, structs.OBJECT_XFORM, structs.OBJECT_MOTION,
-               structs.SHADOW_FACE, structs.TRI_SETUP):
+               structs.SHADOW_FACE, structs.TRI_SETUP, structs.OBJECT_MAPS):
         out.append(dt.itemsize)
         out += [dt.fields[name][1] for name in dt.names]
     return out + [structs.ABI_VERSION]

@@ -73,6 +73,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--shadow-filter", metavar="F",
                    help="hard, pcf4, pcf16, pcf64, pcf:K, bilinear[:K], disk[:N], pcss[:N]")
     r.add_argument("--shadow-map-size", metavar="N|WxH", help="default shadow-map resolution")
+    r.add_argument("--texture-filter", metavar="F",
+                   help="nearest, bilinear, trilinear (default), anisotropic[:N]")
     r.add_argument("--time", type=float, metavar="T", help="scene time in seconds (default 0)")
     r.add_argument("--motion-blur", type=int, metavar="N",
                    help="motion-blur samples (0 = off)")
@@ -236,7 +238,8 @@ def _render(args) -> int:
                      supersample=args.supersample, srgb=args.srgb, cull=args.cull,
                      shadow_filter=args.shadow_filter, shadow_map_size=args.shadow_map_size,
                      time=args.time, motion_blur=motion_blur, shutter=args.shutter,
-                     fps=args.fps, motion_blur_method=method)
+                     fps=args.fps, motion_blur_method=method,
+                     texture_filter=args.texture_filter)
 
     def render(**extra):
         try:

@@ -99,6 +99,7 @@ class FrameContext(Encoder):
         #: 8-bit image writes it (the executor sets it: one buffer, or two in turn)
         self.image_target = None
         self.memory_budget = 0  # bytes the frame's buffers may take (the executor sets it)
+        self.textures: list = []  # the scene's distinct textures as uploaded (Geometry)
         self._pass = None
 
     def enter(self, p) -> None:

@@ -96,6 +96,7 @@ class Executor:
                 f"{self._budget() / 2**20:.0f} MiB; render smaller or with less supersampling")
         fc = FrameContext(self.gpu, self.pool, profile, spec, self.rasterizer,
                           self.geometry.upload(spec.scene))
+        fc.textures = self.geometry.textures
         fc.image_target = lambda nbytes: self._target(nbytes, wait, profile)
         fc.plan, fc.components = plan, self.components
         fc.memory_budget = self._budget()

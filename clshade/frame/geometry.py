@@ -1,8 +1,10 @@
-"""The scene's meshes on the device: concatenated once per distinct set of meshes."""
+"""The scene's meshes and textures on the device: concatenated once per distinct set."""
 
 from __future__ import annotations
 
 import numpy as np
+
+from ..gpu import structs
 
 
 class Geometry:
@@ -14,6 +16,9 @@ class Geometry:
         self._key = None
         self._meshes: list = []
         self.ncasters = 0
+        self._tex_key = None
+        self._textures: list = []
+        self.textures: list = []  # the scene's distinct textures, in their 'tex' order
 
     def invalidate(self) -> None:
         """Forget the upload (something else wrote the 'tris' buffer)."""
@@ -68,8 +73,29 @@ class Geometry:
                 self.pool.upload(name, a)
             if any(m.colors is not None for m in meshes):
                 self._upload_colours(meshes, nv, nt)
+            if any(m.uvs is not None for m in meshes):
+                uv = np.zeros((max(nv, 1), 2), np.float32)
+                v0 = 0
+                for m in meshes:
+                    if m.uvs is not None:
+                        uv[v0:v0 + len(m.uvs)] = m.uvs
+                    v0 += len(m.positions)
+                self.pool.upload("uvs", uv)
             self._key = key
             # hold the meshes: while they live their id()s cannot be reused by new meshes
             # (a freed mesh's id going to a new one would leave the old geometry in place)
             self._meshes = meshes
+        self._upload_textures(scene)
         return nv, nt, self.ncasters
+
+    def _upload_textures(self, scene) -> None:
+        """'tex', 'tex_levels' and 'texels' (texture.h) of the scene's textures, if new."""
+        textures = structs.distinct_textures([o.material for o in scene.objects])
+        key = tuple(id(t) for t in textures)
+        self.textures = textures
+        if not textures or key == self._tex_key:
+            return
+        tex, levels, texels = structs.pack_textures(textures)
+        for name, a in (("tex", tex), ("tex_levels", levels), ("texels", texels)):
+            self.pool.upload(name, a)
+        self._tex_key, self._textures = key, textures  # (held, so their ids stay theirs)

@@ -17,6 +17,10 @@ INPUTS = {
     "caster_tris": "uint4 per shadow-casting triangle",
     "vertex_colors": "float4 per vertex: linear RGB that tints the material (1 where none)",
     "face_colors": "float4 per triangle: the mean of its vertices' colours",
+    "uvs": "float2 per vertex: texture coordinates (0 where a mesh has none)",
+    "tex": "int4 per texture: its first mip-level record and level count (texture.h)",
+    "tex_levels": "int4 per mip level: first texel, width, height",
+    "texels": "float4 per texel: linear RGBA of every texture's levels",
 }
 
 #: resources passes write
@@ -34,13 +38,16 @@ PRODUCED = {
     "shadow_atlas": "float per texel: every shadow map's depth, face after face",
     "lights": "Light per emitting light, in eye space",
     "materials": "Material per object",
+    "object_maps": "ObjectMaps per object: its texture maps, wrap, uv transform, alpha mask",
+    "gb_maps": "float4[2] per sample: the specular and emission maps' texels",
     "vcolor": "float4 per vertex (Gouraud) or per triangle (flat): lit colour",
     "gb_depth": "float per sample: z_ndc, 0 where empty",
     "gb_normal": "float4 per sample: unit eye-space normal",
     "gb_pos": "float4 per sample: eye-space position",
     "gb_obj": "int per sample: object index, -1 where empty",
     "gb_tri": "int per sample: source triangle index, -1 where empty",
-    "color": "float4 per sample: the lit colour",
+    "color": "float4 per sample: the lit colour (before shading: the colour that tints the "
+             "material, from vertex colours and the base-colour texture)",
     "reproject": "Mat4[2]: frame clip space to clip space at the exposure's ends",
     "motions": "ObjectMotion per object: clip matrices at the exposure's ends",
     "gb_vel": "float2 per sample: screen motion over the exposure, in samples",

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..codes import LIGHT_KIND
+from ..codes import LIGHT_KIND, MAPS_ALPHA_MASK, WRAP
 
 ABI_VERSION = 3
 
@@ -21,6 +21,8 @@ MATERIAL = np.dtype([("ambient", *_v4), ("diffuse", *_v4), ("specular", *_v4),
                      ("emission", *_v4), ("params", *_v4)])
 OBJECT_XFORM = np.dtype([("modelview", np.float32, 16), ("normal", np.float32, 16)])
 OBJECT_MOTION = np.dtype([("clip_start", np.float32, 16), ("clip_end", np.float32, 16)])
+OBJECT_MAPS = np.dtype([("maps", np.int32, 4), ("sampler", np.int32, 4), ("uv", *_v4),
+                        ("alpha", *_v4)])
 TRI_SETUP = np.dtype([("xy01", np.int32, 4), ("xy2f", np.int32, 4), ("bbox", np.int32, 4),
                       ("depth", *_v4), ("invw", *_v4), ("bary0", *_v4), ("bary1", *_v4),
                       ("bary2", *_v4)])
@@ -114,3 +116,46 @@ def mat4(*matrices) -> np.ndarray:
     """Row-major 4x4 matrices as float32[n, 16]: the layout of ``Mat4`` (clshade.h), for a
     ``__global const Mat4 *`` argument."""
     return np.stack([np.asarray(m, np.float64).reshape(16) for m in matrices]).astype(np.float32)
+
+
+def distinct_textures(materials) -> list:
+    """The textures of ``materials`` (base, specular, emission maps), each once, in order."""
+    seen: dict = {}
+    for m in materials:
+        for t in m.maps:
+            if t is not None:
+                seen.setdefault(id(t), t)
+    return list(seen.values())
+
+
+def pack_object_maps(materials, textures: list) -> np.ndarray:
+    """ObjectMaps[] (texture.h) of each object's material; ``textures`` as distinct_textures
+    gives them (their indices into the packed 'tex')."""
+    index = {id(t): i for i, t in enumerate(textures)}
+    out = np.zeros(max(1, len(materials)), OBJECT_MAPS)
+    out["maps"][:, :3] = -1
+    out["uv"][:, :2] = 1.0
+    for i, m in enumerate(materials):
+        r = out[i]
+        r["maps"][:3] = [-1 if t is None else index[id(t)] for t in m.maps]
+        r["maps"][3] = MAPS_ALPHA_MASK if m.alpha_cutoff is not None else 0
+        r["sampler"][:2] = WRAP[m.texture_wrap]
+        r["uv"] = [*m.uv_scale, *m.uv_offset]
+        r["alpha"][0] = m.alpha_cutoff or 0.0
+    return out
+
+
+def pack_textures(textures: list) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(tex int4[], levels int4[], texels float4[]) of texture.h for ``textures``."""
+    tex = np.zeros((max(1, len(textures)), 4), np.int32)
+    levels, chunks, first = [], [], 0
+    for i, t in enumerate(textures):
+        tex[i, :2] = len(levels), len(t.levels)
+        for a in t.levels:
+            h, w = a.shape[:2]
+            levels.append((first, w, h, 0))
+            chunks.append(a.reshape(-1, 4))
+            first += w * h
+    lv = np.array(levels or [(0, 1, 1, 0)], np.int32).reshape(-1, 4)
+    texels = (np.concatenate(chunks) if chunks else np.ones((1, 4), np.float32))
+    return tex, lv, np.ascontiguousarray(texels, np.float32)

@@ -57,8 +57,10 @@ def lighting_defines(scene, shading: str, settings=None) -> tuple[dict, list]:
         defines["SHADOW_ONLY"] = 1
     if st.pixel_shader:
         defines["USER_PIXEL_SHADER"] = 1
-    if has_vertex_colours(scene):
-        defines["VERTEX_TINT"] = 1
+    if has_vertex_colours(scene) or (shading not in ("gouraud", "flat")
+                                     and any(o.material.texture is not None
+                                             for o in scene.objects)):
+        defines["VERTEX_TINT"] = 1  # vertex colours or base-colour texels tint materials
     return defines, lights
 
 

@@ -16,9 +16,10 @@ from .lighting import SHADING_UPLOADS, ShadingPass, shading_args, shading_reads
 class ShadePass(ShadingPass):
     def encode(self, fc) -> None:
         n = fc.n
-        fc.launch("shade.cl", "shade_pixels", (n,), fc.local(n), fc.buf("gb_normal"),
+        maps = (fc.buf("gb_maps"),) if self.entry == ("shade_pixels_mapped",) else ()
+        fc.launch("shade.cl", self.entry[0], (n,), fc.local(n), fc.buf("gb_normal"),
                   fc.buf("gb_pos"), fc.buf("gb_obj"), *shading_args(fc), np.int32(fc.w),
-                  fc.buf("color"), defines=self.defines,
+                  *maps, fc.buf("color"), defines=self.defines,
                   inserts=shader_inserts(fc.settings, "pixel_shader"))
 
 
@@ -36,10 +37,13 @@ class ShadeVisiblePass(ShadingPass):
         fc.image = (out, ev)
 
 
-def shade_pass(defines: dict, text: str, atlas_layout) -> ShadePass:
-    tint = ("color",) if "VERTEX_TINT" in defines else ()  # the vertex colours, in 'color'
-    return ShadePass("shade", "shade.cl", ("shade_pixels",), "per pixel; " + text, defines,
-                     reads=("gb_normal", "gb_pos", "gb_obj") + tint + shading_reads(defines),
+def shade_pass(defines: dict, text: str, atlas_layout, maps: bool = False) -> ShadePass:
+    """``maps``: the specular and emission maps' texels, in 'gb_maps' (shade_pixels_mapped)."""
+    tint = ("color",) if "VERTEX_TINT" in defines else ()  # the tinting colours, in 'color'
+    entry, extra = ("shade_pixels_mapped", ("gb_maps",)) if maps else ("shade_pixels", ())
+    return ShadePass("shade", "shade.cl", (entry,), "per pixel; " + text, defines,
+                     reads=("gb_normal", "gb_pos", "gb_obj") + tint + extra
+                     + shading_reads(defines),
                      writes=("color",), uploads=SHADING_UPLOADS, atlas_layout=atlas_layout)
 
 

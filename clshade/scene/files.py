@@ -11,7 +11,7 @@ import numpy as np
 
 from .. import validate as v
 from ..errors import SceneError
-from .materials import material_of
+from .materials import material_of, mtl_maps
 from .meshes import PRIMITIVES, Mesh, smooth_normals
 
 MESH_SUFFIXES = (".obj", ".stl", ".ply", ".gltf", ".glb", ".off")
@@ -64,11 +64,13 @@ def _build(path: Path, parts: list, smooth_angle: float, name: str) -> Mesh:
     """One Mesh of the parts, in the file's units (node transforms applied)."""
     try:
         with _quiet():
-            ps, ns, fs, cs = _merge_parts(parts, smooth_angle, _linear_colours(path))
+            ps, ns, fs, cs, us = _merge_parts(parts, smooth_angle, _linear_colours(path))
             colours = (None if all(c is None for c in cs) else np.concatenate(
                 [np.ones_like(p) if c is None else c for p, c in zip(ps, cs, strict=True)]))
+            uvs = (None if all(u is None for u in us) else np.concatenate(
+                [np.zeros((len(p), 2)) if u is None else u for p, u in zip(ps, us, strict=True)]))
             return Mesh(np.concatenate(ps), np.concatenate(ns), np.concatenate(fs), name,
-                        colours)
+                        colours, uvs)
     except SceneError as exc:
         raise SceneError(f"{path}: {exc}") from None
     except Exception as exc:  # trimesh's processing of data it read but cannot use
@@ -96,8 +98,11 @@ def load_mesh_groups(path: str | Path, smooth_angle: float = DEFAULT_SMOOTH_ANGL
     smooth_angle = v.number(smooth_angle, "smooth_angle", lo=0.0, hi=180.0)
     path = Path(path)
     groups: dict = {}
-    for g, xf in _read_parts(path):
-        mat = material_of(g)
+    parts = _read_parts(path)
+    maps = mtl_maps(path) if path.suffix.lower() == ".obj" else {}
+    images: dict = {}
+    for g, xf in parts:
+        mat = material_of(g, maps, images)
         key = None if mat is None else (mat.pop("name", ""), tuple(sorted(mat.items())))
         groups.setdefault(key, []).append((g, xf))
     out = []
@@ -178,11 +183,24 @@ def vertex_colours(m, linear: bool) -> np.ndarray | None:
     return np.clip(c, 0.0, 1.0)
 
 
-def _merge_parts(parts, smooth_angle: float, linear_colours: bool = False):
-    """Positions, normals, faces and vertex colours (or None) of each (trimesh, transform)
-    part, in world units."""
+def texture_coordinates(m) -> np.ndarray | None:
+    """A trimesh geometry's per-vertex texture coordinates (V, 2), bottom-left origin as
+    trimesh gives them (it turns glTF's top-left ones over), or None."""
+    visual = getattr(m, "visual", None)
+    if getattr(visual, "kind", None) != "texture":
+        return None
+    uv = getattr(visual, "uv", None)
+    if uv is None:
+        return None
+    uv = np.asarray(uv, dtype=np.float64).reshape(len(uv), -1)[:, :2]
+    return uv if uv.shape[1] == 2 and np.isfinite(uv).all() else None
 
-    ps, ns, fs, cs, base = [], [], [], [], 0
+
+def _merge_parts(parts, smooth_angle: float, linear_colours: bool = False):
+    """Positions, normals, faces, vertex colours and texture coordinates (or None) of each
+    (trimesh, transform) part, in world units."""
+
+    ps, ns, fs, cs, us, base = [], [], [], [], [], 0
     for m, xf in parts:
         p = np.asarray(m.vertices, dtype=np.float64)
         f = np.asarray(m.faces, dtype=np.int64).reshape(-1, 3)
@@ -193,9 +211,13 @@ def _merge_parts(parts, smooth_angle: float, linear_colours: bool = False):
         colours = vertex_colours(m, linear_colours)
         if colours is not None and len(colours) != len(p):
             colours = None
+        uv = texture_coordinates(m)
+        if uv is not None and len(uv) != len(p):
+            uv = None
         if "vertex_normals" in m._cache:  # normals that came with the file
             n = np.asarray(m.vertex_normals, dtype=np.float64)
-        elif colours is not None:  # welding would merge vertices of different colours
+        elif colours is not None or uv is not None:
+            # welding would merge vertices of different colours or texture coordinates
             n = smooth_normals(p, f) if len(f) else np.zeros_like(p)
         else:  # a triangle soup (STL) or no normals: weld, split at creases, smooth
             p, f = _crease_split(p, f, smooth_angle)
@@ -208,8 +230,9 @@ def _merge_parts(parts, smooth_angle: float, linear_colours: bool = False):
         ns.append(n)
         fs.append(f + base)
         cs.append(colours)
+        us.append(uv)
         base += len(p)
-    return ps, ns, fs, cs
+    return ps, ns, fs, cs, us
 
 
 _MAGIC = [(b"\x89PNG", "a PNG image"), (b"\xff\xd8\xff", "a JPEG image"), (b"GIF8", "a GIF image"),

@@ -15,6 +15,8 @@ from .model import Camera, Light, Material, Object, RenderSettings, Scene
 TOP_LEVEL = ("render", "camera", "ambient", "lights", "objects")
 OBJECT_KEYS = ("mesh", "material", "translate", "rotate", "scale", "name", "cast_shadows",
                "receive_shadows", "motion")
+#: material keys naming image files
+MAP_KEYS = ("texture", "specular_texture", "emission_texture")
 #: object keys the loader uses itself (not Object fields)
 LOADER_KEYS = ("smooth_angle",)
 
@@ -105,6 +107,8 @@ def scene_from_dict(data: dict, base: Path = Path("."), source: str = "<scene>")
             angle = t.pop("smooth_angle", None)
             groups = _mesh(t["mesh"], f"{key}.mesh", base, cache, angle)
             given = _table(t.pop("material", {}), f"{key}.material")
+            given = {k: str(base / x) if k in MAP_KEYS and isinstance(x, str) else x
+                     for k, x in given.items()}  # image paths relative to the scene file
             for mesh, from_file in groups:  # one object per material of the file
                 one = dict(t, mesh=mesh)
                 if len(groups) > 1:

@@ -20,13 +20,16 @@ from ..errors import SceneError
 class Mesh:
     """Triangles: positions (V, 3), normals (V, 3), faces (F, 3) vertex indices, counter-
     clockwise seen from the front; ``colors`` (V, 3) linear RGB in [0, 1] per vertex, which
-    multiply the material's diffuse and ambient colours (None: none)."""
+    multiply the material's diffuse and ambient colours (None: none); ``uvs`` (V, 2) texture
+    coordinates, (0, 0) the image's bottom-left corner (clshade.scene.textures; None: none).
+    """
 
     positions: np.ndarray
     normals: np.ndarray
     faces: np.ndarray
     name: str = ""
     colors: np.ndarray | None = None
+    uvs: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         p = np.ascontiguousarray(self.positions, dtype=np.float32)
@@ -52,6 +55,13 @@ class Mesh:
             if not np.isfinite(c).all() or c.min() < 0.0 or c.max() > 1.0:
                 raise SceneError(f"{what}: colors must be finite, in [0, 1]")
             arrays.append(("colors", c))
+        if self.uvs is not None:
+            uv = np.ascontiguousarray(self.uvs, dtype=np.float32)
+            if uv.shape != (len(p), 2):
+                raise SceneError(f"{what}: uvs must be (V, 2), one pair per vertex")
+            if not np.isfinite(uv).all():
+                raise SceneError(f"{what}: uvs contain NaN or infinity")
+            arrays.append(("uvs", uv))
         for name, a in arrays:
             a.setflags(write=False)
             object.__setattr__(self, name, a)
@@ -103,7 +113,9 @@ def sphere(radius: float = 1.0, segments: int = 48, rings: int = 24) -> Mesh:
     ring = np.arange(len(f)) % cells // segments
     keep = ~(((np.arange(len(f)) < cells) & (ring == 0))  # degenerate at the north pole
              | ((np.arange(len(f)) >= cells) & (ring == rings - 1)))  # and at the south pole
-    return Mesh(n * radius, n, f[keep], "sphere")
+    # longitude and latitude (equirectangular), the seam's column doubled
+    uv = np.stack(np.broadcast_arrays(ph / (2 * math.pi), 1.0 - th / math.pi), -1)
+    return Mesh(n * radius, n, f[keep], "sphere", uvs=uv.reshape(-1, 2))
 
 
 def plane(size=10.0, subdivisions: int = 1) -> Mesh:
@@ -113,14 +125,18 @@ def plane(size=10.0, subdivisions: int = 1) -> Mesh:
     z, x = np.meshgrid(u * sz, u * sx, indexing="ij")
     p = np.stack([x, np.zeros_like(x), z], -1).reshape(-1, 3)
     n = np.tile([0.0, 1.0, 0.0], (len(p), 1))
+    # the image lies on the plane seen from above with +z towards the viewer: u along +x,
+    # v along -z
+    uv = np.stack([p[:, 0] / sx + 0.5, 0.5 - p[:, 2] / sz], -1)
     # rows run along +z; (a, d, b) is counter-clockwise seen from +y
-    return Mesh(p, n, _grid_indices(subdivisions, subdivisions), "plane")
+    return Mesh(p, n, _grid_indices(subdivisions, subdivisions), "plane", uvs=uv)
 
 
 def cube(size: float = 1.0) -> Mesh:
-    """An axis-aligned cube of edge ``size`` about the origin, with flat face normals."""
+    """An axis-aligned cube of edge ``size`` about the origin, with flat face normals; each
+    face has the whole texture, upright."""
     h = size / 2.0
-    ps, ns, fs = [], [], []
+    ps, ns, fs, uvs = [], [], [], []
     for axis in range(3):
         for sign in (1.0, -1.0):
             nrm = np.zeros(3)
@@ -132,8 +148,9 @@ def cube(size: float = 1.0) -> Mesh:
             for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
                 ps.append(h * (nrm + a * u + b * w))
                 ns.append(nrm)
+                uvs.append(((a + 1) / 2, (b + 1) / 2))
             fs += [[base, base + 1, base + 2], [base, base + 2, base + 3]]
-    return Mesh(np.array(ps), np.array(ns), np.array(fs), "cube")
+    return Mesh(np.array(ps), np.array(ns), np.array(fs), "cube", uvs=np.array(uvs))
 
 
 def torus(major_radius: float = 1.0, minor_radius: float = 0.3, segments: int = 48,
@@ -145,8 +162,9 @@ def torus(major_radius: float = 1.0, minor_radius: float = 0.3, segments: int = 
     n = np.stack(np.broadcast_arrays(cw * su, sw + 0 * u, cw * cu), -1)
     centre = np.stack(np.broadcast_arrays(major_radius * su, 0 * u + 0 * w, major_radius * cu), -1)
     p = centre + minor_radius * n
+    uv = np.stack(np.broadcast_arrays(u / (2 * math.pi), w / (2 * math.pi)), -1)
     return Mesh(p.reshape(-1, 3), n.reshape(-1, 3), _grid_indices(segments, sides),
-                "torus")
+                "torus", uvs=uv.reshape(-1, 2))
 
 
 def cylinder(radius: float = 0.5, height: float = 1.0, segments: int = 48,
@@ -157,6 +175,8 @@ def cylinder(radius: float = 0.5, height: float = 1.0, segments: int = 48,
     y = np.array([[0.0, height / 2, 0.0]])
     ps = [ring * radius + y, ring * radius - y]
     ns = [ring, ring]
+    around = (a / (2 * math.pi))[:, None]  # u around the side, v up it
+    uvs = [np.hstack([around, np.ones_like(around)]), np.hstack([around, np.zeros_like(around)])]
     top, bot = np.arange(segments), np.arange(segments) + segments + 1
     fs = [np.stack([top, bot, top + 1], 1), np.stack([top + 1, bot, bot + 1], 1)]
     if caps:
@@ -164,10 +184,13 @@ def cylinder(radius: float = 0.5, height: float = 1.0, segments: int = 48,
             base = sum(len(q) for q in ps)
             ps += [np.array([[0.0, sign * height / 2, 0.0]]), ring * radius + sign * y]
             ns += [np.tile([0.0, sign, 0.0], (segments + 2, 1))]
+            disc = np.vstack([[0.0, 0.0], ring[:, [0, 2]]])  # the cap's disc, projected
+            uvs.append(np.stack([0.5 + 0.5 * disc[:, 0], 0.5 - 0.5 * sign * disc[:, 1]], -1))
             i = np.arange(segments) + base + 1
             c = np.full(segments, base)
             fs.append(np.stack([c, i, i + 1], 1) if sign > 0 else np.stack([c, i + 1, i], 1))
-    return Mesh(np.concatenate(ps), np.concatenate(ns), np.concatenate(fs), "cylinder")
+    return Mesh(np.concatenate(ps), np.concatenate(ns), np.concatenate(fs), "cylinder",
+                uvs=np.concatenate(uvs))
 
 
 PRIMITIVES = {

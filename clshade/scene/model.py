@@ -17,6 +17,7 @@ from ..errors import SceneError
 from ..shadows.filters import parse_filter, parse_map_size
 from .animation import MAX_MOTION_SAMPLES, Exposure, Motion, parse_method
 from .meshes import Mesh
+from .textures import WRAP_MODES, Texture, load_texture, parse_texture_filter
 
 SHADING_MODES = ("phong", "blinn", "gouraud", "flat", "ambient", "diffuse", "specular",
                  "shadow")
@@ -74,6 +75,8 @@ class RenderSettings:
                     replaces the lighting equation; a scene file's path is relative to it
     vertex_shader   a file defining vertex_shader(), run on every vertex before the
                     model-view transform (camera and shadow passes alike)
+    texture_filter  nearest | bilinear | trilinear | anisotropic:N (N = 2, 4, 8, 16): how
+                    textures are filtered (clshade.scene.textures, kernels/texture.h)
     """
 
     width: int = 640
@@ -93,6 +96,7 @@ class RenderSettings:
     motion_blur_method: str = "auto"
     pixel_shader: str | None = None
     vertex_shader: str | None = None
+    texture_filter: str = "trilinear"
 
     def __post_init__(self) -> None:
 
@@ -114,6 +118,7 @@ class RenderSettings:
             "motion_blur_method": parse_method,
             "pixel_shader": _shader_file,
             "vertex_shader": _shader_file,
+            "texture_filter": parse_texture_filter,
         })
         for name, n in (("width", self.width), ("height", self.height)):
             if n * self.supersample > MAX_SIZE:
@@ -254,21 +259,81 @@ class Light:
                              f"({self.outer_cone:g})", "inner_cone")
 
 
+def _texture(srgb: bool):
+    def check(x, key):
+        if x is None or isinstance(x, Texture):
+            return x
+        if not isinstance(x, (str, Path)):
+            raise SceneError(f"expected a path to an image file, got {x!r}", key)
+        return load_texture(x, srgb, key)
+    return check
+
+
+def _cutoff(x, key):
+    return None if x is None else v.number(x, key, lo=0.0, hi=1.0, lo_open=True)
+
+
+#: the Material keys that only mean something with a texture
+TEXTURE_KEYS = ("texture_wrap", "uv_scale", "uv_offset", "alpha_cutoff")
+
+
 @dataclass(frozen=True)
 class Material:
-    """OpenGL's material: m_a, m_d, m_s, m_e (RGB) and the Phong exponent s (shininess)."""
+    """OpenGL's material: m_a, m_d, m_s, m_e (RGB) and the Phong exponent s (shininess);
+    and its texture maps (clshade.scene.textures; docs/assets.md).
+
+    texture            base-colour map (sRGB): its texel multiplies ambient and diffuse
+                       (GL_MODULATE); a path or a Texture
+    specular_texture   a map (linear) whose texel multiplies the specular colour
+    emission_texture   a map (sRGB) whose texel multiplies the emission colour
+    texture_wrap       repeat | clamp | mirror, outside [0, 1]
+    uv_scale, uv_offset  the texture coordinates used are uv * uv_scale + uv_offset
+    alpha_cutoff       alpha mask: where the base map's alpha (bilinear, level 0) is below
+                       it, the surface is cut out, in the view and in shadow maps (None:
+                       alpha is not used)
+    """
 
     ambient: tuple[float, float, float] = (0.2, 0.2, 0.2)
     diffuse: tuple[float, float, float] = (0.8, 0.8, 0.8)
     specular: tuple[float, float, float] = (1.0, 1.0, 1.0)
     emission: tuple[float, float, float] = (0.0, 0.0, 0.0)
     shininess: float = 32.0
+    texture: Texture | str | None = None
+    specular_texture: Texture | str | None = None
+    emission_texture: Texture | str | None = None
+    texture_wrap: str = "repeat"
+    uv_scale: tuple[float, float] = (1.0, 1.0)
+    uv_offset: tuple[float, float] = (0.0, 0.0)
+    alpha_cutoff: float | None = None
 
     def __post_init__(self) -> None:
         _check(self, {
             "ambient": v.color, "diffuse": v.color, "specular": v.color, "emission": v.color,
             "shininess": lambda x, k: v.number(x, k, lo=0.0, hi=10000.0),
+            "texture": _texture(True), "specular_texture": _texture(False),
+            "emission_texture": _texture(True),
+            "texture_wrap": lambda x, k: v.choice(x, k, WRAP_MODES),
+            "uv_scale": lambda x, k: v.vec(x, k, 2), "uv_offset": lambda x, k: v.vec(x, k, 2),
+            "alpha_cutoff": _cutoff,
         })
+        if not self.textured:
+            default = Material.__dataclass_fields__
+            for k in TEXTURE_KEYS:
+                if getattr(self, k) != default[k].default:
+                    raise SceneError("applies only to a textured material (give texture, "
+                                     "specular_texture or emission_texture)", k)
+        if self.alpha_cutoff is not None and self.texture is None:
+            raise SceneError("an alpha mask needs a base-colour texture (texture = ...) "
+                             "whose alpha it tests", "alpha_cutoff")
+
+    @property
+    def maps(self) -> tuple:
+        """(base colour, specular, emission) textures, None where absent."""
+        return (self.texture, self.specular_texture, self.emission_texture)
+
+    @property
+    def textured(self) -> bool:
+        return any(t is not None for t in self.maps)
 
 
 def _scale3(x, key: str) -> tuple[float, float, float]:
@@ -312,6 +377,12 @@ class Object:
                              "material")
         _check(self, {"translate": v.vec, "rotate": v.vec, "scale": _scale3,
                       "cast_shadows": v.boolean, "receive_shadows": v.boolean})
+        if self.material.textured and self.mesh.uvs is None:
+            key = next(k for k, t in zip(("texture", "specular_texture", "emission_texture"),
+                                         self.material.maps, strict=True) if t is not None)
+            raise SceneError(f"a texture needs texture coordinates, and mesh "
+                             f"{self.mesh.name or '(unnamed)'!r} has none (no UVs)",
+                             f"material.{key}")
 
     @property
     def mirrored(self) -> bool:
