@@ -20,7 +20,8 @@
  *                        [GL_LINEAR_MIPMAP_LINEAR]
  *   FILTER_ANISOTROPIC   up to TEXTURE_ANISO trilinear probes along the footprint's long axis,
  *                        each at the level of the long axis / the probe count (the reference
- *                        method of EXT_texture_filter_anisotropic)
+ *                        method of EXT_texture_filter_anisotropic); a magnified texture (the
+ *                        footprint under a texel) is bilinear in level 0, as with the others
  * The level of detail is log2 of the footprint: the longer of the two screen-space
  * derivatives of (u w, v h) of level 0, one sample to the right and one down.
  *
@@ -148,7 +149,10 @@ inline float4 sample_texture(__global const int4 *tex, __global const int4 *leve
     const float top = (float)(nlev - 1);
 #if TEXTURE_FILTER == FILTER_ANISOTROPIC
     const float major = f_fmax(lx, ly), minor = f_fmin(lx, ly);
-    float n = (minor > 0.0f) ? -f_floor(-major / minor) : (float)TEXTURE_ANISO;
+    if (!(major > 1.0f))  /* magnified (or no footprint): the magnification filter */
+        return sample_bilinear(levels, texels, first, uv, wrap);
+    /* (a hundredth off the ratio, so that a square footprint's rounding takes one probe) */
+    float n = (minor > 0.0f) ? -f_floor(0.01f - major / minor) : (float)TEXTURE_ANISO;
     n = (n == n) ? f_clamp(n, 1.0f, (float)TEXTURE_ANISO) : 1.0f;
     const float rho = major / n;
     const float lod = (rho > 1.0f && rho < INFINITY) ? f_fmin(f_log2(rho), top)

@@ -6,8 +6,9 @@ from .files import load_mesh, load_mesh_groups
 from .loader import load_scene, scene_from_dict
 from .meshes import Mesh, cube, cylinder, plane, primitive, sphere, torus
 from .model import Camera, Light, Material, Object, RenderSettings, Scene
+from .textures import Texture, load_texture
 
 __all__ = ["Camera", "Exposure", "Keyframe", "Light", "Material", "Mesh", "Motion", "Object",
-           "RenderSettings", "Scene", "cube", "cylinder", "load_mesh", "load_mesh_groups",
+           "RenderSettings", "Scene", "Texture", "cube", "cylinder", "load_mesh", "load_mesh_groups",
            "load_scene", "plane",
-           "primitive", "scene_from_dict", "sphere", "torus"]
+           "load_texture", "primitive", "scene_from_dict", "sphere", "torus"]
