@@ -38,6 +38,13 @@
  *     triangle of rows k, k + split, ... of tile t: one work-item per tile on a CPU (each row
  *     a TILE_SIZE-wide vector), one per row on a GPU (a 1024^2 shadow map has only 16384
  *     tiles of 8x8, too few work-items to fill one).
+ *   fine_raster_masked(tris, tile_offsets, tile_counts, tile_tris, tiles_x, width, height,
+ *                      src_tris, uvs, object_maps, tex, levels, texels, vis_depth, vis_id)
+ *     fine_raster with alpha masks: a triangle whose object's ObjectMaps has MAPS_ALPHA_MASK
+ *     covers only the samples where its base-colour texture's alpha, bilinear in level 0 at
+ *     the sample's perspective-correct (u, v), is at least the cutoff (texture.h), in the
+ *     view and in shadow maps alike.  src_tris are the triangles setup read (uint4: vertex
+ *     indices, object), uvs float2 per vertex.
  * Buffers
  *   tris          TriSetup[ntris]    setup.cl
  *   tile_counts   uint[tiles]        number of triangles binned into each tile
@@ -52,6 +59,7 @@
  * tie-break is needed).
  */
 #include "edges.h"
+#include "texture.h"
 
 #ifndef DEPTH_ONLY
 #define DEPTH_ONLY 0
@@ -206,10 +214,38 @@ __kernel void check_bins(__global uint *tile_counts, const uint ntiles, const ui
         tile_counts[i] = 0u;
 }
 
-__kernel void fine_raster(__global const TriSetup *tris, __global const uint *tile_offsets,
-                          __global const uint *tile_counts, __global const uint *tile_tris,
-                          const int tiles_x, const int width, const int height,
-                          __global float *vis_depth, __global uint *vis_id)
+/* Alpha mask: clear the samples of row r of tile (ox, oy) where triangle t's base-colour
+ * alpha (bilinear in level 0, texture.h) is below its object's cutoff. */
+inline intT alpha_test_row(const TriSetup t, intT in, const int ox, const int y,
+                           const ObjectMaps om, __global const uint4 *src_tris,
+                           __global const float2 *uvs, __global const int4 *tex,
+                           __global const int4 *levels, __global const float4 *texels)
+{
+    const uint4 s = src_tris[t.xy2f.z];
+    int lanes[TILE_SIZE];
+    vstoreT(in, 0, lanes);
+    for (int c = 0; c < TILE_SIZE; ++c) {
+        if (!lanes[c])
+            continue;
+        const SurfacePoint sp = surface_point(t, ox + c, y);
+        const float2 uv = sp.b.x * uvs[s.x] + sp.b.y * uvs[s.y] + sp.b.z * uvs[s.z];
+        const float a = sample_bilinear(levels, texels, tex[om.maps.x].x,
+                                        uv * om.uv.xy + om.uv.zw, om.sampler.xy).w;
+        if (!(a >= om.alpha.x))
+            lanes[c] = 0;
+    }
+    return TVEC(vload, TILE_SIZE)(0, lanes);
+}
+
+/* The fine raster of one work-item's rows of one tile (both kernels below); with ``masked``
+ * the samples an alpha mask cuts out are not covered. */
+inline void fine_tile(__global const TriSetup *tris, __global const uint *tile_offsets,
+                      __global const uint *tile_counts, __global const uint *tile_tris,
+                      const int tiles_x, const int width, const int height,
+                      __global float *vis_depth, __global uint *vis_id, const int masked,
+                      __global const uint4 *src_tris, __global const float2 *uvs,
+                      __global const ObjectMaps *object_maps, __global const int4 *tex,
+                      __global const int4 *levels, __global const float4 *texels)
 {
     const int tile = get_global_id(0);
     const int row0 = get_global_id(1), split = get_global_size(1);
@@ -240,15 +276,26 @@ __kernel void fine_raster(__global const TriSetup *tris, __global const uint *ti
         if (split > 1)  /* the first of this item's rows at or after r0 */
             r0 += (row0 - r0 % split + split) % split;
         const float inv_area = t.depth.w;
+        ObjectMaps om;
+        bool cut = false;
+        if (masked) {
+            om = object_maps[src_tris[t.xy2f.z].w];
+            cut = (om.maps.w & MAPS_ALPHA_MASK) != 0;
+        }
         /* excerpt: fine-raster-row */
         for (int r = r0; r <= r1; r += split) {
             const long rowy = (long)r * SUBPIXEL_ONE;
             const longT e0 = g.e[0] + g.dx[0] * rowy - g.dy[0] * col;
             const longT e1 = g.e[1] + g.dx[1] * rowy - g.dy[1] * col;
             const longT e2 = g.e[2] + g.dx[2] * rowy - g.dy[2] * col;
-            const intT in = convert_intT((e0 >= g.min[0]) & (e1 >= g.min[1]) & (e2 >= g.min[2]));
+            intT in = convert_intT((e0 >= g.min[0]) & (e1 >= g.min[1]) & (e2 >= g.min[2]));
             if (!ANY_T(in))
                 continue;
+            if (cut) {
+                in = alpha_test_row(t, in, ox, oy + r, om, src_tris, uvs, tex, levels, texels);
+                if (!ANY_T(in))
+                    continue;
+            }
             /* weight of vertex k is the edge opposite it */
             const floatT d = (convert_floatT(e1) * t.depth.x + convert_floatT(e2) * t.depth.y
                               + convert_floatT(e0) * t.depth.z) * inv_area;
@@ -289,4 +336,28 @@ __kernel void fine_raster(__global const TriSetup *tris, __global const uint *ti
             vis_id[y * width + ox + c] = bi[c];
 #endif
     }
+}
+
+__kernel void fine_raster(__global const TriSetup *tris, __global const uint *tile_offsets,
+                          __global const uint *tile_counts, __global const uint *tile_tris,
+                          const int tiles_x, const int width, const int height,
+                          __global float *vis_depth, __global uint *vis_id)
+{
+    fine_tile(tris, tile_offsets, tile_counts, tile_tris, tiles_x, width, height, vis_depth,
+              vis_id, 0, 0, 0, 0, 0, 0, 0);
+}
+
+__kernel void fine_raster_masked(__global const TriSetup *tris,
+                                 __global const uint *tile_offsets,
+                                 __global const uint *tile_counts,
+                                 __global const uint *tile_tris, const int tiles_x,
+                                 const int width, const int height,
+                                 __global const uint4 *src_tris, __global const float2 *uvs,
+                                 __global const ObjectMaps *object_maps,
+                                 __global const int4 *tex, __global const int4 *levels,
+                                 __global const float4 *texels, __global float *vis_depth,
+                                 __global uint *vis_id)
+{
+    fine_tile(tris, tile_offsets, tile_counts, tile_tris, tiles_x, width, height, vis_depth,
+              vis_id, 1, src_tris, uvs, object_maps, tex, levels, texels);
 }

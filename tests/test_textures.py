@@ -351,3 +351,149 @@ color = [1, 1, 1]
     covered = a.sum(-1) > 0
     assert covered.mean() > 0.3 and a[covered].std() > 20
     assert np.array_equal(a, b)
+
+
+# ---------------------------------------------------------------------------- bad input
+
+BASE = """
+[render]
+width = 32
+height = 24
+[camera]
+position = [0.0, 1.0, 4.0]
+[[lights]]
+type = "point"
+position = [1.0, 3.0, 2.0]
+"""
+
+
+def _stl(tmp_path):
+    import trimesh
+
+    trimesh.creation.box().export(tmp_path / "box.stl")
+
+
+def _bad_mtl(tmp_path):
+    (tmp_path / "q.mtl").write_text("newmtl m\nKd 1 1 1\nmap_Kd missing.png\n")
+    (tmp_path / "q.obj").write_text("mtllib q.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\n"
+                                    "vt 1 0\nvt 0 1\nusemtl m\nf 1/1 2/2 3/3\n")
+
+
+BAD = [
+    ("missing texture", '[[objects]]\nmesh = "plane"\nmaterial = {texture = "nope.png"}\n',
+     None, ["objects[0].material.texture", "no such texture file", "nope.png"]),
+    ("corrupt png", '[[objects]]\nmesh = "plane"\nmaterial = {texture = "bad.png"}\n',
+     lambda p: (p / "bad.png").write_bytes(b"\x89PNG\r\n\x1a\n" + b"\x00garbage" * 9),
+     ["objects[0].material.texture", "bad.png", "cannot read it as an image"]),
+    ("texture without uvs", '[[objects]]\nmesh = "box.stl"\nmaterial = {texture = "t.png"}\n',
+     lambda p: (_stl(p), Image.new("RGB", (4, 4)).save(p / "t.png")),
+     ["objects[0].material.texture", "box.stl", "no UVs"]),
+    ("uvs without a texture", '[[objects]]\nmesh = "plane"\nmaterial = {uv_scale = [2, 2]}\n',
+     None, ["objects[0].material.uv_scale", "textured material"]),
+    ("alpha mask without a texture",
+     '[[objects]]\nmesh = "plane"\nmaterial = {alpha_cutoff = 0.5, emission_texture = "t.png"}\n',
+     lambda p: Image.new("RGB", (4, 4)).save(p / "t.png"),
+     ["objects[0].material.alpha_cutoff", "base-colour texture"]),
+    ("bad wrap", '[[objects]]\nmesh = "plane"\nmaterial = {texture = "t.png", '
+     'texture_wrap = "tile"}\n', lambda p: Image.new("RGB", (4, 4)).save(p / "t.png"),
+     ["objects[0].material.texture_wrap", "tile"]),
+    ("bad filter", '[[objects]]\nmesh = "plane"\n', None, ["render.texture_filter", "fuzzy"]),
+    ("missing map_Kd", '[[objects]]\nmesh = "q.obj"\n', _bad_mtl,
+     ["objects[0].mesh", "q.mtl", "map_Kd", "missing.png"]),
+]
+
+
+@pytest.mark.parametrize("name,objects,make,words", BAD, ids=[c[0] for c in BAD])
+def test_bad_texture_input_is_one_line_and_writes_nothing(tmp_path, capsys, name, objects,
+                                                          make, words):
+    from clshade.apps.cli import main
+
+    if make is not None:
+        make(tmp_path)
+    text = BASE + objects
+    if name == "bad filter":
+        text = text.replace("height = 24", 'height = 24\ntexture_filter = "fuzzy"')
+    scene = tmp_path / "scene.toml"
+    scene.write_text(text)
+    out = tmp_path / "out.png"
+    out.write_bytes(b"old")
+    code = main(["render", str(scene), "-o", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in err, err
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+    assert out.read_bytes() == b"old"
+
+
+def test_what_a_gltf_holds_that_is_not_used_is_one_warning_line(tmp_path, capsys):
+    import json
+
+    import trimesh
+
+    from clshade.apps.cli import main
+
+    trimesh.creation.box().export(tmp_path / "box.gltf")
+    g = json.loads((tmp_path / "box.gltf").read_text())
+    g["animations"] = [{"channels": [], "samplers": []}]
+    g["cameras"] = [{"type": "perspective", "perspective": {"yfov": 1, "znear": 0.1}}]
+    g["materials"] = [{"normalTexture": {"index": 0}}]
+    (tmp_path / "box.gltf").write_text(json.dumps(g))
+    (tmp_path / "scene.toml").write_text(BASE + '[[objects]]\nmesh = "box.gltf"\n')
+    code = main(["render", str(tmp_path / "scene.toml"), "-o", str(tmp_path / "o.png"),
+                 "--explain"])
+    cap = capsys.readouterr()
+    assert code == 0, cap.err
+    warn = [ln for ln in cap.err.splitlines() if "warning" in ln]
+    assert len(warn) == 1, cap.err
+    for w in ("box.gltf", "1 animation", "1 camera", "normal maps"):
+        assert w in warn[0], warn
+    assert "not used: box.gltf" in cap.out  # and in --explain
+    plain = tmp_path / "plain.toml"
+    plain.write_text(BASE + '[[objects]]\nmesh = "sphere"\n')
+    assert main(["render", str(plain), "-o", str(tmp_path / "p.png")]) == 0
+    assert "warning" not in capsys.readouterr().err
+
+
+def _mask_scene(tmp_path, half: bool):
+    """A quad over a ground plane, lit straight down: either the whole quad with a texture
+    whose alpha is 0 on its left half (an alpha mask), or the right half of the quad as
+    geometry, untextured."""
+    rgba = np.array([[[255, 255, 255, 0], [255, 255, 255, 255]]], np.uint8)
+    path = tmp_path / "half.png"
+    Image.fromarray(rgba, "RGBA").save(path)
+    if half:
+        quad = clshade.Object(mesh=clshade.plane((1.0, 2.0)), translate=(0.5, 1.0, 0.0))
+    else:
+        quad = clshade.Object(mesh=clshade.plane(2.0), translate=(0.0, 1.0, 0.0),
+                              material=clshade.Material(texture=str(path), alpha_cutoff=0.5,
+                                                        texture_wrap="clamp"))
+    return clshade.Scene(
+        render=clshade.RenderSettings(width=120, height=90, shadow_filter="hard",
+                                      shadow_map_size=256, texture_filter="nearest"),
+        camera=clshade.Camera(position=(0.0, 3.0, 4.0), target=(0.0, 0.3, 0.0)),
+        lights=[clshade.Light(type="directional", direction=(0.0, -1.0, -0.2), shadows=True)],
+        objects=[quad, clshade.Object(mesh=clshade.plane(6.0))])
+
+
+def test_an_alpha_mask_cuts_the_surface_out_in_the_view_and_in_shadows(renderer, tmp_path):
+    masked = renderer.render_frame(_mask_scene(tmp_path, False), want_gbuffer=True)
+    geometric = renderer.render_frame(_mask_scene(tmp_path, True), want_gbuffer=True)
+    a, b = masked.image.astype(int), geometric.image.astype(int)
+    differ = np.abs(a - b).max(-1) > 2
+    # the cut is at u = 0.5 where the alpha crosses the cutoff, the half quad's edge there:
+    # only pixels along that edge (and its shadow's) may differ
+    assert differ.mean() < 0.01, differ.mean()
+    quad = masked.gbuffer.object == 0
+    assert quad.mean() > 0.05 and (quad != (geometric.gbuffer.object == 0)).mean() < 0.005
+    # and the shadow: the ground under the cut-out half is lit
+    sm_masked = renderer.shadow_maps(_mask_scene(tmp_path, False))[0].depth
+    sm_half = renderer.shadow_maps(_mask_scene(tmp_path, True))[0].depth
+    assert (np.abs(sm_masked - sm_half) > 1e-6).mean() < 0.01
+    solid = _mask_scene(tmp_path, True)
+    whole = clshade.Scene(render=solid.render, camera=solid.camera, lights=solid.lights,
+                          objects=[clshade.Object(mesh=clshade.plane(2.0),
+                                                  translate=(0.0, 1.0, 0.0)),
+                                   solid.objects[1]])
+    assert (np.abs(renderer.shadow_maps(whole)[0].depth - sm_half) > 1e-6).mean() > 0.02

@@ -188,7 +188,7 @@ def _write_one(args, renderer, scene, overrides, frame, output: Path, to_stdout:
         as_float = output.suffix.lower() in FLOAT_SUFFIXES or deep
         save_atomic(frame.linear if as_float else frame.image, output, srgb)
     if args.explain:
-        _explain(renderer, frame, sys.stderr if to_stdout else sys.stdout)
+        _explain(renderer, frame, sys.stderr if to_stdout else sys.stdout, scene.notes)
     h, w = frame.image.shape[:2]
     print(f"wrote {'standard output' if to_stdout else output} ({w}x{h})",
           file=sys.stderr if to_stdout else sys.stdout)
@@ -220,6 +220,8 @@ def _render(args) -> int:
             raise SceneError("applies to Ray runs only: add --ray (and --frames A:B)", flag)
     scene_file = args.scene if args.scene else scene_dir() / "demo.toml"
     scene = load_scene(scene_file)
+    for note in scene.notes:  # what the scene's files hold that is not drawn: never silence
+        print(f"clshade: warning: {note}", file=sys.stderr)
     args.scene_file = str(scene_file)
     if args.ray is not None:  # Ray's workers build their own renderers
         from .batch import ray_module
@@ -288,8 +290,10 @@ def _ray(args, scene, frames, output: Path, video: bool, overrides: dict) -> int
     return 0
 
 
-def _explain(renderer, frame, file=None) -> None:
+def _explain(renderer, frame, file=None, notes=()) -> None:
     print(f"device: {renderer.device_entry.label}", file=file)
+    for note in notes:
+        print(f"not used: {note}", file=file)
     for s in frame.stages:
         print(s, file=file)
     print(f"{'total':<10} {sum(s.ms for s in frame.stages):9.3f} ms", file=file)
@@ -326,7 +330,7 @@ def _sequence(args, renderer, scene, render, frames: range, output: Path, video:
         else:
             save_atomic(image, frame_path(output, f), srgb)
         if args.explain and k == 1:
-            _explain(renderer, pending)
+            _explain(renderer, pending, notes=scene.notes)
         bar.update(k, f"frame {f}")
 
     try:

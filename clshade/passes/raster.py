@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from ..frame.graph import Pass
 from ..raster.rasterizer import Rasterizer, RasterJob, raster_defines, tile_grid
 from ..raster.scan import SCAN_ENTRIES
+from .texture import MASK_READS, has_alpha_masks, mask_buffers, stage_object_maps
 
 
 @dataclass(eq=False)
@@ -33,8 +34,14 @@ class BinPass(Pass):
 
 @dataclass(eq=False)
 class FineRasterPass(Pass):
+    def prepare(self, fc) -> None:
+        if "fine_raster_masked" in self.entry:
+            stage_object_maps(fc)
+
     def encode(self, fc) -> None:
-        fc.rasterizer.fine(fc, fc.shared["view_raster"])
+        job = fc.shared["view_raster"]
+        job.alpha = mask_buffers(fc)
+        fc.rasterizer.fine(fc, job)
 
 
 def raster_passes(scene, settings, tile: int) -> list[Pass]:
@@ -44,6 +51,9 @@ def raster_passes(scene, settings, tile: int) -> list[Pass]:
     tris = sum(o.mesh.triangle_count for o in scene.objects)
     tx, ty, _ = tile_grid(w, h, tile)
     capped = Rasterizer.VARIANTS
+    fine, masked, extra = "fine_raster", "", ()
+    if has_alpha_masks(scene):
+        fine, masked, extra = "fine_raster_masked", ", alpha masks", ("tris",) + MASK_READS
     rdef = raster_defines(tile) or {}
     return [
         SetupPass("setup", "setup.cl", ("count_triangles", "setup_triangles"),
@@ -52,6 +62,7 @@ def raster_passes(scene, settings, tile: int) -> list[Pass]:
         BinPass("bin", "raster.cl", ("clear_counts", "bin_count", "bin_write"),
                 f"{tx}x{ty} tiles of {tile}x{tile}", rdef, reads=("setup",),
                 writes=("tile_lists",), variants=SCAN_ENTRIES + capped),
-        FineRasterPass("raster", "raster.cl", ("fine_raster",), f"{w}x{h} samples", rdef,
-                       reads=("setup", "tile_lists"), writes=("vis_depth", "vis_id")),
+        FineRasterPass("raster", "raster.cl", (fine,), f"{w}x{h} samples" + masked, rdef,
+                       reads=("setup", "tile_lists") + extra, writes=("vis_depth", "vis_id"),
+                       uploads=("object_maps",) if extra else ()),
     ]

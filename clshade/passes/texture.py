@@ -24,6 +24,23 @@ def has_surface_maps(scene) -> bool:
                is not None for o in scene.objects)
 
 
+def has_alpha_masks(scene) -> bool:
+    """Whether any material cuts its surface out by an alpha mask."""
+    return any(o.material.alpha_cutoff is not None for o in scene.objects)
+
+
+#: what a rasteriser pass reads to test alpha masks (with 'object_maps', staged)
+MASK_READS = ("uvs", "tex", "tex_levels", "texels")
+
+
+def mask_buffers(fc) -> tuple | None:
+    """The alpha-masked fine raster's buffers (RasterJob.alpha), None without masks."""
+    if not has_alpha_masks(fc.scene):
+        return None
+    return (fc.buf("uvs"), fc.buf("object_maps"), fc.buf("tex"), fc.buf("tex_levels"),
+            fc.buf("texels"))
+
+
 def texture_defines(settings) -> dict:
     code, aniso = filter_code(settings.texture_filter)
     return {"TEXTURE_FILTER": code, "TEXTURE_ANISO": aniso}

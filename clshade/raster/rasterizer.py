@@ -70,6 +70,9 @@ class RasterJob:
     tile: int
     depth_only: bool = False
     depth_out: object = None
+    #: alpha masks: (uvs, object_maps, tex, tex_levels, texels), the buffers the masked
+    #: fine raster reads with the job's triangles; None: no object is masked
+    alpha: tuple | None = None
     # filled in as the stages run
     sizing: object = None
     setup: object = None
@@ -223,9 +226,10 @@ class Rasterizer:
             rdef = dict(rdef or {}, DEPTH_ONLY=1)
         split = min(enc.profile.raster_split, ts)
         lsize = enc.local(ntiles)
-        enc.launch("raster.cl", "fine_raster", (ntiles, split),
-                   (lsize[0], 1) if lsize else None, job.setup, *job.lists,
-                   np.int32(tiles_x), np.int32(w), np.int32(h), depth, job.vis_id,
+        masks = () if job.alpha is None else (job.tris, *job.alpha)
+        enc.launch("raster.cl", "fine_raster_masked" if masks else "fine_raster",
+                   (ntiles, split), (lsize[0], 1) if lsize else None, job.setup, *job.lists,
+                   np.int32(tiles_x), np.int32(w), np.int32(h), *masks, depth, job.vis_id,
                    defines=rdef)
         return job.vis_id
 

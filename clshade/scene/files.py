@@ -262,3 +262,83 @@ def _primitive_hint(path: Path) -> str:
     close = difflib.get_close_matches(name.lower(), list(PRIMITIVES), n=1, cutoff=0.6)
     hint = f"; did you mean the primitive {close[0]!r}?" if close else ""
     return f" (and no built-in primitive of that name{hint} Primitives: {', '.join(PRIMITIVES)})"
+
+
+def unused_in_file(path: Path) -> list[str]:
+    """What a mesh file holds that clshade does not use (normal maps, animations, skins, a
+    glTF's cameras and lights, alpha blending, an MTL's bump and transparency...), in words;
+    empty where nothing is dropped."""
+    suffix = path.suffix.lower()
+    try:
+        if suffix in (".gltf", ".glb"):
+            return _unused_gltf(_gltf_json(path))
+        if suffix == ".obj":
+            return _unused_mtl(path)
+    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        return []  # (the file read as a mesh: what it holds besides is not worth an error)
+    return []
+
+
+def _gltf_json(path: Path) -> dict:
+    import json
+    import struct
+
+    data = path.read_bytes()
+    if data[:4] == b"glTF":  # GLB: 12-byte header, then the JSON chunk
+        length, kind = struct.unpack_from("<II", data, 12)
+        if kind != 0x4E4F534A:
+            return {}
+        return json.loads(data[20:20 + length].decode("utf-8"))
+    return json.loads(data.decode("utf-8-sig"))
+
+
+def _unused_gltf(g: dict) -> list[str]:
+    out = []
+    for key, what in (("animations", "animation"), ("skins", "skin"), ("cameras", "camera")):
+        n = len(g.get(key) or [])
+        if n:
+            out.append(f"{n} {what}{'s' if n > 1 else ''}")
+    lights = (g.get("extensions") or {}).get("KHR_lights_punctual", {}).get("lights") or []
+    if lights:
+        out.append(f"{len(lights)} light{'s' if len(lights) > 1 else ''} (KHR_lights_punctual)")
+    mats = g.get("materials") or []
+    for key, what in (("normalTexture", "normal maps"), ("occlusionTexture", "occlusion maps")):
+        if any(key in m for m in mats):
+            out.append(what)
+    if any("metallicRoughnessTexture" in (m.get("pbrMetallicRoughness") or {}) for m in mats):
+        out.append("metallic-roughness maps (the factors are used)")
+    if any(str(m.get("alphaMode", "")).upper() == "BLEND" for m in mats):
+        out.append("alpha blending (drawn opaque)")
+    ext = sorted(set(g.get("extensionsUsed") or []) - {"KHR_lights_punctual",
+                                                       "KHR_materials_emissive_strength"})
+    if ext:
+        out.append("extensions " + ", ".join(ext))
+    return out
+
+
+#: MTL keys clshade reads (the rest are reported as not used)
+_MTL_USED = {"newmtl", "ka", "kd", "ks", "ke", "ns", "map_kd", "map_ks", "map_ke", "illum"}
+
+
+def _unused_mtl(obj: Path) -> list[str]:
+    seen: set[str] = set()
+    with open(obj, encoding="utf-8", errors="replace") as f:
+        libs = [n for line in f if line.startswith("mtllib") for n in line.split()[1:]]
+    for lib in libs:
+        for line in (obj.parent / lib).read_text(encoding="utf-8", errors="replace").splitlines():
+            words = line.split()
+            if not words or words[0].startswith("#"):
+                continue
+            key = words[0].lower()
+            if key in ("d", "tr"):
+                try:
+                    opaque = float(words[1]) == (1.0 if key == "d" else 0.0)
+                except (IndexError, ValueError):
+                    opaque = False
+                if not opaque:
+                    seen.add("transparency (d, Tr: drawn opaque)")
+            elif key in ("bump", "map_bump", "norm"):
+                seen.add("bump and normal maps")
+            elif key not in _MTL_USED:
+                seen.add(words[0])
+    return sorted(seen)

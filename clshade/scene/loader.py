@@ -8,7 +8,7 @@ from pathlib import Path
 
 from ..errors import SceneError
 from ..paths import scene_dir
-from .files import DEFAULT_SMOOTH_ANGLE, load_mesh_groups
+from .files import DEFAULT_SMOOTH_ANGLE, load_mesh_groups, unused_in_file
 from .meshes import PRIMITIVES, primitive
 from .model import Camera, Light, Material, Object, RenderSettings, Scene
 
@@ -61,6 +61,9 @@ def _mesh(value, key: str, base: Path, cache: dict, smooth_angle=None) -> list:
             if (path, angle) not in cache:
                 try:
                     cache[(path, angle)] = load_mesh_groups(path, angle)
+                    unused = unused_in_file(path)
+                    if unused and path not in cache:
+                        cache[path] = f"{path.name}: not used: {', '.join(unused)}"
                 except SceneError as exc:
                     if exc.key == "smooth_angle":
                         raise
@@ -120,8 +123,10 @@ def scene_from_dict(data: dict, base: Path = Path("."), source: str = "<scene>")
                 objects.append(_build(Object, one, key, OBJECT_KEYS))
         kwargs = {"ambient": amb["color"]} if "color" in amb else {}
         try:
+            notes = tuple(n for k, n in cache.items() if isinstance(k, Path))
             return Scene(render=render, camera=camera, lights=lights, objects=objects,
-                         path=Path(source) if source != "<scene>" else None, **kwargs)
+                         path=Path(source) if source != "<scene>" else None, notes=notes,
+                         **kwargs)
         except SceneError as exc:
             if exc.key and exc.key.startswith("ambient"):
                 raise SceneError(exc.message, "ambient.color") from None

@@ -460,7 +460,8 @@ _OBJECT_FIELDS = tuple(f.name for f in fields(Object))
 
 @dataclass(frozen=True)
 class Scene:
-    """Everything one frame needs.  ``path`` is the file it came from, if any."""
+    """Everything one frame needs.  ``path`` is the file it came from, if any; ``notes``,
+    one line per mesh file, what its files hold that clshade does not use."""
 
     render: RenderSettings = field(default_factory=RenderSettings)
     camera: Camera = field(default_factory=Camera)
@@ -468,10 +469,12 @@ class Scene:
     lights: tuple[Light, ...] = ()
     objects: tuple[Object, ...] = ()
     path: Path | None = None
+    notes: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "lights", tuple(self.lights))
         object.__setattr__(self, "objects", tuple(self.objects))
+        object.__setattr__(self, "notes", tuple(str(n) for n in self.notes))
         _check(self, {"ambient": v.color})
         if len(self.lights) > MAX_LIGHTS:
             raise SceneError(f"at most {MAX_LIGHTS} lights, got {len(self.lights)}", "lights")

@@ -19,6 +19,7 @@ from ..passes.vertex import object_xforms, vertex_defines
 from ..raster.rasterizer import Rasterizer, RasterJob
 from ..raster.scan import SCAN_ENTRIES
 from ..scene.lights import active_lights
+from ..passes.texture import MASK_READS, has_alpha_masks, mask_buffers, stage_object_maps
 from .filters import filter_of
 from .frusta import light_faces, scene_bounds
 
@@ -30,6 +31,8 @@ class ShadowPass(Pass):
     def prepare(self, fc) -> None:
         layout = atlas_layout(fc)
         fc.raster_passes += sum(1 for s, _, _ in layout.faces if s is self)
+        if "fine_raster_masked" in self.entry:
+            stage_object_maps(fc)
 
     def encode(self, fc) -> None:
         layout, pool, nv = fc.shared["shadow_layout"], fc.pool, fc.nv
@@ -50,7 +53,8 @@ class ShadowPass(Pass):
             view = views.get(fc, atlas, off, npix) if views is not None else None
             job = RasterJob(sm_clip, fc.buf("caster_tris"), "caster_tris",
                             fc.ncasters if nv else 0, f.width, f.height, "none",
-                            fc.profile.shadow_tile_size, depth_only=True, depth_out=view)
+                            fc.profile.shadow_tile_size, depth_only=True, depth_out=view,
+                            alpha=mask_buffers(fc))
             fc.rasterizer.draw(fc, job)
             if view is None:  # not a view of the atlas: rendered, then copied there
                 fc.launch("raster.cl", "place_map", (npix,), None, pool["sm_vis_depth"], atlas,
@@ -162,13 +166,17 @@ def shadow_passes(scene, settings) -> list[ShadowPass]:
                  "point": "cube of 6 faces"}.get(lt.type, "perspective")
         if lt.type == "spot" and lt.outer_cone > 60.0:
             shape = "cube of 6 faces (cone wider than 60 degrees)"
+        masked = has_alpha_masks(scene)
         out.append(ShadowPass(
             f"shadow[{i}]", "vertex.cl+setup.cl+raster.cl",
             ("transform_vertices", "count_triangles", "setup_triangles", "clear_counts",
-             "bin_count", "bin_write", "fine_raster"),
-            f"{lt.type} light {i}, {size[0]}x{size[1]}, {shape}",
+             "bin_count", "bin_write", "fine_raster_masked" if masked else "fine_raster"),
+            f"{lt.type} light {i}, {size[0]}x{size[1]}, {shape}"
+            + (", alpha masks" if masked else ""),
             vertex_defines(settings),
-            reads=("positions", "normals", "vertex_obj", "caster_tris"),
-            writes=("shadow_atlas",), uploads=("shadow_faces",),
+            reads=("positions", "normals", "vertex_obj", "caster_tris")
+            + (MASK_READS if masked else ()),
+            writes=("shadow_atlas",),
+            uploads=("shadow_faces",) + (("object_maps",) if masked else ()),
             variants=SCAN_ENTRIES + Rasterizer.VARIANTS + ("place_map",), light=i))
     return out
