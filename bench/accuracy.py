@@ -177,3 +177,42 @@ def lighting_errors(img: np.ndarray, size=(256, 192)) -> dict:
     truth, inside = lighting_truth(size)
     err = np.abs(img.astype(np.float64) - truth)[inside] * 255.0
     return {"mean_8bit": float(err.mean()), "max_8bit": float(err.max())}
+
+
+# ------------------------------------------------------------------ textures
+
+TEX_EYE, TEX_TARGET, TEX_FOV = (0.0, 0.6, 6.0), (0.0, 0.0, -4.0), 50.0
+TEX_PLANE, TEX_REPEAT = 24.0, (24.0, 24.0)
+
+
+def checker_pixels(n: int = 64, check: int = 4) -> np.ndarray:
+    """An n x n RGB image of check x check-texel squares, black and white."""
+    a = ((np.indices((n, n)) // check).sum(0) % 2).astype(np.uint8) * 255
+    return np.stack([a, a, a], -1)
+
+
+def texture_scene(path, size=(256, 144)) -> clshade.Scene:
+    """A checkered plane seen at a grazing angle, its texel under unlit white ambient: the
+    colour is the filtered texture alone."""
+    mat = clshade.Material(ambient=(1, 1, 1), diffuse=(0, 0, 0), specular=(0, 0, 0),
+                           texture=str(path), uv_scale=TEX_REPEAT)
+    return clshade.Scene(
+        render=clshade.RenderSettings(width=size[0], height=size[1]),
+        camera=clshade.Camera(position=TEX_EYE, target=TEX_TARGET, fov=TEX_FOV),
+        ambient=(1.0, 1.0, 1.0), lights=[],
+        objects=[clshade.Object(mesh=clshade.plane(TEX_PLANE), material=mat)])
+
+
+@functools.lru_cache(maxsize=4)
+def texture_truth(size=(256, 144)):
+    return ref.textured_ground_truth(checker_pixels(), TEX_EYE, TEX_TARGET, (0, 1, 0),
+                                     TEX_FOV, size[0], size[1], TEX_PLANE, TEX_REPEAT,
+                                     sub=8 if QUICK else 16)
+
+
+def texture_errors(img: np.ndarray, size=(256, 144)) -> dict:
+    """RMS error (linear values) against the texture integrated over each pixel, over the
+    pixels wholly on the plane."""
+    truth, inside = texture_truth(size)
+    d = img.astype(np.float64)[inside] - truth[inside]
+    return {"rmse": float(np.sqrt(np.mean(d ** 2)))}

@@ -31,9 +31,13 @@ RESULTS = ROOT / "bench" / "results"
 PANELS = [("shadow", "mae_area", "shadows: mean |error| vs an area light", False),
           ("shadow", "mismatch_point", "shadows: mismatch vs a point light's rays", False),
           ("motion", "psnr_db", "motion blur: PSNR vs the sub-frame mean (dB)", True),
-          ("lighting", "mean_8bit", "lighting: mean 8-bit error vs the equation", False)]
+          ("lighting", "mean_8bit", "lighting: mean 8-bit error vs the equation", False),
+          ("texture", "rmse", "texture filter: RMS error vs the texture integrated over "
+           "each pixel", False)]
 DEFAULTS = {"shadow filter": "pcf:4", "shadow map size": "1024", "motion blur: velocity": "16",
-            "motion blur: camera": "16", "lighting: phong": "48"}
+            "motion blur: camera": "16", "lighting: phong": "48", "texture filter": "trilinear"}
+#: settings without a number, in the order of their cost
+NAMED_ORDER = {"hard": 0, "nearest": 0, "bilinear": 1, "trilinear": 2}
 #: the accuracy pictures in docs/images and the results they are drawn from
 PICTURES = {"accuracy-vs-time-cpu.png": "cpu-pocl-2core.json",
             "accuracy-vs-time-gpu.png": "gpu-h200.json"}
@@ -61,8 +65,8 @@ def _order(point):
     tail = point[0].split(":")[-1]
     try:
         return (0, float(tail), point[0])
-    except ValueError:
-        return (-1, 0.0, point[0])  # "hard": no taps
+    except ValueError:  # "hard", "trilinear": no taps
+        return (-1, float(NAMED_ORDER.get(point[0], 0)), point[0])
 
 
 def knee(points, metric, larger_better) -> int | None:
@@ -224,6 +228,13 @@ def headlines(data) -> list[tuple[str, str]]:
         py, cl = t["pyrender"]["median_ms"], t["clshade"]["median_ms"]
         out.append(("the same at 640×360, the two timed in turn, round by round",
                     f"pyrender {_ms(py)} ms; clshade PCF 4×4 {_ms(cl)} ms: **{py / cl:.1f}×**"))
+    plain, tex = _med(rows, "test_texture_cost[untextured]"), _med(rows, "test_texture_cost[textured]")
+    if plain and tex:
+        size = rows["test_texture_cost[textured]"]["extra_info"].get("size", "?")
+        out.append(("texturing, the demo's objects each with a base-colour map (trilinear), "
+                    f"one shadowed spot, {size.replace('x', '×')}",
+                    f"textured {_ms(tex)} ms; untextured {_ms(plain)} ms: **{tex / plain:.2f}×** "
+                    "the time"))
     for size in ("3840x2160",):
         alone = _med(rows, f"test_full_frame[{size}-host_array]")
         queued = _med(rows, f"test_full_frame_pipelined[{size}]")
@@ -294,13 +305,20 @@ def picture(curves, out: Path, title: str = "") -> None:
     """Accuracy against time per frame: a panel per error metric, a curve per technique,
     each point labelled with its setting and each curve's knee circled."""
     import matplotlib
+    import numpy as np
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.ticker import FuncFormatter, LogLocator
 
-    fig, axes = plt.subplots(2, 2, figsize=(12, 8.5), dpi=100)
-    for ax, (prefix, metric, name, larger_better) in zip(axes.flat, PANELS, strict=True):
+    panels = [p for p in PANELS if any(t.startswith(p[0]) for t in curves)]
+    if len(panels) == 1:
+        fig, ax = plt.subplots(1, 1, figsize=(7, 4.8), dpi=100)
+        axes = np.array([ax])
+    else:
+        rows = -(-len(panels) // 2)
+        fig, axes = plt.subplots(rows, 2, figsize=(12, 4.25 * rows), dpi=100)
+    for ax, (prefix, metric, name, larger_better) in zip(axes.flat, panels):
         ax.set_title(name, fontsize=10)
         series = {t: p for t, p in sorted(curves.items())
                   if t.startswith(prefix) and metric in p[0][2]}

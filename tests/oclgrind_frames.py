@@ -39,6 +39,25 @@ def scene(segments=8, **render):
         ])
 
 
+def textured(s):
+    from PIL import Image
+
+    from clshade.scene.textures import texture_from_image
+
+    rng = np.random.default_rng(0)
+    rgba = rng.integers(0, 256, (8, 6, 4), dtype=np.uint8)
+    base = texture_from_image(Image.fromarray(rgba, "RGBA"), "base")
+    grey = texture_from_image(Image.fromarray(rgba[..., :3].copy()), "grey", srgb=False)
+    masked = clshade.Material(texture=base, alpha_cutoff=0.5, texture_wrap="mirror",
+                              uv_scale=(3.0, 2.0))
+    mapped = clshade.Material(texture=base, specular_texture=grey, emission_texture=grey,
+                              emission=(0.2, 0.1, 0.0), texture_wrap="clamp")
+    objs = list(s.objects)
+    objs[2] = dataclasses.replace(objs[2], material=masked)
+    objs[1] = dataclasses.replace(objs[1], material=mapped)
+    return dataclasses.replace(s, objects=objs)
+
+
 def main() -> None:
     r = clshade.Renderer()
     s = scene()
@@ -55,6 +74,10 @@ def main() -> None:
         (ball.positions - ball.positions.min(0)) / np.ptp(ball.positions, 0)))])
     for mode in ("phong", "gouraud", "flat"):
         r.render(tinted, shading=mode, shadow_filter="hard")
+    # textures: a base map with an alpha mask (view and shadow rasters), specular and
+    # emission maps (shade_pixels_mapped), wrap modes, trilinear and anisotropic filtering
+    r.render(textured(s), shadow_filter="hard")
+    r.render(textured(s), shadow_filter="hard", texture_filter="anisotropic:4")
     # a GPU's paths: prefix sums on the device (blocks of 16, so three levels run), binning
     # and fine raster split over several work-items per triangle and tile
     g = clshade.Renderer()

@@ -142,3 +142,64 @@ def phong(P, N, eye, mat, lights, ambient, model="phong"):
                 + spec[..., None] * np.asarray(mat["specular"]) * lt["specular"])
         c += f[..., None] * term
     return np.clip(c, 0, 1)
+
+
+# ---------------------------------------------------------------------------- textures
+
+def srgb_decode(c):
+    """The sRGB transfer function undone (IEC 61966-2-1)."""
+    c = np.asarray(c, np.float64)
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
+def wrap_index(i, n, mode):
+    if mode == "clamp":
+        return np.clip(i, 0, n - 1)
+    if mode == "mirror":
+        m = np.mod(i, 2 * n)
+        return np.where(m < n, m, 2 * n - 1 - m)
+    return np.mod(i, n)
+
+
+def texel_nearest(tex, u, v, mode="repeat"):
+    """The texel of (h, w, C) ``tex`` under (u, v): (0, 0) the image's bottom-left corner."""
+    h, w = tex.shape[:2]
+    i = wrap_index(np.floor(u * w).astype(int), w, mode)
+    j = wrap_index(np.floor((1 - v) * h).astype(int), h, mode)
+    return tex[j, i]
+
+
+def texel_bilinear(tex, u, v, mode="repeat"):
+    h, w = tex.shape[:2]
+    s, t = u * w - 0.5, (1 - v) * h - 0.5
+    x0, y0 = np.floor(s).astype(int), np.floor(t).astype(int)
+    fx, fy = (s - x0)[..., None], (t - y0)[..., None]
+
+    def at(x, y):
+        return tex[wrap_index(y, h, mode), wrap_index(x, w, mode)]
+
+    return ((at(x0, y0) * (1 - fx) + at(x0 + 1, y0) * fx) * (1 - fy)
+            + (at(x0, y0 + 1) * (1 - fx) + at(x0 + 1, y0 + 1) * fx) * fy)
+
+
+def textured_ground_truth(pixels, eye, target, up, fov, width, height, size, uv_scale,
+                          sub=12):
+    """A textured plane y = 0 of side ``size`` (clshade.plane's UVs times ``uv_scale``): each
+    pixel's mean over sub x sub rays of the level-0 texel (sRGB ``pixels`` decoded) each ray
+    hits, i.e. the texture integrated over the pixel, which filtering approximates; and
+    which pixels lie wholly on the plane."""
+    s_, u_, back = look_at(eye, target, up)
+    t = np.tan(np.radians(fov) / 2)
+    ys, xs = np.mgrid[0:height * sub, 0:width * sub]
+    xn = ((xs + 0.5) / (width * sub)) * 2 - 1
+    yn = 1 - ((ys + 0.5) / (height * sub)) * 2
+    d = (xn[..., None] * t * (width / height) * s_ + yn[..., None] * t * u_ - back)
+    hit = d[..., 1] < 0
+    k = np.where(hit, -eye[1] / np.where(hit, d[..., 1], -1.0), 0.0)
+    x, z = eye[0] + k * d[..., 0], eye[2] + k * d[..., 2]
+    inside = hit & (np.abs(x) < size / 2) & (np.abs(z) < size / 2)
+    u = (x / size + 0.5) * uv_scale[0]
+    v = (0.5 - z / size) * uv_scale[1]
+    c = texel_nearest(srgb_decode(np.asarray(pixels) / 255.0), u, v) * inside[..., None]
+    return (c.reshape(height, sub, width, sub, -1).mean((1, 3)),
+            inside.reshape(height, sub, width, sub).all((1, 3)))

@@ -10,16 +10,12 @@ import pytest
 from PIL import Image
 
 import clshade
+import reference as ref
 from clshade.scene.textures import mip_levels, texture_from_image
 
 W, H = 96, 80
 DIST = 5.0
 FOV = 45.0
-
-
-def srgb_decode(c):
-    c = np.asarray(c, np.float64)
-    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
 
 
 def _image(seed=1, size=(16, 12)):
@@ -78,35 +74,6 @@ def _snapped_uv(size=2.0, w=W, h=H):
     return uv[..., 0], uv[..., 1], inside
 
 
-def _wrap(i, n, mode):
-    if mode == "clamp":
-        return np.clip(i, 0, n - 1)
-    if mode == "mirror":
-        m = np.mod(i, 2 * n)
-        return np.where(m < n, m, 2 * n - 1 - m)
-    return np.mod(i, n)
-
-
-def _nearest(tex, u, v, mode="repeat"):
-    h, w = tex.shape[:2]
-    i = _wrap(np.floor(u * w).astype(int), w, mode)
-    j = _wrap(np.floor((1 - v) * h).astype(int), h, mode)
-    return tex[j, i]
-
-
-def _bilinear(tex, u, v, mode="repeat"):
-    h, w = tex.shape[:2]
-    s, t = u * w - 0.5, (1 - v) * h - 0.5
-    x0, y0 = np.floor(s).astype(int), np.floor(t).astype(int)
-    fx, fy = (s - x0)[..., None], (t - y0)[..., None]
-
-    def at(x, y):
-        return tex[_wrap(y, h, mode), _wrap(x, w, mode)]
-
-    return ((at(x0, y0) * (1 - fx) + at(x0 + 1, y0) * fx) * (1 - fy)
-            + (at(x0, y0 + 1) * (1 - fx) + at(x0 + 1, y0 + 1) * fx) * fy)
-
-
 def _png(tmp_path, pixels, name="tex.png"):
     p = tmp_path / name
     Image.fromarray(pixels).save(p)
@@ -122,7 +89,7 @@ def test_nearest_is_the_texel_under_each_pixel(renderer, tmp_path, wrap):
     got = renderer.render_float(_flat_scene(mat, "nearest"))
     u, v, inside = _pixel_uv()
     u, v = u * 2.5 - 0.7, v * 1.5 - 0.2
-    want = _nearest(srgb_decode(img / 255.0), u, v, wrap)
+    want = ref.texel_nearest(ref.srgb_decode(img / 255.0), u, v, wrap)
     # samples within a hair of a texel's edge may fall either side of it in float
     h, w = img.shape[:2]
     edge = np.minimum(np.abs(u * w - np.round(u * w)), np.abs((1 - v) * h - np.round((1 - v) * h)))
@@ -139,7 +106,7 @@ def test_a_magnified_texture_is_bilinear_in_level_0(renderer, tmp_path, filt):
                            texture=str(_png(tmp_path, img)))
     got = renderer.render_float(_flat_scene(mat, filt))
     u, v, inside = _snapped_uv()
-    want = _bilinear(srgb_decode(img / 255.0), u, v)
+    want = ref.texel_bilinear(ref.srgb_decode(img / 255.0), u, v)
     np.testing.assert_allclose(got[inside], want[inside], atol=2e-5)
     assert np.all(got[~inside] == 0.0)
 
@@ -153,7 +120,7 @@ def test_mip_levels_are_area_averages():
     np.testing.assert_allclose(levels[-1][0, 0], a.mean((0, 1)), atol=1e-5)
     tex = texture_from_image(Image.fromarray((a[..., :3] * 255).astype(np.uint8)))
     np.testing.assert_allclose(tex.levels[0][..., :3],
-                               srgb_decode((a[..., :3] * 255).astype(np.uint8) / 255.0),
+                               ref.srgb_decode((a[..., :3] * 255).astype(np.uint8) / 255.0),
                                atol=1e-6)
 
 
@@ -168,36 +135,15 @@ def _grazing_scene(path, filt, w=128, h=72):
 
 
 def grazing_reference(pixels, scene, sub=12):
-    """Each pixel's mean over sub x sub rays of the texel (level 0) each hits: the texture
-    integrated over the pixel, as filtering approximates it."""
     cam, st = scene.camera, scene.render
-    w, h = st.width, st.height
-    fwd = np.subtract(cam.target, cam.position)
-    fwd /= np.linalg.norm(fwd)
-    right = np.cross(fwd, cam.up)
-    right /= np.linalg.norm(right)
-    up = np.cross(right, fwd)
-    t = math.tan(math.radians(cam.fov) / 2)
-    ys, xs = np.mgrid[0:h * sub, 0:w * sub]
-    xn = ((xs + 0.5) / (w * sub)) * 2 - 1
-    yn = 1 - ((ys + 0.5) / (h * sub)) * 2
-    d = fwd + xn[..., None] * t * (w / h) * right + yn[..., None] * t * up
-    hit = d[..., 1] < 0
-    s = np.where(hit, -cam.position[1] / np.where(hit, d[..., 1], -1), 0)
-    x = cam.position[0] + s * d[..., 0]
-    z = cam.position[2] + s * d[..., 2]
-    mat = scene.objects[0].material
-    size = 24.0
-    inside = hit & (np.abs(x) < size / 2) & (np.abs(z) < size / 2)
-    u = (x / size + 0.5) * mat.uv_scale[0]
-    v = (0.5 - z / size) * mat.uv_scale[1]
-    c = _nearest(srgb_decode(pixels / 255.0), u, v) * inside[..., None]
-    return c.reshape(h, sub, w, sub, 3).mean((1, 3)), inside.reshape(h, sub, w, sub).all((1, 3))
+    return ref.textured_ground_truth(pixels, cam.position, cam.target, cam.up, cam.fov,
+                                     st.width, st.height, 24.0,
+                                     scene.objects[0].material.uv_scale, sub)
 
 
 def test_filtering_a_plane_at_a_grazing_angle_approaches_the_supersampled_truth(
         renderer, tmp_path):
-    a = (np.indices((32, 32)).sum(0) // 4 % 2).astype(np.uint8) * 255  # 4-texel checks
+    a = ((np.indices((32, 32)) // 4).sum(0) % 2).astype(np.uint8) * 255  # 4-texel checks
     pixels = np.stack([a, a, a], -1)
     path = _png(tmp_path, pixels)
     ref, full = grazing_reference(pixels, _grazing_scene(path, "nearest"))
@@ -224,7 +170,7 @@ def test_a_base_colour_map_modulates_ambient_and_diffuse(renderer, tmp_path):
                           lights=[light], objects=scene.objects)
     got = renderer.render_float(scene)
     u, v, inside = _pixel_uv()
-    texel = _nearest(srgb_decode(img / 255.0), u, v)
+    texel = ref.texel_nearest(ref.srgb_decode(img / 255.0), u, v)
     want = np.clip(texel * (0.5 * ka + 0.7 * kd), 0, 1)
     h, w = img.shape[:2]
     edge = np.minimum(np.abs(u * w - np.round(u * w)), np.abs((1 - v) * h - np.round((1 - v) * h)))
@@ -254,8 +200,8 @@ def test_specular_and_emission_maps_multiply_their_colours(renderer, tmp_path):
     got = renderer.render_float(scene)
     highlight = renderer.render_float(plain) / 0.5  # (R.V)^s for a white specular
     u, v, inside = _pixel_uv()
-    spec = _nearest(spec_img / 255.0, u, v)  # a data map: no sRGB decoding
-    emit = _nearest(srgb_decode(emit_img / 255.0), u, v)
+    spec = ref.texel_nearest(spec_img / 255.0, u, v)  # a data map: no sRGB decoding
+    emit = ref.texel_nearest(ref.srgb_decode(emit_img / 255.0), u, v)
     want = np.clip(np.array([0.3, 0.6, 0.9]) * emit + 0.5 * spec * highlight, 0, 1)
     edge = np.minimum(np.abs(u * 8 - np.round(u * 8)), np.abs((1 - v) * 8 - np.round((1 - v) * 8)))
     keep = inside & (edge > 1e-3)
@@ -268,7 +214,7 @@ def test_gouraud_colours_are_modulated_by_the_texture(renderer, tmp_path):
                            texture=str(_png(tmp_path, img)))
     got = renderer.render_float(_flat_scene(mat, "nearest", shading="gouraud"))
     u, v, inside = _pixel_uv()
-    want = _nearest(srgb_decode(img / 255.0), u, v)
+    want = ref.texel_nearest(ref.srgb_decode(img / 255.0), u, v)
     edge = np.minimum(np.abs(u * 8 - np.round(u * 8)), np.abs((1 - v) * 8 - np.round((1 - v) * 8)))
     keep = inside & (edge > 1e-3)
     np.testing.assert_allclose(got[keep], want[keep], atol=1e-6)
