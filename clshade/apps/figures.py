@@ -148,6 +148,52 @@ def _blur_methods(r, s, kw):
                                                         motion_blur_method="reference", **kw))]
 
 
+# ------------------------------------------------------------------ textures
+
+#: the inset of each texture-filter panel: the crop's centre (fractions of the panel) and
+#: its side (fraction of the panel's height), magnified 3 times into the top-left corner
+INSET_AT, INSET_SIDE, INSET_ZOOM = (0.5, 0.47), 0.14, 3
+
+
+def _inset(img: np.ndarray) -> np.ndarray:
+    """``img`` with a magnified crop (nearest neighbour, so pixels stay pixels) of where the
+    floor meets the horizon pasted top left, framed in black."""
+    h, w = img.shape[:2]
+    side = max(4, int(h * INSET_SIDE))
+    cy, cx = int(h * INSET_AT[1]), int(w * INSET_AT[0])
+    crop = img[cy - side // 2:cy - side // 2 + side, cx - side // 2:cx - side // 2 + side]
+    big = np.repeat(np.repeat(crop, INSET_ZOOM, 0), INSET_ZOOM, 1)
+    out = img.copy()
+    n = min(big.shape[0], h - 4, w - 4)
+    out[: n + 4, : n + 4] = 0.0
+    out[2:n + 2, 2:n + 2] = big[:n, :n]
+    return out
+
+
+def _texture_filters(r, s, kw):
+    kw = dict(kw, supersample=1)  # filtering is the point: no supersampling to hide it
+    return [(label, _inset(r.render_float(s, texture_filter=f, **kw)))
+            for label, f in (("nearest (no mip levels)", "nearest"),
+                             ("bilinear, nearest level", "bilinear"),
+                             ("trilinear (default)", "trilinear"),
+                             ("anisotropic, 16 probes", "anisotropic:16"))]
+
+
+def _assets(r, s, kw):
+    return [("still_life.glb as the file has it", r.render_float(s, **kw)),
+            ("its materials' textures off", r.render_float(_untextured(s), **kw))]
+
+
+def _untextured(s: Scene) -> Scene:
+    def plain(m):
+        return dataclasses.replace(m, texture=None, specular_texture=None,
+                                   emission_texture=None, alpha_cutoff=None,
+                                   uv_scale=(1.0, 1.0), uv_offset=(0.0, 0.0),
+                                   texture_wrap="repeat")
+    return dataclasses.replace(s, objects=[dataclasses.replace(o, material=plain(o.material))
+                                           for o in s.objects])
+
+
 # ------------------------------------------------------------------ accuracy against time
 
 def _accuracy_sheet() -> np.ndarray | None:
@@ -198,6 +244,10 @@ FIGURES: dict[str, Figure] = {f.name: f for f in [
            "blur, 8 and 16 samples", "motion.toml", _blur_samples),
     Figure("blur-methods", "Motion blur: the thesis's method sees the camera only; "
            "per-object velocities blur the ball and cube too", "motion.toml", _blur_methods),
+    Figure("texture-filters", "Texture filtering of a floor to the horizon (inset: where it "
+           "meets the horizon, 3x)", "textures.toml", _texture_filters),
+    Figure("assets", "A glTF file's materials, base-colour textures, vertex colours and alpha "
+           "mask (scenes/still_life.toml)", "still_life.toml", _assets),
     Figure("accuracy-vs-time", "Accuracy against time per frame, one curve per technique "
            "(bench/results/cpu-pocl-2core.json)", "", sheet=_accuracy_sheet),
 ]}

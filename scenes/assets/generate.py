@@ -78,7 +78,9 @@ def still_life():
     t = torus(0.55, 0.2, 48, 24)
     height = (t.positions[:, 1] - t.positions[:, 1].min()) / np.ptp(t.positions[:, 1])
     angle = np.arctan2(t.positions[:, 0], t.positions[:, 2]) / (2 * np.pi) + 0.5
-    rgb = np.stack([angle, 1 - angle, height], -1)
+    turn = 2 * np.pi * angle  # hues around the ring, without a seam; lighter upwards
+    rgb = np.stack([0.5 + 0.5 * np.cos(turn), 0.5 + 0.5 * np.cos(turn - 2.1),
+                    0.5 + 0.5 * np.cos(turn + 2.1)], -1) * (0.6 + 0.4 * height[:, None])
     colours = np.concatenate([(rgb * 255).round(), np.full((len(rgb), 1), 255)], -1)
     tm = trimesh.Trimesh(t.positions, t.faces, vertex_normals=t.normals, process=False,
                          vertex_colors=colours.astype(np.uint8))
