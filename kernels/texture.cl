@@ -2,11 +2,11 @@
  * interpolated perspective-correctly, looked up in its object's maps (texture.h).
  *
  * For the triangle the fine raster kept at a sample, the source triangle's per-vertex (u, v)
- * are interpolated with the perspective-correct barycentric coordinates of surface.h at the
- * sample's centre, and at the centres one sample to the right and one down (the same
- * triangle's planes, extrapolated past its edges where need be): their differences are the
- * derivatives that choose the level of detail, exact for the triangle rather than shared by
- * a 2x2 quad.  Then uv * ObjectMaps.uv.xy + ObjectMaps.uv.zw is looked up in each map.
+ * are interpolated with the perspective-correct barycentric coordinates of edges.h's
+ * surface_point at the sample's centre, and at the centres one sample to the right and one
+ * down (the same triangle's planes, extrapolated past its edges where need be; bary_deltas):
+ * their differences are the derivatives that choose the level of detail, exact for the
+ * triangle rather than shared by a 2x2 quad.  Then uv * ObjectMaps.uv.xy + ObjectMaps.uv.zw is looked up in each map.
  *
  * Kernel texture_surface(vis_id, tris, src_tris, uvs, object_maps, tex, levels, texels,
  *                        modulate, with_maps, width, color, maps_out)
@@ -29,9 +29,42 @@
 #include "surface.h"
 #include "texture.h"
 
-/* (u, v) at surface point sp of source triangle s (a macro: no pointer is passed) */
-#define UV_AT(sp, s, uvs) ((sp).b.x * (uvs)[(s).x] + (sp).b.y * (uvs)[(s).y] \
-                           + (sp).b.z * (uvs)[(s).z])
+/* perspective-correct barycentrics in the source triangle from screen-space ones (as
+ * surface_point computes them, edges.h) */
+inline float3 source_bary(const TriSetup t, const float l0, const float l1, const float l2)
+{
+    float p0 = l0 * t.invw.x, p1 = l1 * t.invw.y, p2 = l2 * t.invw.z;
+    const float ps = p0 + p1 + p2;
+    p0 /= ps; p1 /= ps; p2 /= ps;
+    return p0 * t.bary0.xyz + p1 * t.bary1.xyz + p2 * t.bary2.xyz;
+}
+
+/* The source barycentrics at sample (x, y) (exactly surface_point's) and at (x + 1, y) and
+ * (x, y + 1): there the screen-space weights are the centre's plus their per-sample steps
+ * (-dy and dx of the opposite edge, times the inverse area), so the 64-bit edge functions
+ * are evaluated once. */
+typedef struct {
+    float3 b, bx, by;
+} BaryDeltas;
+
+inline BaryDeltas bary_deltas(const TriSetup t, const int x, const int y)
+{
+    const Edges g = edges_at(t, x, y);
+    const float inv_area = t.depth.w;
+    const float l0 = (float)g.e[1] * inv_area, l1 = (float)g.e[2] * inv_area,
+                l2 = (float)g.e[0] * inv_area;
+    const float s = (float)SUBPIXEL_ONE * inv_area;
+    BaryDeltas d;
+    d.b = source_bary(t, l0, l1, l2);
+    d.bx = source_bary(t, l0 - (float)g.dy[1] * s, l1 - (float)g.dy[2] * s,
+                       l2 - (float)g.dy[0] * s);
+    d.by = source_bary(t, l0 + (float)g.dx[1] * s, l1 + (float)g.dx[2] * s,
+                       l2 + (float)g.dx[0] * s);
+    return d;
+}
+
+/* (u, v) at barycentrics b of source triangle s (a macro: no pointer is passed) */
+#define UV_B(b, s, uvs) ((b).x * (uvs)[(s).x] + (b).y * (uvs)[(s).y] + (b).z * (uvs)[(s).z])
 
 /* a derivative that is finite, or one so large that the coarsest level is taken */
 inline float2 finite_step(const float2 d)
@@ -56,13 +89,10 @@ __kernel void texture_surface(__global const uint *vis_id, __global const TriSet
     const ObjectMaps om = object_maps[s.w];
     float4 base = (float4)(1.0f), spec = (float4)(1.0f), emit = (float4)(1.0f);
     if (om.maps.x >= 0 || om.maps.y >= 0 || om.maps.z >= 0) {
-        const int x = i % width, y = i / width;
-        const SurfacePoint p0 = surface_point(t, x, y);
-        const SurfacePoint px = surface_point(t, x + 1, y);
-        const SurfacePoint py = surface_point(t, x, y + 1);
-        const float2 uv = UV_AT(p0, s, uvs);
-        const float2 dx = finite_step(UV_AT(px, s, uvs) - uv) * om.uv.xy;
-        const float2 dy = finite_step(UV_AT(py, s, uvs) - uv) * om.uv.xy;
+        const BaryDeltas d = bary_deltas(t, i % width, i / width);
+        const float2 uv = UV_B(d.b, s, uvs);
+        const float2 dx = finite_step(UV_B(d.bx, s, uvs) - uv) * om.uv.xy;
+        const float2 dy = finite_step(UV_B(d.by, s, uvs) - uv) * om.uv.xy;
         const float2 at = uv * om.uv.xy + om.uv.zw;
         const int2 wrap = om.sampler.xy;
         if (om.maps.x >= 0)

@@ -72,14 +72,22 @@ inline int wrap_index(const int i, const int n, const int mode)
 {
     if (mode == WRAP_CLAMP)
         return i < 0 ? 0 : (i >= n ? n - 1 : i);
-    if (mode == WRAP_MIRROR) {
-        const int p = 2 * n;
-        int m = i % p;
-        m = m < 0 ? m + p : m;
-        return m < n ? m : p - 1 - m;
+    /* i mod n (or mod 2n), by float division: vector units have no integer division, and
+     * |i| < 2^24 keeps the quotient exact to within one, which the last line corrects */
+    const int p = (mode == WRAP_MIRROR) ? 2 * n : n;
+    int m;
+#if !CLSHADE_LIBRARY_MATH  /* (LLVM makes the test a ctpop, which Oclgrind cannot run) */
+    if ((p & (p - 1)) == 0) {  /* a power of two (most textures): a mask, negatives too */
+        m = i & (p - 1);
+    } else
+#endif
+    {
+        m = i - (int)f_floor((float)i / (float)p) * p;
+        m = m < 0 ? m + p : (m >= p ? m - p : m);
     }
-    const int m = i % n;
-    return m < 0 ? m + n : m;
+    if (mode == WRAP_MIRROR)
+        return m < n ? m : p - 1 - m;
+    return m;
 }
 
 /* the floor of x as an int, kept within +-2^24 (repeat and mirror are periodic there;
@@ -112,10 +120,12 @@ inline float4 sample_bilinear(__global const int4 *levels, __global const float4
     const float s = uv.x * (float)L.y - 0.5f, t = (1.0f - uv.y) * (float)L.z - 0.5f;
     const int x0 = floor_index(s), y0 = floor_index(t);
     const float fx = f_clamp(s - (float)x0, 0.0f, 1.0f), fy = f_clamp(t - (float)y0, 0.0f, 1.0f);
-    const float4 a = texel_at(levels, texels, lvl, x0, y0, wrap);
-    const float4 b = texel_at(levels, texels, lvl, x0 + 1, y0, wrap);
-    const float4 c = texel_at(levels, texels, lvl, x0, y0 + 1, wrap);
-    const float4 d = texel_at(levels, texels, lvl, x0 + 1, y0 + 1, wrap);
+    /* the two columns and two rows, each wrapped once */
+    const int c0 = wrap_index(x0, L.y, wrap.x), c1 = wrap_index(x0 + 1, L.y, wrap.x);
+    const int r0 = L.x + wrap_index(y0, L.z, wrap.y) * L.y;
+    const int r1 = L.x + wrap_index(y0 + 1, L.z, wrap.y) * L.y;
+    const float4 a = texels[r0 + c0], b = texels[r0 + c1];
+    const float4 c = texels[r1 + c0], d = texels[r1 + c1];
     return (a * (1.0f - fx) + b * fx) * (1.0f - fy) + (c * (1.0f - fx) + d * fx) * fy;
 }
 
