@@ -40,7 +40,8 @@ DEFAULTS = {"shadow filter": "pcf:4", "shadow map size": "1024", "motion blur: v
 NAMED_ORDER = {"hard": 0, "nearest": 0, "bilinear": 1, "trilinear": 2}
 #: the accuracy pictures in docs/images and the results they are drawn from
 PICTURES = {"accuracy-vs-time-cpu.png": "cpu-pocl-2core.json",
-            "accuracy-vs-time-gpu.png": "gpu-h200.json"}
+            "accuracy-vs-time-gpu.png": "gpu-h200.json",
+            "texture-filter-vs-time-cpu.png": "cpu-pocl-2core-textures.json"}
 
 
 # ------------------------------------------------------------------ reading a run
@@ -268,17 +269,18 @@ def summary_block() -> str:
 
 
 def readme_block() -> str:
-    """The README's headline numbers: per device the newest run that has some, with where
-    it comes from."""
-    newest: dict[str, tuple] = {}
-    for path, data in _runs():
-        key = device_name(data)
-        if headlines(data) and (key not in newest
-                                or data.get("datetime", "") > newest[key][1].get("datetime", "")):
-            newest[key] = (path, data)
+    """The README's headline numbers: per device, each headline from the newest run that
+    has it, with where that run comes from."""
+    seen: dict[str, set] = {}
+    chosen = []
+    for path, data in sorted(_runs(), key=lambda pd: pd[1].get("datetime", ""), reverse=True):
+        labels = seen.setdefault(device_name(data), set())
+        fresh = [(k, v) for k, v in headlines(data) if k not in labels]
+        if fresh:
+            labels.update(k for k, _ in fresh)
+            chosen.append((path, data, fresh))
     lines = []
-    for path, data in sorted(newest.values(), key=lambda pd: pd[0].name):
-        heads = headlines(data)
+    for path, data, heads in sorted(chosen, key=lambda c: c[0].name):
         m = data.get("machine_info", {}).get("opencl", {})
         commit = data.get("commit_info", {}).get("id", "unknown")[:10]
         lines += [f"**{device_name(data)}** (driver {m.get('driver_version', '?')}; commit "

@@ -12,7 +12,7 @@ from clshade.apps.figures import FIGURES
 
 ROOT = Path(__file__).resolve().parent.parent
 PAGES = sorted((ROOT / "docs").glob("*.md")) + [ROOT / "README.md"]
-TUTORIALS = ["pipeline.md", "phong.md", "shadows.md", "motion-blur.md"]
+TUTORIALS = ["pipeline.md", "phong.md", "shadows.md", "motion-blur.md", "assets.md"]
 
 
 @pytest.mark.parametrize("page", PAGES, ids=lambda p: p.name)
