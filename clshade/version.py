@@ -1,3 +1,3 @@
 """clshade's version (the package's, as pyproject.toml gives it)."""
 
-__version__ = "0.2.0"
+__version__ = "0.3.0"
