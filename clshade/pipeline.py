@@ -43,8 +43,8 @@ def build_plan(scene, settings, motion: MotionPlan, profile,
 
         lit = f"pixel shader {Path(st.pixel_shader).name} with " + lit
     passes: list[Pass] = [vertex_pass(scene, st)]
-    passes += raster_passes(scene, st, profile.tile_size)
-    passes += shadow_passes(scene, st)
+    passes += raster_passes(scene, st, profile)
+    passes += shadow_passes(scene, st, profile)
     if shading in PER_VERTEX:
         passes.append(light_pass(shading, defines, lit, shading_layout))
     tint = "VERTEX_TINT" in defines

@@ -253,7 +253,8 @@ class Renderer:
         self.geometry.invalidate()  # the 'tris' buffer no longer holds a scene's meshes
         pool = self.buffers
         job = RasterJob(pool.upload("clip", clip), pool.upload("tris", t4), "tris", len(tri),
-                        width, height, cull, self.profile.tile_size)
+                        width, height, cull, self.profile.tile_size,
+                        small=self.profile.small_triangles)
         enc = Encoder(self.gpu, pool, self.profile)  # counts read back: no frame to wait for
         for stage in (self.rasterizer.setup, self.rasterizer.bin, self.rasterizer.fine):
             enc.begin(stage.__name__)

@@ -56,7 +56,8 @@
  * Tiles are numbered row-major, tiles_x = ceil(width / TILE_SIZE).
  * Defines: TILE_SIZE (4, 8 or 16; default 8, clshade.h); DEPTH_ONLY (1: fine_raster keeps the
  * depth alone and leaves vis_id unwritten, for shadow maps: equal depths are one value, so no
- * tie-break is needed).
+ * tie-break is needed); SMALL_SIDE (> 0: the bin kernels leave out records whose box is under
+ * that many pixels a side, which raster_small.cl draws; default 0, every record binned).
  */
 #include "edges.h"
 #include "texture.h"
@@ -64,6 +65,13 @@
 #ifndef DEPTH_ONLY
 #define DEPTH_ONLY 0
 #endif
+/* SMALL_SIDE > 0: records whose covered box is under SMALL_SIDE pixels a side are not
+ * binned; raster_small.cl draws them (with the same SMALL_SIDE) */
+#ifndef SMALL_SIDE
+#define SMALL_SIDE 0
+#endif
+#define IS_SMALL(bb) (SMALL_SIDE > 0 && (bb).z - (bb).x < SMALL_SIDE \
+                      && (bb).w - (bb).y < SMALL_SIDE)
 
 #define TVEC_(type, n) type##n
 #define TVEC(type, n) TVEC_(type, n)
@@ -156,7 +164,7 @@ __kernel void bin_count(__global const TriSetup *tris, const uint ntris, const i
     if (i >= ntris)
         return;
     const int4 bb = tris[i].bbox;  /* the range alone says whether this item has tiles */
-    if (k >= tiles_in(bb))
+    if (k >= tiles_in(bb) || IS_SMALL(bb))
         return;
     const TriSetup t = tris[i];
     FOR_TILES(bb, k, split, {
@@ -173,7 +181,7 @@ __kernel void bin_write(__global const TriSetup *tris, const uint ntris, const i
     if (i >= ntris)
         return;
     const int4 bb = tris[i].bbox;  /* the range alone says whether this item has tiles */
-    if (k >= tiles_in(bb))
+    if (k >= tiles_in(bb) || IS_SMALL(bb))
         return;
     const TriSetup t = tris[i];
     FOR_TILES(bb, k, split, {
@@ -191,7 +199,7 @@ __kernel void bin_write_capped(__global const TriSetup *tris, const uint ntris,
     if (i >= ntris)
         return;
     const int4 bb = tris[i].bbox;
-    if (k >= tiles_in(bb))
+    if (k >= tiles_in(bb) || IS_SMALL(bb))
         return;
     const TriSetup t = tris[i];
     FOR_TILES(bb, k, split, {

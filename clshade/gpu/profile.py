@@ -10,6 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 TILE_SIDES = (4, 8, 16)
+#: the largest small-triangle box side (a work-item walks up to its square)
+MAX_SMALL_SIDE = 64
 
 
 def _tile_side(name: str, value) -> int:
@@ -52,6 +54,10 @@ class DeviceProfile:
     keep_outgrown       keep buffers a frame outgrew instead of freeing them (Oclgrind, whose
                         uninitialised-value check carries a freed buffer's state into the
                         next buffer that takes its place)
+    small_triangles     the small-triangle size class: triangles whose covered box is under
+                        this many pixels a side skip binning and are drawn one work-item
+                        each with 64-bit atomics (raster_small.cl); 0: every triangle binned
+                        (the same bytes either way)
     """
 
     work_group: int | None = None
@@ -67,8 +73,13 @@ class DeviceProfile:
     depth_only_shadows: bool = True
     atlas_views: bool = False
     keep_outgrown: bool = False
+    small_triangles: int = 0
 
     def __post_init__(self) -> None:
+        if (isinstance(self.small_triangles, bool) or not isinstance(self.small_triangles, int)
+                or not 0 <= self.small_triangles <= MAX_SMALL_SIDE):
+            raise ValueError(f"small_triangles must be 0 .. {MAX_SMALL_SIDE}, got "
+                             f"{self.small_triangles!r}")
         _tile_side("tile_size", self.tile_size)
         _tile_side("shadow_tile_size", self.shadow_tile_size)
         if self.work_group is not None:

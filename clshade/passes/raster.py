@@ -6,7 +6,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..frame.graph import Pass
-from ..raster.rasterizer import Rasterizer, RasterJob, raster_defines, tile_grid
+from ..raster.rasterizer import (
+    SMALL_ENTRIES,
+    Rasterizer,
+    RasterJob,
+    raster_defines,
+    tile_grid,
+)
 from ..raster.scan import SCAN_ENTRIES
 from .texture import MASK_READS, has_alpha_masks, mask_buffers, stage_object_maps
 
@@ -19,7 +25,7 @@ class SetupPass(Pass):
     def encode(self, fc) -> None:
         st = fc.settings
         job = RasterJob(fc.buf("clip"), fc.buf("tris"), "tris", fc.nt, fc.w, fc.h, st.cull,
-                        fc.profile.tile_size)
+                        fc.profile.tile_size, small=small_side(fc.scene, fc.profile))
         fc.shared["view_raster"] = job
         fc.check("setup")  # the job's records
         fc.rasterizer.setup(fc, job)
@@ -44,9 +50,14 @@ class FineRasterPass(Pass):
         fc.rasterizer.fine(fc, job)
 
 
-def raster_passes(scene, settings, tile: int) -> list[Pass]:
+def small_side(scene, profile) -> int:
+    """The small-triangle size class a scene's raster passes use (none with alpha masks)."""
+    return 0 if has_alpha_masks(scene) else profile.small_triangles
+
+
+def raster_passes(scene, settings, profile) -> list[Pass]:
     """setup -> bin -> raster for the camera's view."""
-    ss = settings.supersample
+    ss, tile = settings.supersample, profile.tile_size
     w, h = settings.width * ss, settings.height * ss
     tris = sum(o.mesh.triangle_count for o in scene.objects)
     tx, ty, _ = tile_grid(w, h, tile)
@@ -54,15 +65,22 @@ def raster_passes(scene, settings, tile: int) -> list[Pass]:
     fine, masked, extra = "fine_raster", "", ()
     if has_alpha_masks(scene):
         fine, masked, extra = "fine_raster_masked", ", alpha masks", ("tris",) + MASK_READS
-    rdef = raster_defines(tile) or {}
+    small = small_side(scene, profile)
+    fines = (fine,) + (SMALL_ENTRIES if small else ())
+    if small:
+        masked += f"; boxes under {small}x{small} px by atomics (raster_small.cl)"
+    rdef = raster_defines(tile, small) or {}
     return [
         SetupPass("setup", "setup.cl", ("count_triangles", "setup_triangles"),
                   f"{tris} triangles, cull {settings.cull}", reads=("clip", "tris"),
                   writes=("setup",), variants=SCAN_ENTRIES + capped),
         BinPass("bin", "raster.cl", ("clear_counts", "bin_count", "bin_write"),
-                f"{tx}x{ty} tiles of {tile}x{tile}", rdef, reads=("setup",),
+                f"{tx}x{ty} tiles of {tile}x{tile}"
+                + (f", boxes {small}x{small} px and up" if small else ""), rdef,
+                reads=("setup",),
                 writes=("tile_lists",), variants=SCAN_ENTRIES + capped),
-        FineRasterPass("raster", "raster.cl", (fine,), f"{w}x{h} samples" + masked, rdef,
+        FineRasterPass("raster", "raster.cl" + ("+raster_small.cl" if small else ""), fines,
+                       f"{w}x{h} samples" + masked, rdef,
                        reads=("setup", "tile_lists") + extra, writes=("vis_depth", "vis_id"),
                        uploads=("object_maps",) if extra else ()),
     ]

@@ -36,9 +36,17 @@ def tile_grid(w: int, h: int, tile: int) -> tuple[int, int, int]:
     return tx, ty, tx * ty
 
 
-def raster_defines(tile: int) -> dict | None:
-    """raster.cl's defines for a tile side (8 is the header's default)."""
-    return None if tile == 8 else {"TILE_SIZE": tile}
+def raster_defines(tile: int, small: int = 0) -> dict | None:
+    """raster.cl's defines for a tile side (8 is the header's default) and the small-triangle
+    size class (0: none, every record binned)."""
+    d = {} if tile == 8 else {"TILE_SIZE": tile}
+    if small:
+        d["SMALL_SIDE"] = small
+    return d or None
+
+
+#: what a pass with small triangles launches beyond the binned path's kernels
+SMALL_ENTRIES = ("clear_keys", "raster_small", "merge_small")
 
 
 def room(n: int, extra: int) -> int:
@@ -73,6 +81,9 @@ class RasterJob:
     #: alpha masks: (uvs, object_maps, tex, tex_levels, texels), the buffers the masked
     #: fine raster reads with the job's triangles; None: no object is masked
     alpha: tuple | None = None
+    #: the small-triangle size class (DeviceProfile.small_triangles; 0: every record binned;
+    #: masked jobs bin everything, the alpha test being the fine raster's)
+    small: int = 0
     # filled in as the stages run
     sizing: object = None
     setup: object = None
@@ -190,7 +201,7 @@ class Rasterizer:
     def bin(self, enc, job: RasterJob) -> None:
         """List each record in the tiles its box touches: count, scan, write."""
         pool, sizing = enc.pool, job.sizing
-        rdef = raster_defines(job.tile)
+        rdef = raster_defines(job.tile, job.small)
         tiles_x, _, ntiles = tile_grid(job.width, job.height, job.tile)
         tile_counts = pool.get("tile_counts", 4 * ntiles)
         enc.launch("raster.cl", "clear_counts", (ntiles,), None, tile_counts,
@@ -231,7 +242,22 @@ class Rasterizer:
                    (ntiles, split), (lsize[0], 1) if lsize else None, job.setup, *job.lists,
                    np.int32(tiles_x), np.int32(w), np.int32(h), *masks, depth, job.vis_id,
                    defines=rdef)
+        if job.small and job.sizing.records:
+            self._small(enc, job, depth, bool(rdef and rdef.get("DEPTH_ONLY")))
         return job.vis_id
+
+    def _small(self, enc, job: RasterJob, depth, depth_only: bool) -> None:
+        """The records the bins left out (raster_small.cl): their keys, then the nearer of
+        each sample's key and the fine raster's."""
+        n, records = job.width * job.height, job.sizing.records
+        keys = enc.pool.get(job.buffer("small_keys"), 8 * n)
+        sdef = {"SMALL_SIDE": job.small}
+        enc.launch("raster_small.cl", "clear_keys", (n,), None, keys, np.uint32(n),
+                   defines=sdef)
+        enc.launch("raster_small.cl", "raster_small", (records,), None, job.setup,
+                   np.uint32(records), np.int32(job.width), keys, defines=sdef)
+        enc.launch("raster_small.cl", "merge_small", (n,), None, keys, np.uint32(n), depth,
+                   job.vis_id, defines=dict(sdef, DEPTH_ONLY=1) if depth_only else sdef)
 
     def draw(self, enc, job: RasterJob):
         """All three stages, charged to the encoder's current pass."""

@@ -16,7 +16,8 @@ from ..frame.graph import Pass
 from ..gpu import structs
 from ..passes.common import shader_inserts
 from ..passes.vertex import object_xforms, vertex_defines
-from ..raster.rasterizer import Rasterizer, RasterJob
+from ..passes.raster import small_side
+from ..raster.rasterizer import SMALL_ENTRIES, Rasterizer, RasterJob
 from ..raster.scan import SCAN_ENTRIES
 from ..scene.lights import active_lights
 from ..passes.texture import MASK_READS, has_alpha_masks, mask_buffers, stage_object_maps
@@ -54,7 +55,7 @@ class ShadowPass(Pass):
             job = RasterJob(sm_clip, fc.buf("caster_tris"), "caster_tris",
                             fc.ncasters if nv else 0, f.width, f.height, "none",
                             fc.profile.shadow_tile_size, depth_only=True, depth_out=view,
-                            alpha=mask_buffers(fc))
+                            alpha=mask_buffers(fc), small=small_side(fc.scene, fc.profile))
             fc.rasterizer.draw(fc, job)
             if view is None:  # not a view of the atlas: rendered, then copied there
                 fc.launch("raster.cl", "place_map", (npix,), None, pool["sm_vis_depth"], atlas,
@@ -154,7 +155,7 @@ class AtlasViews:
         return key in self._views
 
 
-def shadow_passes(scene, settings) -> list[ShadowPass]:
+def shadow_passes(scene, settings, profile=None) -> list[ShadowPass]:
     """A pass per emitting light with ``shadows = true`` (culled where nothing reads its
     map: no object receives shadows)."""
     out = []
@@ -178,5 +179,7 @@ def shadow_passes(scene, settings) -> list[ShadowPass]:
             + (MASK_READS if masked else ()),
             writes=("shadow_atlas",),
             uploads=("shadow_faces",) + (("object_maps",) if masked else ()),
-            variants=SCAN_ENTRIES + Rasterizer.VARIANTS + ("place_map",), light=i))
+            variants=SCAN_ENTRIES + Rasterizer.VARIANTS + ("place_map",)
+            + (SMALL_ENTRIES if profile is not None and small_side(scene, profile) else ()),
+            light=i))
     return out

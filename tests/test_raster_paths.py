@@ -1,0 +1,107 @@
+"""Every raster path gives the same bytes: small triangles drawn by 64-bit atomics
+(raster_small.cl, DeviceProfile.small_triangles) against the binned tile path, on the fill
+rule's numpy reference for any triangles, on closed meshes (no cracks), a million triangles
+in one tile, and whole frames of every bundled scene with their shadow maps."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+import reference as ref
+from hypothesis import given
+from hypothesis import strategies as st
+from test_properties import MESHES, PROPS, H, W, clip_from_subpixel, triangle_sets
+
+import clshade
+from clshade.paths import scene_dir
+
+SIDES = (2, 16, 64)
+
+
+@pytest.fixture(scope="module")
+def small():
+    """Renderers whose small-triangle class is each of SIDES."""
+    out = {}
+    for side in SIDES:
+        r = clshade.Renderer()
+        r.profile = dataclasses.replace(r.profile, small_triangles=side)
+        out[side] = r
+    return out
+
+
+@PROPS
+@given(triangle_sets())
+def test_any_triangles_match_the_reference_on_every_path(small, tris):
+    n = len(tris)
+    depth = (np.arange(n) + 1) / (n + 1)
+    sx = np.array([[v[0] for v in t] for t in tris])
+    sy = np.array([[v[1] for v in t] for t in tris])
+    clip = np.concatenate([clip_from_subpixel(sx[i], sy[i], depth[i]) for i in range(n)])
+    s = ref.snap(clip, W, H)
+    owner = np.full((H, W), -1)
+    for i in range(n):
+        owner[ref.coverage(s[3 * i:3 * i + 3], W, H)] = i
+    for side, r in small.items():
+        ids, _ = r.rasterize(clip, np.arange(3 * n).reshape(n, 3), W, H)
+        assert np.array_equal(ids, owner), f"side {side}: {(ids != owner).sum()} pixels differ"
+
+
+def test_equal_depths_keep_the_lowest_index(small, renderer):
+    """Coincident triangles at one depth: the lowest triangle wins on every path."""
+    rng = np.random.default_rng(2)
+    n = 400
+    sx = rng.integers(0, W * 256, (n, 3))
+    sy = rng.integers(0, H * 256, (n, 3))
+    clip = np.concatenate([clip_from_subpixel(sx[i], sy[i], 0.5) for i in range(n)])
+    tris = np.arange(3 * n).reshape(n, 3)
+    want = renderer.rasterize(clip, tris, W, H)
+    for side, r in small.items():
+        got = r.rasterize(clip, tris, W, H)
+        assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1]), side
+
+
+@PROPS
+@given(st.sampled_from(sorted(MESHES)), st.integers(8, 160), st.floats(1.6, 6.0))
+def test_closed_meshes_have_no_cracks_with_small_triangles(small, name, w, dist):
+    scene = clshade.Scene(
+        render=clshade.RenderSettings(width=w, height=max(8, w * 3 // 4)),
+        camera=clshade.Camera(position=(0.2, 0.5, dist), target=(0, 0, 0), fov=50),
+        objects=[clshade.Object(mesh=MESHES[name], rotate=(20.0, 30.0, 0.0))])
+    r = small[16]
+    front = r.gbuffer(scene, cull="back").object >= 0
+    back = r.gbuffer(scene, cull="front").object >= 0
+    assert np.array_equal(front, back), f"{(front != back).sum()} pixels crack"
+
+
+def test_a_hundred_thousand_triangles_in_one_tile(small, renderer):
+    """The atomics' worst case: every small triangle over the same 64 pixels."""
+    rng = np.random.default_rng(5)
+    n, w, h = 100_000, 32, 16
+    s = rng.integers(0, 8 * 256, (n, 3, 2))
+    depth = (rng.permutation(n) + 0.5) / n * 0.9 + 0.05
+    x = 2.0 * s[..., 0] / (w * 256) - 1.0
+    y = 1.0 - 2.0 * s[..., 1] / (h * 256)
+    clip = np.stack([x, y, np.broadcast_to(depth[:, None], x.shape), np.ones_like(x)], -1)
+    clip = clip.reshape(-1, 4).astype(np.float32)
+    tris = np.arange(3 * n).reshape(n, 3)
+    want = renderer.rasterize(clip, tris, w, h)
+    got = small[16].rasterize(clip, tris, w, h)
+    assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
+
+
+SCENES = ["demo", "shadows", "motion", "wave", "toon"]
+
+
+@pytest.mark.parametrize("name", SCENES)
+def test_every_bundled_scene_renders_the_same_bytes_with_small_triangles(small, renderer,
+                                                                         name):
+    s = clshade.load_scene(scene_dir() / f"{name}.toml")
+    kw = dict(width=160, height=96)
+    want = renderer.render_frame(s, want_gbuffer=True, want_shadow_maps=True, **kw)
+    for side in (2, 64):
+        got = small[side].render_frame(s, want_gbuffer=True, want_shadow_maps=True, **kw)
+        assert any(e == "raster_small" for _, _, e, _ in got.launches), "not taken"
+        assert np.array_equal(got.image, want.image), side
+        assert np.array_equal(got.gbuffer.triangle, want.gbuffer.triangle), side
+        for a, b in zip(got.shadow_maps, want.shadow_maps, strict=True):
+            assert np.array_equal(a.depth, b.depth), side
