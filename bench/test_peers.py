@@ -42,10 +42,10 @@ def spot_shadowed():
 
 
 class Peer:
-    def __init__(self, python, width, height):
+    def __init__(self, python, width, height, scene=DEMO, shadows="spot"):
         self.p = subprocess.Popen(
-            [python, str(ROOT / "bench" / "peers" / "pyrender_peer.py"), str(DEMO), str(width),
-             str(height), "--shadows", "spot"], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+            [python, str(ROOT / "bench" / "peers" / "pyrender_peer.py"), str(scene), str(width),
+             str(height), "--shadows", shadows], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
             stderr=subprocess.PIPE, text=True)
         line = self.p.stdout.readline()
         if not line.startswith("ready"):

@@ -1,0 +1,124 @@
+"""The rasteriser at the scale of real scenes: a triangle-count sweep, clshade's raster paths
+and pyrender in the same run.
+
+    pytest bench/test_raster_sweep.py --benchmark-json=bench/results/NAME.json
+    CLSHADE_SWEEP_MAX=10000000 ...      # up to 10 M triangles (default: 1 M)
+
+The scene (written as a TOML file, so pyrender loads the very same one): 64 spheres on an
+8 x 8 grid filling the view, each tessellated so that the spheres hold the triangle count
+(small triangles: a 1 M sweep point is 1 M triangles of a few pixels each at 1080p), over a
+ground plane of two screen-filling triangles (large ones), with or without a spot light
+casting shadows (a 2048^2 map).  Each row: the whole frame read back to numpy; extra_info
+has the triangles, the path, the stages' times and the triangles a second.
+
+Paths: ``tiles`` (every triangle binned into 8x8 tiles, DeviceProfile.small_triangles = 0)
+and ``small16`` (triangles whose box is under 16 px a side by 64-bit atomics,
+raster_small.cl).
+"""
+
+import dataclasses
+import math
+import os
+
+import accuracy as acc
+import pytest
+from test_peers import Peer, _peer_python
+
+import clshade
+
+MAX = int(float(os.environ.get("CLSHADE_SWEEP_MAX", "1e6")))
+COUNTS = [10_000] if acc.QUICK else [c for c in (10_000, 100_000, 1_000_000, 10_000_000)
+                                      if c <= MAX]
+SIZES = [(640, 360)] if acc.QUICK else [(1920, 1080)] + (
+    [(3840, 2160)] if os.environ.get("CLSHADE_SWEEP_4K") == "1" else [])
+PATHS = {"tiles": 0, "small16": 16}
+GRID = 8
+
+
+def segments_for(count: int) -> int:
+    """The sphere tessellation (segments, rings = segments / 2: segments^2 triangles) that
+    puts ``count`` triangles in the GRID x GRID spheres."""
+    return max(6, round(math.sqrt(count / GRID ** 2)))
+
+
+def sweep_toml(count: int, size, shadow: bool) -> str:
+    s = segments_for(count)
+    lines = [f"[render]\nwidth = {size[0]}\nheight = {size[1]}\nshadow_filter = \"pcf16\"\n"
+             "shadow_map_size = 2048\n",
+             "[camera]\nposition = [0.0, 9.0, 9.0]\ntarget = [0.0, 0.0, 0.0]\nfov = 50.0\n",
+             f"[[lights]]\ntype = \"spot\"\nposition = [3.0, 10.0, 4.0]\n"
+             f"direction = [-0.3, -1.0, -0.4]\nouter_cone = 50.0\ninner_cone = 45.0\n"
+             f"shadows = {'true' if shadow else 'false'}\n",
+             "[[lights]]\ntype = \"directional\"\ndirection = [0.4, -1.0, 0.2]\n"
+             "diffuse = [0.3, 0.3, 0.3]\n",
+             "[[objects]]\nmesh = { type = \"plane\", size = 30.0 }\n"]
+    for i in range(GRID):
+        for j in range(GRID):
+            x, z = (i - (GRID - 1) / 2) * 1.6, (j - (GRID - 1) / 2) * 1.6
+            lines.append(f"[[objects]]\nmesh = {{ type = \"sphere\", radius = 0.7, "
+                         f"segments = {s}, rings = {s // 2} }}\ntranslate = [{x}, 0.7, {z}]\n")
+    return "\n".join(lines)
+
+
+@pytest.fixture(scope="module")
+def scenes(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("sweep")
+    out = {}
+    for count in COUNTS:
+        for size in SIZES:
+            for shadow in (False, True):
+                p = folder / f"sweep_{count}_{size[0]}x{size[1]}_{int(shadow)}.toml"
+                p.write_text(sweep_toml(count, size, shadow))
+                out[(count, size, shadow)] = p
+    return out
+
+
+def _ids(values):
+    return [f"{c // 1000}k" if c < 10**6 else f"{c // 10**6}M" for c in values]
+
+
+@pytest.mark.parametrize("path", list(PATHS))
+@pytest.mark.parametrize("shadow", ["noshadow", "spot"])
+@pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
+@pytest.mark.parametrize("count", COUNTS, ids=_ids(COUNTS))
+def test_sweep(benchmark, renderer, scenes, count, size, shadow, path):
+    scene = clshade.load_scene(scenes[(count, size, shadow == "spot")])
+    before = renderer.profile
+    renderer.profile = dataclasses.replace(before, small_triangles=PATHS[path])
+    try:
+        renderer.render(scene)  # programs built, buffers sized
+        benchmark(renderer.render, scene)
+        stages = {s.name: round(s.ms, 3) for s in renderer.stages}
+    finally:
+        renderer.profile = before
+    tris = sum(o.mesh.triangle_count for o in scene.objects)
+    med = benchmark.stats.stats.median
+    benchmark.extra_info.update(
+        sweep={"triangles": tris, "size": f"{size[0]}x{size[1]}", "shadow": shadow,
+               "path": path, "tris_per_s": tris / med}, stages_ms=stages)
+
+
+@pytest.mark.parametrize("shadow", ["noshadow", "spot"])
+@pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
+@pytest.mark.parametrize("count", COUNTS, ids=_ids(COUNTS))
+def test_sweep_pyrender(benchmark, scenes, count, size, shadow):
+    python = _peer_python()
+    if python is None:
+        pytest.skip("no pyrender environment (bench/peers/README.md)")
+    path = scenes[(count, size, shadow == "spot")]
+    peer = Peer(python, size[0], size[1], path, "spot" if shadow == "spot" else "none")
+    try:
+        benchmark(peer.frame)
+    finally:
+        peer.close()
+    tris = sum(o.mesh.triangle_count for o in clshade.load_scene(path).objects)
+    benchmark.extra_info.update(
+        sweep={"triangles": tris, "size": f"{size[0]}x{size[1]}", "shadow": shadow,
+               "path": "pyrender", "tris_per_s": tris / benchmark.stats.stats.median},
+        peer="pyrender", gl_renderer=peer.gl_renderer)
+
+
+def test_sweep_scene_holds_the_count():
+    for count in COUNTS:
+        s = segments_for(count)
+        assert abs(GRID ** 2 * s * s - count) / count < 0.1
