@@ -191,8 +191,95 @@ def page(path: Path) -> str:
     lines += provenance(data, path.name) + [""]
     if curves:
         lines += ["## Accuracy against time", ""] + curve_tables(curves)
+    sweep = sweep_table(data)
+    if sweep:
+        lines += ["## Triangle-count sweep", ""] + sweep
     lines += ["## Every row", ""] + all_rows(data)
     return "\n".join(lines).rstrip() + "\n"
+
+
+# ------------------------------------------------------------------ the triangle sweep
+
+def sweep_rows(data) -> dict:
+    """{(size, shadow): {triangles: {path: median ms}}} of a run's sweep rows."""
+    out: dict = defaultdict(lambda: defaultdict(dict))
+    for b in data["benchmarks"]:
+        sw = b.get("extra_info", {}).get("sweep")
+        if sw:
+            out[(sw["size"], sw["shadow"])][sw["triangles"]][sw["path"]] = (
+                b["stats"]["median"] * 1e3)
+    return out
+
+
+def _tris(n: int) -> str:
+    return f"{n / 1e6:.2f} M" if n >= 10**6 else f"{n / 1e3:.0f} k"
+
+
+def sweep_table(data) -> list[str]:
+    """Per size and shadow: each triangle count's frame time on each path and pyrender's,
+    the triangles a second of the faster clshade path and pyrender's time over it."""
+    rows = sweep_rows(data)
+    lines = []
+    for (size, shadow), by_count in sorted(rows.items()):
+        paths = sorted({p for d in by_count.values() for p in d if p != "pyrender"})
+        peer = any("pyrender" in d for d in by_count.values())
+        head = ["triangles"] + [f"{p} ms" for p in paths] + (["pyrender ms"] if peer else []) \
+            + ["M triangles/s (faster path)"] + (["pyrender / clshade"] if peer else [])
+        lines += [f"**{size.replace('x', '×')}, {'one shadowed spot' if shadow == 'spot' else 'no shadows'}**",
+                  "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        for n, d in sorted(by_count.items()):
+            best = min((d[p] for p in paths if p in d), default=None)
+            cells = [_tris(n)] + [_ms(d[p]) if p in d else "" for p in paths]
+            if peer:
+                cells.append(_ms(d["pyrender"]) if "pyrender" in d else "")
+            cells.append(f"{n / best / 1e3:.1f}" if best else "")
+            if peer:
+                cells.append(f"**{d['pyrender'] / best:.1f}×**" if best and "pyrender" in d
+                             else "")
+            lines.append("| " + " | ".join(cells) + " |")
+        lines.append("")
+    return lines
+
+
+def sweep_picture(data, out: Path, title: str = "") -> None:
+    """Frame time against triangles on log-log axes: a line per path (and pyrender) and per
+    shadow setting, a panel per image size."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = sweep_rows(data)
+    sizes = sorted({k[0] for k in rows}, key=lambda s: int(s.split("x")[0]))
+    fig, axes = plt.subplots(1, len(sizes), figsize=(6.5 * len(sizes), 4.6), dpi=100,
+                             squeeze=False)
+    for ax, size in zip(axes[0], sizes, strict=True):
+        for (sz, shadow), by_count in sorted(rows.items()):
+            if sz != size:
+                continue
+            for path in sorted({p for d in by_count.values() for p in d}):
+                pts = sorted((n, d[path]) for n, d in by_count.items() if path in d)
+                style = "s--" if path == "pyrender" else "o-"
+                ax.plot([n for n, _ in pts], [ms for _, ms in pts], style, ms=4, lw=1.4,
+                        label=f"{path}, {'shadowed spot' if shadow == 'spot' else 'no shadows'}")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("triangles (log)", fontsize=9)
+        ax.set_ylabel("ms per frame (log)", fontsize=9)
+        ax.set_title(size.replace("x", "×"), fontsize=10)
+        ax.grid(True, which="both", alpha=0.25)
+        ax.legend(fontsize=7)
+    if title:
+        fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, metadata={"Software": None})
+    plt.close(fig)
+
+
+#: the sweep pictures in docs/images and the results they are drawn from (where kept)
+SWEEP_PICTURES = {"sweep-cpu.png": "cpu-pocl-2core-sweep.json",
+                  "sweep-gpu.png": "gpu-h200-sweep.json"}
 
 
 # ------------------------------------------------------------------ headline numbers
@@ -229,6 +316,17 @@ def headlines(data) -> list[tuple[str, str]]:
         py, cl = t["pyrender"]["median_ms"], t["clshade"]["median_ms"]
         out.append(("the same at 640×360, the two timed in turn, round by round",
                     f"pyrender {_ms(py)} ms; clshade PCF 4×4 {_ms(cl)} ms: **{py / cl:.1f}×**"))
+    for (size, shadow), by_count in sorted(sweep_rows(data).items()):
+        if shadow != "spot":
+            continue
+        for n, d in sorted(by_count.items())[-1:]:  # the sweep's largest count
+            best = min((v for p, v in d.items() if p != "pyrender"), default=None)
+            if best and "pyrender" in d:
+                path = min((p for p in d if p != "pyrender"), key=d.get)
+                out.append((f"{_tris(n)} triangles (64 tessellated spheres), one shadowed spot, "
+                            f"{size.replace('x', '×')}",
+                            f"pyrender {_ms(d['pyrender'])} ms; clshade ({path}) {_ms(best)} ms: "
+                            f"**{d['pyrender'] / best:.1f}×**"))
     plain, tex = _med(rows, "test_texture_cost[untextured]"), _med(rows, "test_texture_cost[textured]")
     if plain and tex:
         size = rows["test_texture_cost[textured]"]["extra_info"].get("size", "?")
@@ -425,6 +523,11 @@ def docs(check: bool = False) -> list[Path]:
             data = json.loads((RESULTS / results).read_text())
             picture(curves, ROOT / "docs" / "images" / image,
                     f"{device_name(data)}: bench/results/{results}")
+        for image, results in SWEEP_PICTURES.items():
+            if (RESULTS / results).is_file():
+                data = json.loads((RESULTS / results).read_text())
+                sweep_picture(data, ROOT / "docs" / "images" / image,
+                              f"{device_name(data)}: bench/results/{results}")
     return stale
 
 
