@@ -28,7 +28,10 @@
  *   vis_depth  float[W H]        in/out: the fine raster's depth (-1 where none)
  *   vis_id     uint[W H]         in/out: the fine raster's records (NO_TRIANGLE where none)
  * Defines: SMALL_SIDE (the size class: boxes under it a side, in pixels; default 16),
- * DEPTH_ONLY (merge_small writes the depth alone).
+ * DEPTH_ONLY (merge_small writes the depth alone), SMALL_READ_FIRST (1, the default: read
+ * the stored key and skip the atomic where it is nearer -- a plain read racing with other
+ * work-items' atomics, harmless since keys only fall, but a data race to a checker:
+ * clshade builds with 0 under Oclgrind).
  */
 #pragma OPENCL EXTENSION cl_khr_int64_base_atomics : enable
 #pragma OPENCL EXTENSION cl_khr_int64_extended_atomics : enable
@@ -39,6 +42,9 @@
 #endif
 #ifndef DEPTH_ONLY
 #define DEPTH_ONLY 0
+#endif
+#ifndef SMALL_READ_FIRST
+#define SMALL_READ_FIRST 1
 #endif
 
 #define NO_KEY 0xffffffffffffffffUL
@@ -80,7 +86,9 @@ __kernel void raster_small(__global const TriSetup *tris, const uint ntris, cons
             const uint bits = d == 0.0f ? 0u : as_uint(d);  /* -0.0 as +0.0 */
             const ulong key = ((ulong)(~bits) << 32) | (ulong)id;
             volatile __global ulong *at = keys + (bb.y + r) * width + bb.x + c;
-            if (key < *at)
+#if SMALL_READ_FIRST
+            if (key < *at)  /* keys only fall: a stale read never skips a needed atomic */
+#endif
                 atom_min(at, key);
         }
     }

@@ -156,6 +156,7 @@ def _private_uses(path: Path) -> list[str]:
 def test_tests_and_benchmarks_use_no_private_attributes():
     files = [*(ROOT / "tests").glob("*.py"), *(ROOT / "bench").rglob("*.py"),
              *(ROOT / "examples").rglob("*.py")]
+    files = [f for f in files if ".venv" not in f.parts]  # (a peer's environment)
     bad = [u for f in files for u in _private_uses(f)]
     assert not bad, bad
 

@@ -104,7 +104,8 @@ def build(ctx, name: str | Path, defines: dict | None = None, extra_source: str 
     src, origin = assemble_mapped(name, extra_source, inserts)
     if any(d.platform.name == "Oclgrind" for d in ctx.devices):
         # Oclgrind has no LLVM intrinsics for sqrt, floor, fmax...: the builtins (clshade.h)
-        defines = {"CLSHADE_LIBRARY_MATH": 1, **(defines or {})}
+        # and no racing read before raster_small.cl's atomics (a data race to its checker)
+        defines = {"CLSHADE_LIBRARY_MATH": 1, "SMALL_READ_FIRST": 0, **(defines or {})}
     program = cl.Program(ctx, src)
     try:
         with warnings.catch_warnings(), _quiet_stderr():

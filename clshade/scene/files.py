@@ -309,6 +309,8 @@ def _unused_gltf(g: dict) -> list[str]:
         out.append("metallic-roughness maps (the factors are used)")
     if any(str(m.get("alphaMode", "")).upper() == "BLEND" for m in mats):
         out.append("alpha blending (drawn opaque)")
+    if any(s.get(k, 10497) != 10497 for s in g.get("samplers") or [] for k in ("wrapS", "wrapT")):
+        out.append("sampler wrap modes (textures repeat unless the scene sets texture_wrap)")
     ext = sorted(set(g.get("extensionsUsed") or []) - {"KHR_lights_punctual",
                                                        "KHR_materials_emissive_strength"})
     if ext:
