@@ -100,6 +100,64 @@ inline long floor_div(const long a, const long b)
     return (a >= 0) ? a / b : -((-a + b - 1) / b);
 }
 
+/* pixel i's centre is at i*256 + 128: the covered pixel range of snapped box [lo, hi] */
+inline int first_pixel(const int lo) { return (int)-floor_div(-(long)(lo - SUBPIXEL_HALF), SUBPIXEL_ONE); }
+inline int last_pixel(const int hi) { return (int)floor_div((long)(hi - SUBPIXEL_HALF), SUBPIXEL_ONE); }
+
+/* Set up a triangle that needs no clipping (the common case): the general path below with
+ * its one fan triangle, without the polygon arrays a work-item would keep in memory.  The
+ * same arithmetic in the same order, so the records are the same bits. */
+inline uint process_unclipped(const float4 c0, const float4 c1, const float4 c2, const uint src,
+                              const int width, const int height, const int cull,
+                              __global TriSetup *out, const uint first, const uint capacity)
+{
+    const float sxs = (float)(width * SUBPIXEL_ONE);
+    const float sys = (float)(height * SUBPIXEL_ONE);
+    const float r0 = 1.0f / c0.w, r1 = 1.0f / c1.w, r2 = 1.0f / c2.w;
+    const int2 s0 = (int2)(convert_int_rte((c0.x * r0 * 0.5f + 0.5f) * sxs),
+                           convert_int_rte((0.5f - c0.y * r0 * 0.5f) * sys));
+    const int2 s1 = (int2)(convert_int_rte((c1.x * r1 * 0.5f + 0.5f) * sxs),
+                           convert_int_rte((0.5f - c1.y * r1 * 0.5f) * sys));
+    const int2 s2 = (int2)(convert_int_rte((c2.x * r2 * 0.5f + 0.5f) * sxs),
+                           convert_int_rte((0.5f - c2.y * r2 * 0.5f) * sys));
+    const long area = (long)(s1.x - s0.x) * (long)(s2.y - s0.y)
+                      - (long)(s1.y - s0.y) * (long)(s2.x - s0.x);
+    if (area == 0)
+        return 0;
+    const bool back = area > 0;
+    if ((cull == CULL_BACK && back) || (cull == CULL_FRONT && !back))
+        return 0;
+    const int px0 = max(0, first_pixel(min(s0.x, min(s1.x, s2.x))));
+    const int px1 = min(width - 1, last_pixel(max(s0.x, max(s1.x, s2.x))));
+    const int py0 = max(0, first_pixel(min(s0.y, min(s1.y, s2.y))));
+    const int py1 = min(height - 1, last_pixel(max(s0.y, max(s1.y, s2.y))));
+    if (px0 > px1 || py0 > py1)
+        return 0;
+    if (out && first < capacity) {
+        /* the vertices in the order that makes the area positive: 0, 1, 2 or 0, 2, 1 */
+        const int2 sb = back ? s1 : s2, sc = back ? s2 : s1;
+        TriSetup r;
+        r.xy01 = (int4)(s0.x, s0.y, sb.x, sb.y);
+        r.xy2f = (int4)(sc.x, sc.y, (int)src, back ? TRI_BACKFACING : 0);
+        r.bbox = (int4)(px0, py0, px1, py1);
+        r.depth = (float4)(c0.z * r0, back ? c1.z * r1 : c2.z * r2,
+                           back ? c2.z * r2 : c1.z * r1, 1.0f / (float)(area > 0 ? area : -area));
+        r.invw = (float4)(r0, back ? r1 : r2, back ? r2 : r1, 0.0f);
+        r.bary0 = (float4)(1.0f, 0.0f, 0.0f, 0.0f);
+        r.bary1 = back ? (float4)(0.0f, 1.0f, 0.0f, 0.0f) : (float4)(0.0f, 0.0f, 1.0f, 0.0f);
+        r.bary2 = back ? (float4)(0.0f, 0.0f, 1.0f, 0.0f) : (float4)(0.0f, 1.0f, 0.0f, 0.0f);
+        out[first] = r;
+    }
+    return 1;
+}
+
+/* inside every clip plane (near and the guard band's four) */
+inline bool unclipped(const float4 c)
+{
+    return c.w - c.z >= 0.0f && GUARD_BAND * c.w - c.x >= 0.0f && GUARD_BAND * c.w + c.x >= 0.0f
+           && GUARD_BAND * c.w - c.y >= 0.0f && GUARD_BAND * c.w + c.y >= 0.0f;
+}
+
 /* Clip, fan and set up one source triangle.  Writes records to out[first..] when out is not
  * null; returns how many it produces.  count_triangles and setup_triangles share this code
  * so their counts always agree. */
@@ -107,14 +165,17 @@ inline uint process_triangle(__global const float4 *clip, const uint4 tri, const
                              const int width, const int height, const int cull,
                              __global TriSetup *out, const uint first, const uint capacity)
 {
-    ClipVert pa[MAX_POLY], pb[MAX_POLY];
-    pa[0].c = clip[tri.x]; pa[0].b = (float4)(1.0f, 0.0f, 0.0f, 0.0f);
-    pa[1].c = clip[tri.y]; pa[1].b = (float4)(0.0f, 1.0f, 0.0f, 0.0f);
-    pa[2].c = clip[tri.z]; pa[2].b = (float4)(0.0f, 0.0f, 1.0f, 0.0f);
-
+    const float4 c0 = clip[tri.x], c1 = clip[tri.y], c2 = clip[tri.z];
     /* wholly beyond the far plane (z_ndc < 0 at every vertex) */
-    if (pa[0].c.z < 0.0f && pa[1].c.z < 0.0f && pa[2].c.z < 0.0f)
+    if (c0.z < 0.0f && c1.z < 0.0f && c2.z < 0.0f)
         return 0;
+    if (unclipped(c0) && unclipped(c1) && unclipped(c2))
+        return process_unclipped(c0, c1, c2, src, width, height, cull, out, first, capacity);
+
+    ClipVert pa[MAX_POLY], pb[MAX_POLY];
+    pa[0].c = c0; pa[0].b = (float4)(1.0f, 0.0f, 0.0f, 0.0f);
+    pa[1].c = c1; pa[1].b = (float4)(0.0f, 1.0f, 0.0f, 0.0f);
+    pa[2].c = c2; pa[2].b = (float4)(0.0f, 0.0f, 1.0f, 0.0f);
 
     int n = 3;
     for (int k = 0; k < 5 && n >= 3; ++k) {
@@ -163,11 +224,8 @@ inline uint process_triangle(__global const float4 *clip, const uint4 tri, const
         const int xmax = max(s[a].x, max(s[b].x, s[c].x));
         const int ymin = min(s[a].y, min(s[b].y, s[c].y));
         const int ymax = max(s[a].y, max(s[b].y, s[c].y));
-        /* pixel i's centre is at i*256 + 128 */
-        const int px0 = max(0, (int)-floor_div(-(long)(xmin - SUBPIXEL_HALF), SUBPIXEL_ONE));
-        const int px1 = min(width - 1, (int)floor_div((long)(xmax - SUBPIXEL_HALF), SUBPIXEL_ONE));
-        const int py0 = max(0, (int)-floor_div(-(long)(ymin - SUBPIXEL_HALF), SUBPIXEL_ONE));
-        const int py1 = min(height - 1, (int)floor_div((long)(ymax - SUBPIXEL_HALF), SUBPIXEL_ONE));
+        const int px0 = max(0, first_pixel(xmin)), px1 = min(width - 1, last_pixel(xmax));
+        const int py0 = max(0, first_pixel(ymin)), py1 = min(height - 1, last_pixel(ymax));
         if (px0 > px1 || py0 > py1)
             continue;
         if (out && first + produced < capacity) {
