@@ -59,6 +59,7 @@ def renderer():
 def pytest_benchmark_update_json(config, benchmarks, output_json):
     import sys
 
-    env = [f"{k}={os.environ[k]}" for k in ("CLSHADE_DEVICE", "CLSHADE_PYRENDER_PYTHON")
+    env = [f"{k}={os.environ[k]}" for k in ("CLSHADE_DEVICE", "CLSHADE_PYRENDER_PYTHON",
+                                            "CLSHADE_SWEEP_MAX", "CLSHADE_SWEEP_SIZES")
            if os.environ.get(k)]  # what the run depends on besides its arguments
     output_json["command"] = " ".join([*env, "pytest", *sys.argv[1:]])
