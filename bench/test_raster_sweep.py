@@ -86,7 +86,8 @@ def _ids(values):
 def test_sweep(benchmark, renderer, scenes, count, size, shadow, path):
     scene = clshade.load_scene(scenes[(count, size, shadow == "spot")])
     before = renderer.profile
-    renderer.profile = dataclasses.replace(before, small_triangles=PATHS[path])
+    renderer.profile = dataclasses.replace(before, small_triangles=PATHS[path],
+                                           small_min_density=0.0)
     try:
         renderer.render(scene)  # programs built, buffers sized
         benchmark(renderer.render, scene)

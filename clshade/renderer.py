@@ -28,7 +28,7 @@ from .gpu.profile import DeviceProfile
 from .motion.plan import motion_plan
 from .motion.reference import render_reference
 from .pipeline import build_plan
-from .raster.rasterizer import Rasterizer, RasterJob
+from .raster.rasterizer import Rasterizer, RasterJob, small_class
 from .scene.model import RenderSettings, Scene
 from .shadows.maps import ShadowMap, read_shadow_maps
 from .shadows.passes import AtlasViews
@@ -254,7 +254,7 @@ class Renderer:
         pool = self.buffers
         job = RasterJob(pool.upload("clip", clip), pool.upload("tris", t4), "tris", len(tri),
                         width, height, cull, self.profile.tile_size,
-                        small=self.profile.small_triangles)
+                        small=small_class(self.profile, len(tri), width * height))
         enc = Encoder(self.gpu, pool, self.profile)  # counts read back: no frame to wait for
         for stage in (self.rasterizer.setup, self.rasterizer.bin, self.rasterizer.fine):
             enc.begin(stage.__name__)

@@ -84,7 +84,8 @@ def main() -> None:
     # (and shadow maps rendered, then copied into the atlas: place_map)
     # (and small triangles by 64-bit atomics: raster_small.cl, the view and depth-only maps)
     g.profile = dataclasses.replace(g.profile, device_scan=True, scan_group=4, bin_split=3,
-                                    raster_split=8, atlas_views=False, small_triangles=4)
+                                    raster_split=8, atlas_views=False, small_triangles=4,
+                                    small_min_density=0.0)
     g.render(scene(segments=20), shadow_filter="pcf:2", motion_blur=4)
     # counted passes (device_counts): sized by the frame before, then too small (the capped
     # writes, the cleared lists and the frame rendered again)

@@ -88,7 +88,7 @@ def test_the_gpu_profile_runs_its_plan_too(renderer):
         _check(plan, frame)
     entries = {e for _, _, e, _ in frame.launches}
     assert {"setup_triangles_capped", "bin_write_capped", "check_bins"} <= entries
-    assert next(p for p in plan if p.name == "bin").detail.endswith("tiles of 16x16")
+    assert "tiles of 16x16" in next(p for p in plan if p.name == "bin").detail
 
 
 def test_explain_prints_the_passes_that_ran(capsys, tmp_path):

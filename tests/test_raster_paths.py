@@ -24,9 +24,17 @@ def small():
     out = {}
     for side in SIDES:
         r = clshade.Renderer()
-        r.profile = dataclasses.replace(r.profile, small_triangles=side)
+        r.profile = dataclasses.replace(r.profile, small_triangles=side, small_min_density=0.0)
         out[side] = r
     return out
+
+
+@pytest.fixture(scope="module")
+def tiles():
+    """A renderer that bins every triangle (the reference path)."""
+    r = clshade.Renderer()
+    r.profile = dataclasses.replace(r.profile, small_triangles=0)
+    return r
 
 
 @PROPS
@@ -46,7 +54,7 @@ def test_any_triangles_match_the_reference_on_every_path(small, tris):
         assert np.array_equal(ids, owner), f"side {side}: {(ids != owner).sum()} pixels differ"
 
 
-def test_equal_depths_keep_the_lowest_index(small, renderer):
+def test_equal_depths_keep_the_lowest_index(small, tiles):
     """Coincident triangles at one depth: the lowest triangle wins on every path."""
     rng = np.random.default_rng(2)
     n = 400
@@ -54,7 +62,7 @@ def test_equal_depths_keep_the_lowest_index(small, renderer):
     sy = rng.integers(0, H * 256, (n, 3))
     clip = np.concatenate([clip_from_subpixel(sx[i], sy[i], 0.5) for i in range(n)])
     tris = np.arange(3 * n).reshape(n, 3)
-    want = renderer.rasterize(clip, tris, W, H)
+    want = tiles.rasterize(clip, tris, W, H)
     for side, r in small.items():
         got = r.rasterize(clip, tris, W, H)
         assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1]), side
@@ -73,7 +81,7 @@ def test_closed_meshes_have_no_cracks_with_small_triangles(small, name, w, dist)
     assert np.array_equal(front, back), f"{(front != back).sum()} pixels crack"
 
 
-def test_a_hundred_thousand_triangles_in_one_tile(small, renderer):
+def test_a_hundred_thousand_triangles_in_one_tile(small, tiles):
     """The atomics' worst case: every small triangle over the same 64 pixels."""
     rng = np.random.default_rng(5)
     n, w, h = 100_000, 32, 16
@@ -84,7 +92,7 @@ def test_a_hundred_thousand_triangles_in_one_tile(small, renderer):
     clip = np.stack([x, y, np.broadcast_to(depth[:, None], x.shape), np.ones_like(x)], -1)
     clip = clip.reshape(-1, 4).astype(np.float32)
     tris = np.arange(3 * n).reshape(n, 3)
-    want = renderer.rasterize(clip, tris, w, h)
+    want = tiles.rasterize(clip, tris, w, h)
     got = small[16].rasterize(clip, tris, w, h)
     assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
 
@@ -93,11 +101,11 @@ SCENES = ["demo", "shadows", "motion", "wave", "toon"]
 
 
 @pytest.mark.parametrize("name", SCENES)
-def test_every_bundled_scene_renders_the_same_bytes_with_small_triangles(small, renderer,
-                                                                         name):
+def test_every_bundled_scene_renders_the_same_bytes_with_small_triangles(small, tiles, name):
     s = clshade.load_scene(scene_dir() / f"{name}.toml")
     kw = dict(width=160, height=96)
-    want = renderer.render_frame(s, want_gbuffer=True, want_shadow_maps=True, **kw)
+    want = tiles.render_frame(s, want_gbuffer=True, want_shadow_maps=True, **kw)
+    assert not any(e == "raster_small" for _, _, e, _ in want.launches)
     for side in (2, 64):
         got = small[side].render_frame(s, want_gbuffer=True, want_shadow_maps=True, **kw)
         assert any(e == "raster_small" for _, _, e, _ in got.launches), "not taken"
@@ -105,3 +113,15 @@ def test_every_bundled_scene_renders_the_same_bytes_with_small_triangles(small, 
         assert np.array_equal(got.gbuffer.triangle, want.gbuffer.triangle), side
         for a, b in zip(got.shadow_maps, want.shadow_maps, strict=True):
             assert np.array_equal(a.depth, b.depth), side
+
+
+def test_the_cpu_takes_the_small_path_where_a_pass_is_dense(tiles):
+    """DeviceProfile.small_min_density: a pass of at least that many triangles a sample
+    takes the small path; sparser ones bin everything."""
+    from clshade.raster.rasterizer import small_class
+
+    p = dataclasses.replace(tiles.profile, small_triangles=16, small_min_density=0.2)
+    assert small_class(p, 20_000, 100_000) == 16
+    assert small_class(p, 19_999, 100_000) == 0
+    assert small_class(p, 20_000, 100_000, masked=True) == 0
+    assert small_class(dataclasses.replace(p, small_triangles=0), 10**6, 1) == 0

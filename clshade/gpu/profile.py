@@ -58,6 +58,10 @@ class DeviceProfile:
                         this many pixels a side skip binning and are drawn one work-item
                         each with 64-bit atomics (raster_small.cl); 0: every triangle binned
                         (the same bytes either way)
+    small_min_density   a raster pass takes the small-triangle path only where it has at
+                        least this many triangles a sample (its keys cost a clear and a
+                        merge per sample; measured on a 2-core CPU: 0.2, under which the
+                        binned path was as fast or faster); 0: wherever small_triangles is on
     """
 
     work_group: int | None = None
@@ -74,8 +78,11 @@ class DeviceProfile:
     atlas_views: bool = False
     keep_outgrown: bool = False
     small_triangles: int = 0
+    small_min_density: float = 0.0
 
     def __post_init__(self) -> None:
+        if not 0.0 <= float(self.small_min_density) < float("inf"):
+            raise ValueError(f"small_min_density must be >= 0, got {self.small_min_density!r}")
         if (isinstance(self.small_triangles, bool) or not isinstance(self.small_triangles, int)
                 or not 0 <= self.small_triangles <= MAX_SMALL_SIDE):
             raise ValueError(f"small_triangles must be 0 .. {MAX_SMALL_SIDE}, got "
@@ -107,6 +114,10 @@ class DeviceProfile:
             async_readback=not cpu,
             atlas_views=cpu,
             keep_outgrown=oclgrind,
+            # bench/results/cpu-pocl-2core-sweep.json: from about 0.2 triangles a sample the
+            # small path was faster on the 2-core CPU; a GPU bins everything until measured
+            small_triangles=16 if cpu and not oclgrind else 0,
+            small_min_density=0.2 if cpu else 0.0,
         )
 
     def local(self, n: int, max_group: int) -> tuple[int] | None:

@@ -11,6 +11,7 @@ from ..raster.rasterizer import (
     Rasterizer,
     RasterJob,
     raster_defines,
+    small_class,
     tile_grid,
 )
 from ..raster.scan import SCAN_ENTRIES
@@ -25,7 +26,8 @@ class SetupPass(Pass):
     def encode(self, fc) -> None:
         st = fc.settings
         job = RasterJob(fc.buf("clip"), fc.buf("tris"), "tris", fc.nt, fc.w, fc.h, st.cull,
-                        fc.profile.tile_size, small=small_side(fc.scene, fc.profile))
+                        fc.profile.tile_size,
+                        small=small_side(fc.scene, fc.profile, fc.nt, fc.w * fc.h))
         fc.shared["view_raster"] = job
         fc.check("setup")  # the job's records
         fc.rasterizer.setup(fc, job)
@@ -50,9 +52,9 @@ class FineRasterPass(Pass):
         fc.rasterizer.fine(fc, job)
 
 
-def small_side(scene, profile) -> int:
-    """The small-triangle size class a scene's raster passes use (none with alpha masks)."""
-    return 0 if has_alpha_masks(scene) else profile.small_triangles
+def small_side(scene, profile, ntris: int, samples: int) -> int:
+    """The small-triangle size class of a raster pass of the scene (raster.small_class)."""
+    return small_class(profile, ntris, samples, has_alpha_masks(scene))
 
 
 def raster_passes(scene, settings, profile) -> list[Pass]:
@@ -65,7 +67,7 @@ def raster_passes(scene, settings, profile) -> list[Pass]:
     fine, masked, extra = "fine_raster", "", ()
     if has_alpha_masks(scene):
         fine, masked, extra = "fine_raster_masked", ", alpha masks", ("tris",) + MASK_READS
-    small = small_side(scene, profile)
+    small = small_side(scene, profile, tris, w * h)
     fines = (fine,) + (SMALL_ENTRIES if small else ())
     if small:
         masked += f"; boxes under {small}x{small} px by atomics (raster_small.cl)"

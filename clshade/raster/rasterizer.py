@@ -45,6 +45,15 @@ def raster_defines(tile: int, small: int = 0) -> dict | None:
     return d or None
 
 
+def small_class(profile, ntris: int, samples: int, masked: bool = False) -> int:
+    """The small-triangle size class a raster pass of ``ntris`` triangles over ``samples``
+    samples takes (0: every triangle binned): the profile's, where the pass is dense enough
+    (DeviceProfile.small_min_density) and has no alpha masks (the fine raster tests them)."""
+    if masked or not profile.small_triangles or not ntris:
+        return 0
+    return profile.small_triangles if ntris >= profile.small_min_density * samples else 0
+
+
 #: what a pass with small triangles launches beyond the binned path's kernels
 SMALL_ENTRIES = ("clear_keys", "raster_small", "merge_small")
 
@@ -232,7 +241,7 @@ class Rasterizer:
         depth = (pool.get(job.buffer("vis_depth"), 4 * w * h) if job.depth_out is None
                  else job.depth_out)
         job.vis_id = pool.get(job.buffer("vis_id"), 4 * w * h)
-        rdef = raster_defines(ts)
+        rdef = raster_defines(ts, job.small)  # (the bins' program: SMALL_SIDE is theirs)
         if job.depth_only and enc.profile.depth_only_shadows:
             rdef = dict(rdef or {}, DEPTH_ONLY=1)
         split = min(enc.profile.raster_split, ts)

@@ -55,7 +55,9 @@ class ShadowPass(Pass):
             job = RasterJob(sm_clip, fc.buf("caster_tris"), "caster_tris",
                             fc.ncasters if nv else 0, f.width, f.height, "none",
                             fc.profile.shadow_tile_size, depth_only=True, depth_out=view,
-                            alpha=mask_buffers(fc), small=small_side(fc.scene, fc.profile))
+                            alpha=mask_buffers(fc),
+                            small=small_side(fc.scene, fc.profile, fc.ncasters if nv else 0,
+                                             npix))
             fc.rasterizer.draw(fc, job)
             if view is None:  # not a view of the atlas: rendered, then copied there
                 fc.launch("raster.cl", "place_map", (npix,), None, pool["sm_vis_depth"], atlas,
@@ -180,6 +182,6 @@ def shadow_passes(scene, settings, profile=None) -> list[ShadowPass]:
             writes=("shadow_atlas",),
             uploads=("shadow_faces",) + (("object_maps",) if masked else ()),
             variants=SCAN_ENTRIES + Rasterizer.VARIANTS + ("place_map",)
-            + (SMALL_ENTRIES if profile is not None and small_side(scene, profile) else ()),
+            + (SMALL_ENTRIES if profile is not None and profile.small_triangles else ()),
             light=i))
     return out
