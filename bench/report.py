@@ -327,6 +327,15 @@ def headlines(data) -> list[tuple[str, str]]:
                             f"{size.replace('x', '×')}",
                             f"pyrender {_ms(d['pyrender'])} ms; clshade ({path}) {_ms(best)} ms: "
                             f"**{d['pyrender'] / best:.1f}×**"))
+    floors = {b["extra_info"]["floor"]["pass"]: b["extra_info"]["floor"]
+              for b in data["benchmarks"] if "floor" in b.get("extra_info", {})}
+    if "shade" in floors and "copy" in floors:
+        sh, cp = floors["shade"], floors["copy"]
+        out.append((f"the shade pass ({sh['of']}, the demo's two shadowed lights), "
+                    f"{sh['size'].replace('x', '×')}, against its memory floor (a kernel "
+                    "copying the same buffers)",
+                    f"shade {_ms(sh['pass_ms'])} ms; copy {_ms(cp['pass_ms'])} ms: "
+                    f"**{sh['pass_ms'] / cp['pass_ms']:.0f}×** the floor"))
     plain, tex = _med(rows, "test_texture_cost[untextured]"), _med(rows, "test_texture_cost[textured]")
     if plain and tex:
         size = rows["test_texture_cost[textured]"]["extra_info"].get("size", "?")
