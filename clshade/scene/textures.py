@@ -14,6 +14,7 @@ u = (i + 0.5) / w, v = 1 - (j + 0.5) / h.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -122,9 +123,11 @@ def load_texture(path: str | Path, srgb: bool = True, key: str | None = None) ->
     if ck in _CACHE:
         return _CACHE[ck]
     try:
-        with Image.open(path) as im:
-            im.load()
-            tex = texture_from_image(im, path.name, srgb)
+        with warnings.catch_warnings():  # (a big image's warning: the size check says it)
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            with Image.open(path) as im:
+                im.load()
+                tex = texture_from_image(im, path.name, srgb)
     except SceneError as exc:
         raise SceneError(f"{path}: {exc.message.split(': ', 1)[-1]}", key) from None
     except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as exc:
