@@ -200,6 +200,18 @@ def page(path: Path) -> str:
 
 # ------------------------------------------------------------------ the triangle sweep
 
+def _save(fig, out: Path, title: str) -> None:
+    """A picture's title, layout and file (no software tag: the same bytes run to run)."""
+    import matplotlib.pyplot as plt
+
+    if title:
+        fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(out, metadata={"Software": None})
+    plt.close(fig)
+
+
 def sweep_rows(data) -> dict:
     """{(size, shadow): {triangles: {path: median ms}}} of a run's sweep rows."""
     out: dict = defaultdict(lambda: defaultdict(dict))
@@ -269,12 +281,7 @@ def sweep_picture(data, out: Path, title: str = "") -> None:
         ax.set_title(size.replace("x", "×"), fontsize=10)
         ax.grid(True, which="both", alpha=0.25)
         ax.legend(fontsize=7)
-    if title:
-        fig.suptitle(title, fontsize=11)
-    fig.tight_layout()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, metadata={"Software": None})
-    plt.close(fig)
+    _save(fig, out, title)
 
 
 #: the sweep pictures in docs/images and the results they are drawn from (where kept)
@@ -454,12 +461,7 @@ def picture(curves, out: Path, title: str = "") -> None:
         ax.grid(True, which="major", alpha=0.3)
         if series:
             ax.legend(fontsize=7, loc="best", framealpha=0.85)
-    if title:
-        fig.suptitle(title, fontsize=11)
-    fig.tight_layout()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, metadata={"Software": None})
-    plt.close(fig)
+    _save(fig, out, title)
 
 
 # ------------------------------------------------------------------ the documentation

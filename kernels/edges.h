@@ -50,6 +50,16 @@ typedef struct {
     float depth;
 } SurfacePoint;
 
+/* perspective-correct barycentrics in the source triangle from screen-space weights
+ * (l0, l1, l2) of the record's vertices */
+inline float3 source_bary(const TriSetup t, const float l0, const float l1, const float l2)
+{
+    float p0 = l0 * t.invw.x, p1 = l1 * t.invw.y, p2 = l2 * t.invw.z;
+    const float ps = p0 + p1 + p2;
+    p0 /= ps; p1 /= ps; p2 /= ps;
+    return p0 * t.bary0.xyz + p1 * t.bary1.xyz + p2 * t.bary2.xyz;
+}
+
 inline SurfacePoint surface_point(const TriSetup t, const int x, const int y)
 {
     const Edges g = edges_at(t, x, y);
@@ -59,11 +69,7 @@ inline SurfacePoint surface_point(const TriSetup t, const int x, const int y)
                 l2 = (float)g.e[0] * inv_area;
     SurfacePoint s;
     s.depth = l0 * t.depth.x + l1 * t.depth.y + l2 * t.depth.z;
-    /* perspective correction */
-    float p0 = l0 * t.invw.x, p1 = l1 * t.invw.y, p2 = l2 * t.invw.z;
-    const float ps = p0 + p1 + p2;
-    p0 /= ps; p1 /= ps; p2 /= ps;
-    s.b = p0 * t.bary0.xyz + p1 * t.bary1.xyz + p2 * t.bary2.xyz;
+    s.b = source_bary(t, l0, l1, l2);  /* perspective correction */
     return s;
 }
 

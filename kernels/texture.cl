@@ -29,20 +29,10 @@
 #include "surface.h"
 #include "texture.h"
 
-/* perspective-correct barycentrics in the source triangle from screen-space ones (as
- * surface_point computes them, edges.h) */
-inline float3 source_bary(const TriSetup t, const float l0, const float l1, const float l2)
-{
-    float p0 = l0 * t.invw.x, p1 = l1 * t.invw.y, p2 = l2 * t.invw.z;
-    const float ps = p0 + p1 + p2;
-    p0 /= ps; p1 /= ps; p2 /= ps;
-    return p0 * t.bary0.xyz + p1 * t.bary1.xyz + p2 * t.bary2.xyz;
-}
-
 /* The source barycentrics at sample (x, y) (exactly surface_point's) and at (x + 1, y) and
  * (x, y + 1): there the screen-space weights are the centre's plus their per-sample steps
  * (-dy and dx of the opposite edge, times the inverse area), so the 64-bit edge functions
- * are evaluated once. */
+ * are evaluated once; edges.h's source_bary corrects each for perspective. */
 typedef struct {
     float3 b, bx, by;
 } BaryDeltas;
