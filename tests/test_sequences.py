@@ -113,3 +113,64 @@ def test_explain_names_the_motion_stages(tmp_path, capsys, motion_scene):
     code, out, _ = run(capsys, "render", motion_scene, "--size", "64x36", "--explain",
                        "--motion-blur", "0", "-o", tmp_path / "d.png")
     assert "blur" not in out and "velocity" not in out
+
+
+def test_png_compression_trades_size_for_time_and_keeps_the_pixels(tmp_path, capsys,
+                                                                    motion_scene):
+    sizes = {}
+    for level in (0, 9):
+        d = tmp_path / str(level)
+        d.mkdir()
+        code, _, err = run(capsys, "render", motion_scene, "--size", "64x36", "--frames",
+                           "0:5", "--png-compression", level, "--encode-threads", 3,
+                           "-o", d / "c.png")
+        assert code == 0, err
+        sizes[level] = sum(p.stat().st_size for p in d.iterdir())
+        assert len(list(d.iterdir())) == 6
+    assert sizes[0] > 2 * sizes[9]
+    for f in range(6):
+        a, b = (np.asarray(Image.open(tmp_path / str(lv) / f"c_{f:04d}.png")) for lv in (0, 9))
+        assert np.array_equal(a, b)
+
+
+@pytest.mark.parametrize("args,key", [
+    (["--png-compression", "12"], "--png-compression"),
+    (["--png-compression", "3", "-o", "x.jpg"], "--png-compression"),
+    (["--encode-threads", "0"], "--encode-threads"),
+])
+def test_encoding_options_are_checked(tmp_path, capsys, motion_scene, args, key):
+    if "-o" not in args:
+        args = [*args, "-o", "x.png"]
+    args = [a if a not in ("x.png", "x.jpg") else str(tmp_path / a) for a in args]
+    code, _, err = run(capsys, "render", motion_scene, "--size", "64x36", "--frames", "0:1",
+                       *args)
+    assert code == 2 and key in err and len(err.strip().splitlines()) == 1, err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_write_failure_in_the_encode_pool_is_one_line_and_stops(tmp_path, capsys,
+                                                                  motion_scene, monkeypatch):
+    from clshade.apps import output
+    from clshade.errors import OutputError
+
+    import threading
+
+    real = output.save_atomic
+    written = []
+    lock = threading.Lock()
+
+    def failing(image, path, *a):
+        with lock:  # (the pool's threads call it side by side)
+            if len(written) >= 2:
+                raise OutputError(f"cannot write {path}: no space left on device")
+            written.append(path)
+        return real(image, path, *a)
+
+    monkeypatch.setattr("clshade.apps.cli.save_atomic", failing)
+    code, _, err = run(capsys, "render", motion_scene, "--size", "64x36", "--frames", "0:9",
+                       "--encode-threads", 4, "-o", tmp_path / "f.png")
+    assert code == 3 and "no space left" in err and "Traceback" not in err, err
+    names = sorted(p.name for p in tmp_path.iterdir())
+    # whole frames only, none after the failure was seen (4 threads: which two came first
+    # may vary), and no temporary file left
+    assert len(names) == 2 and all(n.startswith("f_") and n.endswith(".png") for n in names)

@@ -56,7 +56,7 @@ def probe(address: str, timeout: float = 5.0) -> None:
 
 
 def render_frame_file(scene_path: str, frame: int, t: float, out: str, overrides: dict,
-                      device: str | None) -> dict:
+                      device: str | None, compression: int | None = None) -> dict:
     """Render frame ``frame`` (scene time t) of the scene file to ``out``; runs in a worker."""
     from ..renderer import Renderer
     from ..scene.loader import load_scene
@@ -78,7 +78,7 @@ def render_frame_file(scene_path: str, frame: int, t: float, out: str, overrides
     f = r.render_frame(scenes[scene_path], want_linear=False, time=t, **overrides)
     ms = (time.perf_counter() - t0) * 1e3
     srgb = r.settings(scenes[scene_path], **overrides).srgb
-    save_atomic(f.image, Path(out), srgb)  # tagged as the command line tags its images
+    save_atomic(f.image, Path(out), srgb, compression)  # tagged as the command line does
     return {"frame": frame, "ms": ms, "worker": f"{platform.node()}:{os.getpid()}",
             "stages_ms": {s.name: round(s.ms, 3) for s in f.stages}}
 
@@ -98,10 +98,10 @@ class Summary:
 
 def render_on_ray(scene_path: str | Path, frames, paths: dict[int, Path], fps: float,
                   overrides: dict, address: str | None = None, device: str | None = None,
-                  retries: int = 3, progress: bool = True, workers: int | None = None
-                  ) -> Summary:
+                  retries: int = 3, progress: bool = True, workers: int | None = None,
+                  compression: int | None = None) -> Summary:
     """Render ``frames`` (frame -> output path in ``paths``) at t = frame / fps on Ray; a local
-    cluster (``workers`` CPUs) when ``address`` is None."""
+    cluster (``workers`` CPUs) when ``address`` is None; ``compression``: PNGs' zlib level."""
     ray = ray_module()
     started = False
     if not ray.is_initialized() and address not in (None, "auto"):
@@ -124,7 +124,8 @@ def render_on_ray(scene_path: str | Path, frames, paths: dict[int, Path], fps: f
     scene_path = str(Path(scene_path).resolve()) if Path(scene_path).exists() else str(scene_path)
 
     def submit(f):
-        return task.remote(scene_path, f, f / fps, str(paths[f]), overrides, device)
+        return task.remote(scene_path, f, f / fps, str(paths[f]), overrides, device,
+                           compression)
 
     pending = {submit(f): (f, 0) for f in todo}
     done = 0

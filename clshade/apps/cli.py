@@ -15,6 +15,7 @@ from pathlib import Path
 
 from ..errors import ClshadeError, OutputError, SceneError
 from .output import (
+    EncodePool,
     Progress,
     exr_module,
     frame_path,
@@ -85,6 +86,12 @@ def _parser() -> argparse.ArgumentParser:
                    help="auto, velocity (McGuire 2012), camera (the thesis), reference")
     r.add_argument("--motion-blur-reference", type=int, metavar="N",
                    help="the ground truth: average N sub-frames over the exposure")
+    r.add_argument("--png-compression", type=int, metavar="0-9",
+                   help="zlib level of 8-bit PNGs: 0 fastest and largest, 9 smallest "
+                   "(default 6)")
+    r.add_argument("--encode-threads", type=int, metavar="N",
+                   help="--frames: threads encoding and writing frames beside the renderer "
+                   "(default: the CPU count, at most 8)")
     r.add_argument("--frames", metavar="A:B",
                    help="render frames A..B (inclusive) at t = frame / fps to numbered files "
                    "(OUT_0001.png, or OUT with #### in it) or to an .mp4")
@@ -163,6 +170,14 @@ def _output(args) -> tuple[Path, bool, range | None, bool]:
     if args.bit_depth == 16 and (frames is not None or args.ray is not None):
         raise SceneError("16-bit PNGs are written one frame at a time (no --frames)",
                          "--bit-depth")
+    if args.png_compression is not None and not 0 <= args.png_compression <= 9:
+        raise SceneError(f"expected 0 .. 9, got {args.png_compression}", "--png-compression")
+    if args.png_compression is not None and output.suffix.lower() != ".png":
+        raise SceneError("applies to PNG output", "--png-compression")
+    if args.encode_threads is not None and (frames is None or args.ray is not None
+                                            or not 1 <= args.encode_threads <= 64):
+        raise SceneError("takes 1 .. 64 threads, with --frames (without --ray, whose "
+                         "workers write their own frames)", "--encode-threads")
     if not to_stdout and not output.parent.is_dir():
         raise SceneError(f"folder {output.parent} does not exist", f"-o {output}")
     if output.is_dir():
@@ -186,7 +201,8 @@ def _write_one(args, renderer, scene, overrides, frame, output: Path, to_stdout:
         sys.stdout.buffer.flush()
     else:
         as_float = output.suffix.lower() in FLOAT_SUFFIXES or deep
-        save_atomic(frame.linear if as_float else frame.image, output, srgb)
+        save_atomic(frame.linear if as_float else frame.image, output, srgb,
+                    args.png_compression)
     if args.explain:
         _explain(renderer, frame, sys.stderr if to_stdout else sys.stdout, scene.notes)
     h, w = frame.image.shape[:2]
@@ -280,7 +296,8 @@ def _ray(args, scene, frames, output: Path, video: bool, overrides: dict) -> int
     summary = render_on_ray(args.scene_file, frames, paths, fps,
                             {k: v for k, v in overrides.items() if v is not None},
                             address=None if args.ray == "local" else args.ray,
-                            device=args.device, progress=True, workers=args.ray_workers)
+                            device=args.device, progress=True, workers=args.ray_workers,
+                            compression=args.png_compression)
     if args.timings:
         write_timings(summary, Path(args.timings), " ".join(sys.argv))
     print(f"frames {frames[0]}..{frames[-1]}: {summary.line()}")
@@ -313,6 +330,8 @@ def _sequence(args, renderer, scene, render, frames: range, output: Path, video:
 
         tmp = temporary_beside(output, ".mp4")
     bar = Progress(len(frames))
+    threads = args.encode_threads or min(8, os.cpu_count() or 1)
+    encoder = None if video else EncodePool(threads, save_atomic)
 
     def finish(k, f, pending):
         nonlocal writer
@@ -328,7 +347,7 @@ def _sequence(args, renderer, scene, render, frames: range, output: Path, video:
             except (OSError, RuntimeError) as exc:  # ffmpeg gone: the disk, most likely
                 raise OutputError(f"cannot write {output}: {exc}".splitlines()[0]) from None
         else:
-            save_atomic(image, frame_path(output, f), srgb)
+            encoder.submit(image, frame_path(output, f), srgb, args.png_compression)
         if args.explain and k == 1:
             _explain(renderer, pending, notes=scene.notes)
         bar.update(k, f"frame {f}")
@@ -349,6 +368,9 @@ def _sequence(args, renderer, scene, render, frames: range, output: Path, video:
             queued = nxt
         if queued is not None:
             finish(*queued)
+        if encoder is not None:
+            encoder.close()
+            encoder = None
         bar.close()
         if video:
             try:
@@ -360,6 +382,11 @@ def _sequence(args, renderer, scene, render, frames: range, output: Path, video:
                 raise OutputError(f"cannot write {output}: {exc}".splitlines()[0]) from None
             tmp = None
     finally:
+        if encoder is not None:  # (an interruption: the frames handed over are finished)
+            try:
+                encoder.close()
+            except Exception:  # noqa: BLE001  (the first error is the one already raised)
+                pass
         bar.close()  # the bar's line ends before any message that follows
         if writer is not None:
             writer.close()

@@ -84,11 +84,13 @@ def png16_bytes(image, srgb: bool | None = None) -> bytes:
             + tags + chunk(b"IDAT", zlib.compress(raw.tobytes(), 6)) + chunk(b"IEND", b""))
 
 
-def save_atomic(image, output: Path, srgb: bool | None = None) -> None:
+def save_atomic(image, output: Path, srgb: bool | None = None,
+                compression: int | None = None) -> None:
     """Write ``image`` to ``output`` through a temporary file renamed into place: a failed
     write leaves no partial file and never touches an existing one.  A uint8 image goes
     through Pillow; a float one to .npy as it is, or to .png with 16 bits a channel.
-    ``srgb`` (PNG): tag the values as sRGB or as linear."""
+    ``srgb`` (PNG): tag the values as sRGB or as linear; ``compression`` (8-bit PNG): zlib's
+    level, 0 (fastest, largest) .. 9 (None: Pillow's default, 6)."""
     from PIL import Image
 
     output = Path(output)
@@ -105,8 +107,11 @@ def save_atomic(image, output: Path, srgb: bool | None = None) -> None:
         elif image.dtype.kind == "f":  # a 16-bit PNG
             with open(tmp, "wb") as f:
                 f.write(png16_bytes(image, srgb))
-        elif srgb is not None and output.suffix.lower() == ".png":
-            Image.fromarray(image).save(tmp, pnginfo=png_colour_space(srgb))
+        elif output.suffix.lower() == ".png":
+            kw = {} if compression is None else {"compress_level": int(compression)}
+            if srgb is not None:
+                kw["pnginfo"] = png_colour_space(srgb)
+            Image.fromarray(image).save(tmp, format="PNG", **kw)
         else:
             Image.fromarray(image).save(tmp)
         os.replace(tmp, output)
@@ -208,3 +213,45 @@ class Progress:
             self._bar.close()
             self._bar = None
         self.enabled = False
+
+
+class EncodePool:
+    """Frames encoded and written off the render thread: ``submit`` hands a frame to one of
+    ``workers`` threads (zlib and Pillow's encoders release the GIL, so they run side by
+    side) and waits only when ``2 workers`` frames are in flight, so memory stays bounded;
+    ``close`` waits for the rest.  The first failure (a full disk, say) is raised by the
+    next ``submit`` or by ``close``, and nothing more is written after it."""
+
+    def __init__(self, workers: int, write) -> None:
+        from concurrent.futures import ThreadPoolExecutor
+
+        self.write, self.limit = write, 2 * max(1, workers)
+        self.pool = ThreadPoolExecutor(max_workers=max(1, workers),
+                                       thread_name_prefix="clshade-encode")
+        self.pending: list = []
+        self.failed = False
+
+    def _run(self, *args) -> None:
+        if self.failed:  # a frame queued before another's write failed: not written
+            return
+        try:
+            self.write(*args)
+        except BaseException:
+            self.failed = True
+            raise
+
+    def submit(self, *args) -> None:
+        self._reap(block=len(self.pending) >= self.limit)
+        self.pending.append(self.pool.submit(self._run, *args))
+
+    def _reap(self, block: bool) -> None:
+        while self.pending and (block or self.pending[0].done()):
+            self.pending.pop(0).result()  # (raises the write's error)
+            block = False
+
+    def close(self) -> None:
+        try:
+            while self.pending:
+                self.pending.pop(0).result()
+        finally:
+            self.pool.shutdown(wait=True, cancel_futures=True)
