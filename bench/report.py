@@ -237,7 +237,8 @@ def sweep_table(data) -> list[str]:
         peer = any("pyrender" in d for d in by_count.values())
         head = ["triangles"] + [f"{p} ms" for p in paths] + (["pyrender ms"] if peer else []) \
             + ["M triangles/s (faster path)"] + (["pyrender / clshade"] if peer else [])
-        lines += [f"**{size.replace('x', '×')}, {'one shadowed spot' if shadow == 'spot' else 'no shadows'}**",
+        light = "one shadowed spot" if shadow == "spot" else "no shadows"
+        lines += [f"**{size.replace('x', '×')}, {light}**",
                   "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
         for n, d in sorted(by_count.items()):
             best = min((d[p] for p in paths if p in d), default=None)
@@ -343,7 +344,8 @@ def headlines(data) -> list[tuple[str, str]]:
                     "copying the same buffers)",
                     f"shade {_ms(sh['pass_ms'])} ms; copy {_ms(cp['pass_ms'])} ms: "
                     f"**{sh['pass_ms'] / cp['pass_ms']:.0f}×** the floor"))
-    plain, tex = _med(rows, "test_texture_cost[untextured]"), _med(rows, "test_texture_cost[textured]")
+    plain = _med(rows, "test_texture_cost[untextured]")
+    tex = _med(rows, "test_texture_cost[textured]")
     if plain and tex:
         size = rows["test_texture_cost[textured]"]["extra_info"].get("size", "?")
         out.append(("texturing, the demo's objects each with a base-colour map (trilinear), "
@@ -434,7 +436,8 @@ def picture(curves, out: Path, title: str = "") -> None:
     else:
         rows = -(-len(panels) // 2)
         fig, axes = plt.subplots(rows, 2, figsize=(12, 4.25 * rows), dpi=100)
-    for ax, (prefix, metric, name, larger_better) in zip(axes.flat, panels):
+    # (an odd number of panels leaves the last axes empty)
+    for ax, (prefix, metric, name, larger_better) in zip(axes.flat, panels, strict=False):
         ax.set_title(name, fontsize=10)
         series = {t: p for t, p in sorted(curves.items())
                   if t.startswith(prefix) and metric in p[0][2]}

@@ -40,6 +40,9 @@ TEXTURE_FILTER = {"nearest": 0, "bilinear": 1, "trilinear": 2, "anisotropic": 3}
 #: ObjectMaps.maps.w flag bits (texture.h: MAPS_ALPHA_MASK)
 MAPS_ALPHA_MASK = 1
 
+#: texture level records' flag bits (texture.h: LEVEL_POW2_X, LEVEL_POW2_Y)
+LEVEL_POW2_X, LEVEL_POW2_Y = 1, 2
+
 #: (file, define prefix, table) for the check against the kernel headers
 HEADER_CODES = [
     ("clshade.h", "CULL_", CULL),
@@ -52,4 +55,5 @@ HEADER_CODES = [
     ("texture.h", "WRAP_", WRAP),
     ("texture.h", "FILTER_", TEXTURE_FILTER),
     ("texture.h", "MAPS_", {"alpha_mask": MAPS_ALPHA_MASK}),
+    ("texture.h", "LEVEL_", {"pow2_x": LEVEL_POW2_X, "pow2_y": LEVEL_POW2_Y}),
 ]

@@ -5,7 +5,9 @@
  * Storage.  Every texture of a frame lives in three buffers:
  *   texels   float4[]      linear RGBA, level after level, texture after texture, each level
  *                          row-major with row 0 the top of the image
- *   levels   int4[]        one per mip level: x first texel in texels, y width, z height
+ *   levels   int4[]        one per mip level: x first texel in texels, y width, z height,
+ *                          w LEVEL_POW2_X | LEVEL_POW2_Y where the width / height is a
+ *                          power of two (wrapped by a mask instead of a division)
  *   tex      int4[]        one per texture: x its first record in levels, y its level count
  *                          (level l is half the size of level l - 1, rounded down, at least 1)
  * Coordinates follow OpenGL: (u, v) = (0, 0) is the bottom-left corner of the image, and the
@@ -26,7 +28,7 @@
  * derivatives of (u w, v h) of level 0, one sample to the right and one down.
  *
  * Functions
- *   wrap_index(i, n, mode)                         texel index i wrapped into [0, n)
+ *   wrap_index(i, n, pow2, mode)                   texel index i wrapped into [0, n)
  *   texel_at(levels, texels, lvl, x, y, wrap)      one texel of level record lvl
  *   sample_nearest(...), sample_bilinear(...)      in one level
  *   sample_texture(tex, levels, texels, t, uv, dx, dy, wrap)
@@ -49,6 +51,10 @@
 #define FILTER_TRILINEAR 2
 #define FILTER_ANISOTROPIC 3
 
+/* level record (levels[].w) flag bits */
+#define LEVEL_POW2_X 1
+#define LEVEL_POW2_Y 2
+
 /* ObjectMaps.maps.w flag bits */
 #define MAPS_ALPHA_MASK 1
 
@@ -68,20 +74,17 @@ typedef struct {
     float4 alpha;   /* x: alpha cutoff of the mask (MAPS_ALPHA_MASK); yzw reserved */
 } ObjectMaps;
 
-inline int wrap_index(const int i, const int n, const int mode)
+inline int wrap_index(const int i, const int n, const bool pow2, const int mode)
 {
     if (mode == WRAP_CLAMP)
         return i < 0 ? 0 : (i >= n ? n - 1 : i);
-    /* i mod n (or mod 2n), by float division: vector units have no integer division, and
-     * |i| < 2^24 keeps the quotient exact to within one, which the last line corrects */
     const int p = (mode == WRAP_MIRROR) ? 2 * n : n;
     int m;
-#if !CLSHADE_LIBRARY_MATH  /* (LLVM makes the test a ctpop, which Oclgrind cannot run) */
-    if ((p & (p - 1)) == 0) {  /* a power of two (most textures): a mask, negatives too */
+    if (pow2) {  /* a power of two (most textures; the level record says): a mask */
         m = i & (p - 1);
-    } else
-#endif
-    {
+    } else {
+        /* i mod p by float division: vector units have no integer division, and
+         * |i| < 2^24 keeps the quotient exact to within one, which the next line corrects */
         m = i - (int)f_floor((float)i / (float)p) * p;
         m = m < 0 ? m + p : (m >= p ? m - p : m);
     }
@@ -102,7 +105,8 @@ inline float4 texel_at(__global const int4 *levels, __global const float4 *texel
                        const int lvl, const int x, const int y, const int2 wrap)
 {
     const int4 L = levels[lvl];
-    return texels[L.x + wrap_index(y, L.z, wrap.y) * L.y + wrap_index(x, L.y, wrap.x)];
+    return texels[L.x + wrap_index(y, L.z, L.w & LEVEL_POW2_Y, wrap.y) * L.y
+                  + wrap_index(x, L.y, L.w & LEVEL_POW2_X, wrap.x)];
 }
 
 inline float4 sample_nearest(__global const int4 *levels, __global const float4 *texels,
@@ -121,9 +125,10 @@ inline float4 sample_bilinear(__global const int4 *levels, __global const float4
     const int x0 = floor_index(s), y0 = floor_index(t);
     const float fx = f_clamp(s - (float)x0, 0.0f, 1.0f), fy = f_clamp(t - (float)y0, 0.0f, 1.0f);
     /* the two columns and two rows, each wrapped once */
-    const int c0 = wrap_index(x0, L.y, wrap.x), c1 = wrap_index(x0 + 1, L.y, wrap.x);
-    const int r0 = L.x + wrap_index(y0, L.z, wrap.y) * L.y;
-    const int r1 = L.x + wrap_index(y0 + 1, L.z, wrap.y) * L.y;
+    const bool px = L.w & LEVEL_POW2_X, py = L.w & LEVEL_POW2_Y;
+    const int c0 = wrap_index(x0, L.y, px, wrap.x), c1 = wrap_index(x0 + 1, L.y, px, wrap.x);
+    const int r0 = L.x + wrap_index(y0, L.z, py, wrap.y) * L.y;
+    const int r1 = L.x + wrap_index(y0 + 1, L.z, py, wrap.y) * L.y;
     const float4 a = texels[r0 + c0], b = texels[r0 + c1];
     const float4 c = texels[r1 + c0], d = texels[r1 + c1];
     return (a * (1.0f - fx) + b * fx) * (1.0f - fy) + (c * (1.0f - fx) + d * fx) * fy;

@@ -150,10 +150,10 @@ def test_encoding_options_are_checked(tmp_path, capsys, motion_scene, args, key)
 
 def test_a_write_failure_in_the_encode_pool_is_one_line_and_stops(tmp_path, capsys,
                                                                   motion_scene, monkeypatch):
+    import threading
+
     from clshade.apps import output
     from clshade.errors import OutputError
-
-    import threading
 
     real = output.save_atomic
     written = []

@@ -7,10 +7,11 @@ import math
 
 import numpy as np
 import pytest
+import reference as ref
 from PIL import Image
+from test_bad_input import GOOD
 
 import clshade
-import reference as ref
 from clshade.scene.textures import mip_levels, texture_from_image
 
 W, H = 96, 80
@@ -301,16 +302,7 @@ color = [1, 1, 1]
 
 # ---------------------------------------------------------------------------- bad input
 
-BASE = """
-[render]
-width = 32
-height = 24
-[camera]
-position = [0.0, 1.0, 4.0]
-[[lights]]
-type = "point"
-position = [1.0, 3.0, 2.0]
-"""
+BASE = GOOD.split("[[objects]]")[0]  # the bad-input tests' scene, without its object
 
 
 def _stl(tmp_path):

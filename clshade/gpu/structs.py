@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..codes import LIGHT_KIND, MAPS_ALPHA_MASK, WRAP
+from ..codes import LEVEL_POW2_X, LEVEL_POW2_Y, LIGHT_KIND, MAPS_ALPHA_MASK, WRAP
 
 ABI_VERSION = 3
 
@@ -145,6 +145,10 @@ def pack_object_maps(materials, textures: list) -> np.ndarray:
     return out
 
 
+def _pow2(n: int) -> int:
+    return int(n & (n - 1) == 0)
+
+
 def pack_textures(textures: list) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(tex int4[], levels int4[], texels float4[]) of texture.h for ``textures``."""
     tex = np.zeros((max(1, len(textures)), 4), np.int32)
@@ -153,7 +157,7 @@ def pack_textures(textures: list) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         tex[i, :2] = len(levels), len(t.levels)
         for a in t.levels:
             h, w = a.shape[:2]
-            levels.append((first, w, h, 0))
+            levels.append((first, w, h, _pow2(w) * LEVEL_POW2_X | _pow2(h) * LEVEL_POW2_Y))
             chunks.append(a.reshape(-1, 4))
             first += w * h
     lv = np.array(levels or [(0, 1, 1, 0)], np.int32).reshape(-1, 4)

@@ -9,6 +9,6 @@ from .model import Camera, Light, Material, Object, RenderSettings, Scene
 from .textures import Texture, load_texture
 
 __all__ = ["Camera", "Exposure", "Keyframe", "Light", "Material", "Mesh", "Motion", "Object",
-           "RenderSettings", "Scene", "Texture", "cube", "cylinder", "load_mesh", "load_mesh_groups",
-           "load_scene", "plane",
+           "RenderSettings", "Scene", "Texture", "cube", "cylinder", "load_mesh",
+           "load_mesh_groups", "load_scene", "plane",
            "load_texture", "primitive", "scene_from_dict", "sphere", "torus"]

@@ -11,7 +11,7 @@ import numpy as np
 
 from .. import validate as v
 from ..errors import SceneError
-from .materials import material_of, mtl_maps
+from .materials import material_of, mtl_libraries, mtl_maps
 from .meshes import PRIMITIVES, Mesh, smooth_normals
 
 MESH_SUFFIXES = (".obj", ".stl", ".ply", ".gltf", ".glb", ".off")
@@ -115,13 +115,10 @@ def load_mesh_groups(path: str | Path, smooth_angle: float = DEFAULT_SMOOTH_ANGL
 
 def _check_mtllib(path: Path) -> None:
     """An OBJ's material libraries must be there (trimesh drops a missing one silently)."""
-    with open(path, encoding="utf-8", errors="replace") as f:
-        for line in f:
-            if line.startswith("mtllib"):
-                for name in line.split()[1:]:
-                    if not (path.parent / name).is_file():
-                        raise SceneError(f"{path}: its material library {name} is not in "
-                                         f"{path.parent}")
+    for lib in mtl_libraries(path):
+        if not lib.is_file():
+            raise SceneError(f"{path}: its material library {lib.relative_to(path.parent)} "
+                             f"is not in {path.parent}")
 
 
 def _unreadable(path: Path) -> str:
@@ -324,10 +321,8 @@ _MTL_USED = {"newmtl", "ka", "kd", "ks", "ke", "ns", "map_kd", "map_ks", "map_ke
 
 def _unused_mtl(obj: Path) -> list[str]:
     seen: set[str] = set()
-    with open(obj, encoding="utf-8", errors="replace") as f:
-        libs = [n for line in f if line.startswith("mtllib") for n in line.split()[1:]]
-    for lib in libs:
-        for line in (obj.parent / lib).read_text(encoding="utf-8", errors="replace").splitlines():
+    for lib in mtl_libraries(obj):
+        for line in lib.read_text(encoding="utf-8", errors="replace").splitlines():
             words = line.split()
             if not words or words[0].startswith("#"):
                 continue

@@ -139,15 +139,19 @@ def material_of(geometry, mtl: dict | None = None, images: dict | None = None
     return out
 
 
+def mtl_libraries(obj: Path) -> list[Path]:
+    """The material libraries an OBJ names (its 'mtllib' lines), beside it."""
+    with open(obj, encoding="utf-8", errors="replace") as f:
+        return [obj.parent / n for line in f if line.startswith("mtllib")
+                for n in line.split()[1:]]
+
+
 def mtl_maps(obj: Path) -> dict:
     """{material name: {map key (lower case): (the .mtl file, image path)}} of an OBJ's
     material libraries, for map_Kd, map_Ks and map_Ke (options such as -s or -o before the
     file name are skipped; the last word is the file)."""
     out: dict = {}
-    with open(obj, encoding="utf-8", errors="replace") as f:
-        libs = [n for line in f if line.startswith("mtllib") for n in line.split()[1:]]
-    for lib in libs:
-        mtl = obj.parent / lib
+    for mtl in mtl_libraries(obj):
         current = None
         for line in mtl.read_text(encoding="utf-8", errors="replace").splitlines():
             words = line.split()

@@ -15,12 +15,11 @@ from ..errors import DeviceError
 from ..frame.graph import Pass
 from ..gpu import structs
 from ..passes.common import shader_inserts
+from ..passes.texture import MASK_READS, has_alpha_masks, mask_buffers, stage_object_maps
 from ..passes.vertex import object_xforms, vertex_defines
-from ..passes.raster import small_side
-from ..raster.rasterizer import SMALL_ENTRIES, Rasterizer, RasterJob
+from ..raster.rasterizer import SMALL_ENTRIES, Rasterizer, RasterJob, small_class
 from ..raster.scan import SCAN_ENTRIES
 from ..scene.lights import active_lights
-from ..passes.texture import MASK_READS, has_alpha_masks, mask_buffers, stage_object_maps
 from .filters import filter_of
 from .frusta import light_faces, scene_bounds
 
@@ -41,6 +40,8 @@ class ShadowPass(Pass):
         sm_pos, sm_nrm, sm_clip = (pool.get(f"sm_{k}", 16 * nv)
                                    for k in ("eye_pos", "eye_nrm", "clip"))
         views = fc.components.get("atlas_views")
+        alpha = mask_buffers(fc)  # (one scan of the materials for all the light's faces)
+        ntris = fc.ncasters if nv else 0
         for j, (s, f, off) in enumerate(layout.faces):
             if s is not self:
                 continue
@@ -52,12 +53,10 @@ class ShadowPass(Pass):
                           inserts=shader_inserts(fc.settings, "vertex_shader"))
             npix = f.width * f.height
             view = views.get(fc, atlas, off, npix) if views is not None else None
-            job = RasterJob(sm_clip, fc.buf("caster_tris"), "caster_tris",
-                            fc.ncasters if nv else 0, f.width, f.height, "none",
-                            fc.profile.shadow_tile_size, depth_only=True, depth_out=view,
-                            alpha=mask_buffers(fc),
-                            small=small_side(fc.scene, fc.profile, fc.ncasters if nv else 0,
-                                             npix))
+            job = RasterJob(sm_clip, fc.buf("caster_tris"), "caster_tris", ntris, f.width,
+                            f.height, "none", fc.profile.shadow_tile_size, depth_only=True,
+                            depth_out=view, alpha=alpha,
+                            small=small_class(fc.profile, ntris, npix, alpha is not None))
             fc.rasterizer.draw(fc, job)
             if view is None:  # not a view of the atlas: rendered, then copied there
                 fc.launch("raster.cl", "place_map", (npix,), None, pool["sm_vis_depth"], atlas,
@@ -161,6 +160,7 @@ def shadow_passes(scene, settings, profile=None) -> list[ShadowPass]:
     """A pass per emitting light with ``shadows = true`` (culled where nothing reads its
     map: no object receives shadows)."""
     out = []
+    masked = has_alpha_masks(scene)
     for i, lt in enumerate(active_lights(scene)):
         if not lt.shadows:
             continue
@@ -169,7 +169,6 @@ def shadow_passes(scene, settings, profile=None) -> list[ShadowPass]:
                  "point": "cube of 6 faces"}.get(lt.type, "perspective")
         if lt.type == "spot" and lt.outer_cone > 60.0:
             shape = "cube of 6 faces (cone wider than 60 degrees)"
-        masked = has_alpha_masks(scene)
         out.append(ShadowPass(
             f"shadow[{i}]", "vertex.cl+setup.cl+raster.cl",
             ("transform_vertices", "count_triangles", "setup_triangles", "clear_counts",
