@@ -26,7 +26,7 @@ LAYERS = [
      "clshade.motion.reference"),
     ("clshade.pipeline",),
     ("clshade.renderer", "clshade.kernels"),
-    ("clshade.apps.output", "clshade.apps.docs"),
+    ("clshade.apps.output", "clshade.apps.docs", "clshade.apps.sequence"),
     ("clshade.apps.batch", "clshade.apps.figures"),
     ("clshade.apps.cli",),
     ("clshade.__main__",),

@@ -1,29 +1,38 @@
 """Frame ranges on a Ray cluster: ``clshade render SCENE --frames A:B -o OUT --ray [ADDRESS]``.
 
-Each frame is a Ray task.  A worker process builds its OpenCL context and programs once (the
-Renderer is cached in the worker) and renders the frames it is given; every frame is written
-to a temporary file beside its output and renamed into place, so a file that exists is
-complete.  A rerun skips those; a task whose worker dies is submitted again (up to
-``retries`` times); the summary counts rendered, skipped and retried frames, and the exit
-status is non-zero when any frame is missing at the end.
+The frames are cut into chunks and handed to workers, Ray actors that each hold a renderer
+(its OpenCL context and programs, built once) for their whole life.  A GPU worker asks Ray
+for a GPU (``gpus`` of one: a fraction lets several share a card) and opens the OpenCL
+device at that GPU's PCI address (clshade.gpu.pci); a CPU worker opens the device named.
+Inside a worker each chunk's frames are queued one ahead on the device
+(Renderer.render_async) and encoded and written by a pool of threads, and a worker takes a
+second chunk while the first one's last frames are being written.
+
+Every frame is written to a temporary file beside its output and renamed into place, so a
+file that exists is complete.  A rerun skips those; the frames of a chunk whose worker dies
+are given to a new worker (up to ``retries`` times), and a dead worker's temporaries are
+removed once their frames exist; the summary counts rendered, skipped and retried frames,
+and the exit status is non-zero when any frame is missing at the end.
 
 Fault injection for tests: with $CLSHADE_FAULT_KILL_FRAME=N and $CLSHADE_FAULT_MARKER=PATH,
-the first attempt at frame N (while PATH does not exist) creates PATH and kills its worker.
+the first worker to reach frame N (while PATH does not exist) creates PATH and dies.
 """
 
 from __future__ import annotations
 
+import glob
 import json
+import math
 import os
 import platform
+import threading
 import time
+from collections import deque
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import ClshadeError, ClusterError, SceneError
-from .output import Progress
-
-_WORKER: dict = {}  # per worker process: the Renderer and the scenes it loaded
+from .output import Progress, write_atomic
 
 
 def ray_module(needed_by: str = "render_on_ray()"):
@@ -55,32 +64,71 @@ def probe(address: str, timeout: float = 5.0) -> None:
                            f"(host {host}, port {port})") from None
 
 
-def render_frame_file(scene_path: str, frame: int, t: float, out: str, overrides: dict,
-                      device: str | None, compression: int | None = None) -> dict:
-    """Render frame ``frame`` (scene time t) of the scene file to ``out``; runs in a worker."""
-    from ..renderer import Renderer
-    from ..scene.loader import load_scene
-    from .output import save_atomic
+class FrameWorker:
+    """One worker's renderer and what it renders: a Ray actor (see render_on_ray).
+    ``device``: the OpenCL device of a CPU worker, and a GPU worker's fallback; ``gpu``:
+    whether Ray gave it a GPU, whose OpenCL device it opens."""
 
+    def __init__(self, device: str | None, gpu: bool) -> None:
+        self.device, self.gpu = device, gpu
+        self.renderer = None
+        self.note: str | None = None  # how the device was found, where not by PCI address
+        self.scenes: dict = {}
+        self.lock = threading.Lock()  # one chunk renders at a time; another may be writing
+
+    def _open(self):
+        if self.renderer is None:
+            from ..renderer import Renderer
+
+            spec = self.device
+            if self.gpu:
+                import ray
+
+                from ..gpu.pci import device_for_gpu
+
+                ids = [str(i) for i in ray.get_gpu_ids()]
+                if ids:
+                    entry, self.note = device_for_gpu(ids[0], self.device)
+                    spec = f"{entry.platform_index}:{entry.device_index}"
+                else:
+                    self.note = "Ray gave this worker no GPU id"
+            self.renderer = Renderer(device=spec)
+        return self.renderer
+
+    def render(self, scene_path: str, jobs: list, overrides: dict,
+               compression: int | None, threads: int) -> dict:
+        """Render ``jobs`` ((frame, time, output path) each) of the scene file, skipping
+        frames whose file exists; returns each frame's timings, in milliseconds: render (the
+        device's passes), readback (the image's copy), encode and write."""
+        from ..scene.loader import load_scene
+        from .sequence import render_sequence
+
+        t0 = time.perf_counter()
+        with self.lock:
+            r = self._open()
+            if scene_path not in self.scenes:
+                self.scenes[scene_path] = load_scene(scene_path)
+        scene = self.scenes[scene_path]
+        srgb = r.settings(scene, **overrides).srgb
+        label = r.device_entry.label
+        present = sum(Path(out).exists() for _, _, out in jobs)
+        # the lock is held while frames render, not while the last ones are written: the
+        # worker's other chunk renders meanwhile
+        timings = render_sequence(lambda t: r.render_async(scene, time=t, **overrides),
+                                  label, jobs, srgb, compression, threads,
+                                  skip_existing=True, before=_fault, lock=self.lock)
+        return {"timings": [timings[f] for f in sorted(timings)], "skipped": present,
+                "note": self.note, "device": label,
+                "worker": f"{platform.node()}:{os.getpid()}",
+                "wall_s": time.perf_counter() - t0}
+
+
+def _fault(frame: int) -> None:
     kill = os.environ.get("CLSHADE_FAULT_KILL_FRAME")
     marker = os.environ.get("CLSHADE_FAULT_MARKER")
     if kill is not None and marker and int(kill) == frame and not Path(marker).exists():
         Path(marker).write_text(str(os.getpid()))
-        os._exit(1)  # the worker dies mid-task
-    if "renderer" not in _WORKER:
-        _WORKER["renderer"] = Renderer(device=device)
-        _WORKER["scenes"] = {}
-    r = _WORKER["renderer"]
-    scenes = _WORKER["scenes"]
-    if scene_path not in scenes:
-        scenes[scene_path] = load_scene(scene_path)
-    t0 = time.perf_counter()
-    f = r.render_frame(scenes[scene_path], want_linear=False, time=t, **overrides)
-    ms = (time.perf_counter() - t0) * 1e3
-    srgb = r.settings(scenes[scene_path], **overrides).srgb
-    save_atomic(f.image, Path(out), srgb, compression)  # tagged as the command line does
-    return {"frame": frame, "ms": ms, "worker": f"{platform.node()}:{os.getpid()}",
-            "stages_ms": {s.name: round(s.ms, 3) for s in f.stages}}
+        os._exit(1)  # the worker dies mid-chunk
 
 
 @dataclass
@@ -90,29 +138,73 @@ class Summary:
     retried: int = 0
     missing: list[int] = field(default_factory=list)
     timings: list[dict] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)  # how GPU workers found their devices
+    workers: int = 0
+    gpus_per_worker: float = 0.0
+    chunk: int = 1
+    wall_s: float = 0.0
 
     def line(self) -> str:
         return (f"{self.rendered} rendered, {self.skipped} skipped (already complete), "
                 f"{self.retried} retried, {len(self.missing)} missing")
 
 
+def _wants_gpus(device: str | None, cluster: dict) -> float:
+    """A worker's GPUs when not given: 1 where the cluster has GPUs and the device named
+    (or the default) is a GPU here, else 0 (CPU workers)."""
+    if not cluster.get("GPU"):
+        return 0.0
+    try:
+        import pyopencl as cl
+
+        from ..gpu.device import pick_device
+
+        return 1.0 if pick_device(device).device.type & cl.device_type.GPU else 0.0
+    except ClshadeError:  # no OpenCL here (a head node without drivers): the cluster's GPUs
+        return 1.0
+
+
+def _remove_temporaries(paths) -> None:
+    """A dead worker's half-written temporaries (clshade.apps.output.temporary_beside),
+    removed where the frame they were for now exists."""
+    for p in paths:
+        if p.exists():
+            for tmp in p.parent.glob(f".{glob.escape(p.name)}.*{glob.escape(p.suffix)}"):
+                tmp.unlink(missing_ok=True)
+
+
 def render_on_ray(scene_path: str | Path, frames, paths: dict[int, Path], fps: float,
                   overrides: dict, address: str | None = None, device: str | None = None,
                   retries: int = 3, progress: bool = True, workers: int | None = None,
-                  compression: int | None = None) -> Summary:
-    """Render ``frames`` (frame -> output path in ``paths``) at t = frame / fps on Ray; a local
-    cluster (``workers`` CPUs) when ``address`` is None; ``compression``: PNGs' zlib level."""
+                  compression: int | None = None, gpus: float | None = None,
+                  chunk: int | None = None, threads: int | None = None,
+                  local_gpus: int | None = None) -> Summary:
+    """Render ``frames`` (frame -> output path in ``paths``) at t = frame / fps on Ray.
+
+    address      a cluster ('HOST:PORT', 'ray://HOST:PORT', 'auto'); None: a local one of
+                 ``workers`` CPUs (and ``local_gpus`` GPUs: None, those Ray finds)
+    device       the OpenCL device of CPU workers (index, P:D or part of a name)
+    gpus         GPUs a worker asks for (0.5: two share one); None: 1 where the cluster has
+                 GPUs and ``device`` is a GPU here, else 0 (CPU workers)
+    workers      also the number of workers (default: the cluster's CPUs, or its GPUs
+                 divided by ``gpus``)
+    chunk        frames given to a worker at a time (None: about a quarter of each
+                 worker's share, at most 16)
+    threads      threads encoding and writing frames in each worker (None: up to 8)
+    compression  PNGs' zlib level"""
     ray = ray_module()
     started = False
-    if not ray.is_initialized() and address not in (None, "auto"):
-        probe(address)  # Ray itself retries an unreachable address for minutes, loudly
+    if not ray.is_initialized():
+        if address not in (None, "auto"):
+            probe(address)  # Ray itself retries an unreachable address for minutes, loudly
         env = {k: v for k, v in os.environ.items()
                if k.startswith(("CLSHADE_", "OCL_", "POCL_", "PYOPENCL_"))}
         ray.init(address=address, num_cpus=workers if address is None else None,
+                 num_gpus=local_gpus if address is None else None,
                  include_dashboard=False, log_to_driver=False, logging_level="ERROR",
                  runtime_env={"env_vars": env} if env else None)
         started = True
-    task = ray.remote(max_retries=0, num_cpus=1)(render_frame_file)
+    t_start = time.perf_counter()
     summary = Summary()
     todo = []
     for f in frames:
@@ -122,42 +214,93 @@ def render_on_ray(scene_path: str | Path, frames, paths: dict[int, Path], fps: f
             todo.append(f)
     # a file by its absolute path (workers start elsewhere); a bundled scene by its name
     scene_path = str(Path(scene_path).resolve()) if Path(scene_path).exists() else str(scene_path)
-
-    def submit(f):
-        return task.remote(scene_path, f, f / fps, str(paths[f]), overrides, device,
-                           compression)
-
-    pending = {submit(f): (f, 0) for f in todo}
-    done = 0
-    bar = Progress(len(todo), enabled=progress)
+    actors: list = []
     try:
-        while pending:
-            ready, _ = ray.wait(list(pending), num_returns=1)
+        cluster = ray.cluster_resources()
+        g = _wants_gpus(device, cluster) if gpus is None else float(gpus)
+        if g > 0 and not cluster.get("GPU"):
+            raise SceneError(f"the Ray cluster has no GPUs for workers of {g:g} GPU",
+                             "--ray-gpus")
+        slots = (int(cluster.get("GPU", 0) / g + 1e-9) if g > 0
+                 else int(cluster.get("CPU", 1)))
+        n = max(1, min(slots, workers or slots, len(todo) or 1))
+        size = chunk or max(1, min(16, math.ceil(len(todo) / (4 * n))))
+        summary.workers, summary.gpus_per_worker, summary.chunk = n, g, size
+        nthreads = threads or min(8, os.cpu_count() or 1)
+        actor_class = ray.remote(FrameWorker).options(
+            num_cpus=1, num_gpus=g, max_concurrency=2, max_restarts=0)
+
+        def new_actor():
+            return actor_class.remote(device, g > 0)
+
+        queue = deque((todo[i:i + size], 0) for i in range(0, len(todo), size))
+        running: dict = {}
+        actors = [new_actor() for _ in range(n)]
+
+        def feed(k: int) -> None:
+            if queue:
+                part, attempt = queue.popleft()
+                jobs = [(f, f / fps, str(paths[f])) for f in part]
+                ref = actors[k].render.remote(scene_path, jobs, overrides, compression,
+                                              nthreads)
+                running[ref] = (k, actors[k], part, attempt)
+
+        for _ in range(2):  # two chunks a worker: one renders while the other is written
+            for k in range(n):
+                feed(k)
+        done = 0
+        bar = Progress(len(todo), enabled=progress)
+        died = (ray.exceptions.RayActorError, ray.exceptions.WorkerCrashedError,
+                ray.exceptions.NodeDiedError, ray.exceptions.ObjectLostError)
+        while running:
+            ready, _ = ray.wait(list(running), num_returns=1)
             ref = ready[0]
-            f, attempt = pending.pop(ref)
+            k, actor, part, attempt = running.pop(ref)
             try:
-                summary.timings.append(ray.get(ref))
-                summary.rendered += 1
-                done += 1
+                res = ray.get(ref)
             except ray.exceptions.RayTaskError as exc:
                 cause = getattr(exc, "cause", None)
                 if isinstance(cause, ClshadeError):
                     raise cause from None  # bad input or a bad shader: the same on any retry
-                raise
-            except (ray.exceptions.WorkerCrashedError, ray.exceptions.NodeDiedError,
-                    ray.exceptions.ObjectLostError):
-                if attempt < retries:
-                    summary.retried += 1
-                    pending[submit(f)] = (f, attempt + 1)
+                if not isinstance(exc, died):
+                    raise
+                res = None
+            except died:
+                res = None
+            if res is not None:
+                summary.timings.extend(res["timings"])
+                summary.rendered += len(res["timings"])
+                done += len(part)
+                if res["note"] and res["note"] not in summary.notes:
+                    summary.notes.append(res["note"])
+                feed(k)
+            else:  # the worker died: what it wrote stays, the rest goes to a new worker
+                rest = [f for f in part if not paths[f].exists()]
+                summary.rendered += len(part) - len(rest)
+                done += len(part) - len(rest)
+                if actors[k] is actor:  # (its other chunk fails too: one replacement)
+                    ray.kill(actor, no_restart=True)
+                    actors[k] = new_actor()
+                if rest and attempt < retries:
+                    summary.retried += len(rest)
+                    queue.appendleft((rest, attempt + 1))
                 else:
-                    done += 1
+                    done += len(rest)
+                feed(k)
             bar.update(done, "frames on Ray")
         if todo:
             bar.close()
     finally:
+        for a in actors:
+            try:
+                ray.kill(a, no_restart=True)
+            except Exception:  # noqa: BLE001  (already gone)
+                pass
         if started:
             ray.shutdown()
+    _remove_temporaries(paths[f] for f in todo)
     summary.missing = [f for f in frames if not paths[f].exists()]
+    summary.wall_s = time.perf_counter() - t_start
     return summary
 
 
@@ -166,10 +309,15 @@ def write_timings(summary: Summary, path: Path, command: str) -> None:
     benches = [{"name": f"frame_{t['frame']:05d}", "fullname": f"frame {t['frame']}",
                 "stats": {"median": t["ms"] / 1e3, "mean": t["ms"] / 1e3, "min": t["ms"] / 1e3,
                           "max": t["ms"] / 1e3, "rounds": 1},
-                "extra_info": {"worker": t["worker"], "stages_ms": t["stages_ms"]}}
+                "extra_info": {k: t[k] for k in ("worker", "device", "render_ms",
+                                                 "readback_ms", "encode_ms", "write_ms",
+                                                 "stages_ms") if k in t}}
                for t in sorted(summary.timings, key=lambda t: t["frame"])]
     data = {"machine_info": {"node": platform.node(), "python": platform.python_version()},
             "commit_info": {}, "command": command, "benchmarks": benches,
             "summary": {"rendered": summary.rendered, "skipped": summary.skipped,
-                        "retried": summary.retried, "missing": summary.missing}}
-    path.write_text(json.dumps(data, indent=1))
+                        "retried": summary.retried, "missing": summary.missing,
+                        "workers": summary.workers, "gpus_per_worker": summary.gpus_per_worker,
+                        "chunk": summary.chunk, "wall_s": round(summary.wall_s, 3),
+                        "notes": summary.notes}}
+    write_atomic(json.dumps(data, indent=1).encode(), path)

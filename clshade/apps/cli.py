@@ -11,11 +11,11 @@ import argparse
 import os
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 from ..errors import ClshadeError, OutputError, SceneError
 from .output import (
-    EncodePool,
     Progress,
     exr_module,
     frame_path,
@@ -91,17 +91,26 @@ def _parser() -> argparse.ArgumentParser:
                    "(default 6)")
     r.add_argument("--encode-threads", type=int, metavar="N",
                    help="--frames: threads encoding and writing frames beside the renderer "
-                   "(default: the CPU count, at most 8)")
+                   "(in each Ray worker with --ray; default: the CPU count, at most 8)")
     r.add_argument("--frames", metavar="A:B",
                    help="render frames A..B (inclusive) at t = frame / fps to numbered files "
-                   "(OUT_0001.png, or OUT with #### in it) or to an .mp4")
+                   "(OUT_0001.png, or OUT with #### in it; .npy: each frame's 8-bit image "
+                   "as an array, unencoded) or to an .mp4")
     r.add_argument("--ray", nargs="?", const="local", metavar="ADDRESS",
                    help="render the --frames range as tasks on a Ray cluster (a local one "
                    "when no address is given); needs clshade[ray]")
     r.add_argument("--ray-workers", type=int, metavar="N",
-                   help="CPUs (worker processes) of the local Ray cluster (default: all)")
+                   help="workers: the local Ray cluster's CPUs, and at most N workers on any "
+                   "cluster (default: one a CPU, or one a GPU with GPU workers)")
+    r.add_argument("--ray-gpus", type=float, metavar="G",
+                   help="GPUs each Ray worker asks for (0.5: two share a GPU; 0: CPU workers; "
+                   "default 1 where the cluster has GPUs and --device is a GPU, else 0)")
+    r.add_argument("--ray-chunk", type=int, metavar="N",
+                   help="frames handed to a Ray worker at a time (default: about a quarter "
+                   "of each worker's share, at most 16)")
     r.add_argument("--timings", metavar="FILE",
-                   help="with --ray: write per-frame timings (pytest-benchmark JSON)")
+                   help="with --frames: write per-frame timings, in pytest-benchmark's JSON "
+                   "(render, read-back, encode and write of each frame)")
     r.add_argument("--device", help="OpenCL device: index, P:D, or part of a name "
                    "(default: $CLSHADE_DEVICE, else PoCL's CPU device)")
     r.add_argument("--explain", action="store_true",
@@ -162,9 +171,9 @@ def _output(args) -> tuple[Path, bool, range | None, bool]:
         raise SceneError(f"unsupported image type {output.suffix!r} "
                          f"(expected {', '.join(kinds)}, or - for standard output)",
                          f"-o {output}")
-    if output.suffix.lower() in FLOAT_SUFFIXES and frames is not None:
-        raise SceneError(f"--frames writes images or a video; {output.suffix} takes one frame",
-                         f"-o {output}")
+    if output.suffix.lower() == ".exr" and frames is not None:
+        raise SceneError(f"--frames writes images, arrays or a video; {output.suffix} takes "
+                         "one frame", f"-o {output}")
     if args.bit_depth == 16 and output.suffix.lower() != ".png" and not to_stdout:
         raise SceneError("16 bits a channel are for PNG output", "--bit-depth")
     if args.bit_depth == 16 and (frames is not None or args.ray is not None):
@@ -174,10 +183,9 @@ def _output(args) -> tuple[Path, bool, range | None, bool]:
         raise SceneError(f"expected 0 .. 9, got {args.png_compression}", "--png-compression")
     if args.png_compression is not None and output.suffix.lower() != ".png":
         raise SceneError("applies to PNG output", "--png-compression")
-    if args.encode_threads is not None and (frames is None or args.ray is not None
+    if args.encode_threads is not None and (frames is None
                                             or not 1 <= args.encode_threads <= 64):
-        raise SceneError("takes 1 .. 64 threads, with --frames (without --ray, whose "
-                         "workers write their own frames)", "--encode-threads")
+        raise SceneError("takes 1 .. 64 threads, with --frames", "--encode-threads")
     if not to_stdout and not output.parent.is_dir():
         raise SceneError(f"folder {output.parent} does not exist", f"-o {output}")
     if output.is_dir():
@@ -231,9 +239,16 @@ def _render(args) -> int:
             raise SceneError(f"expected 1 .. {MAX_MOTION_SAMPLES} sub-frames, got "
                              f"{args.motion_blur_reference}", "--motion-blur-reference")
         motion_blur, method = args.motion_blur_reference, "reference"
-    for flag, value in (("--timings", args.timings), ("--ray-workers", args.ray_workers)):
+    for flag, value in (("--ray-workers", args.ray_workers), ("--ray-gpus", args.ray_gpus),
+                        ("--ray-chunk", args.ray_chunk)):
         if value is not None and args.ray is None:
             raise SceneError("applies to Ray runs only: add --ray (and --frames A:B)", flag)
+    if args.timings is not None and frames is None:
+        raise SceneError("times a sequence: add --frames A:B", "--timings")
+    if args.ray_gpus is not None and not 0 <= args.ray_gpus <= 64:
+        raise SceneError(f"expected 0 .. 64 GPUs a worker, got {args.ray_gpus:g}", "--ray-gpus")
+    if args.ray_chunk is not None and not 1 <= args.ray_chunk <= 100000:
+        raise SceneError(f"expected at least 1 frame, got {args.ray_chunk}", "--ray-chunk")
     scene_file = args.scene if args.scene else scene_dir() / "demo.toml"
     scene = load_scene(scene_file)
     for note in scene.notes:  # what the scene's files hold that is not drawn: never silence
@@ -297,10 +312,18 @@ def _ray(args, scene, frames, output: Path, video: bool, overrides: dict) -> int
                             {k: v for k, v in overrides.items() if v is not None},
                             address=None if args.ray == "local" else args.ray,
                             device=args.device, progress=True, workers=args.ray_workers,
-                            compression=args.png_compression)
+                            compression=args.png_compression, gpus=args.ray_gpus,
+                            chunk=args.ray_chunk, threads=args.encode_threads)
+    for note in summary.notes:  # how GPU workers found their devices, where not by PCI
+        sys.stderr.write(f"clshade: warning: {note}\n")
     if args.timings:
         write_timings(summary, Path(args.timings), " ".join(sys.argv))
     print(f"frames {frames[0]}..{frames[-1]}: {summary.line()}")
+    kind = (f"{summary.gpus_per_worker:g} GPU each" if summary.gpus_per_worker
+            else "CPU workers")
+    rate = summary.rendered / summary.wall_s if summary.wall_s and summary.rendered else 0.0
+    print(f"on Ray: {summary.workers} workers ({kind}), chunks of {summary.chunk} frames, "
+          f"{rate:.1f} frames/s")
     if summary.missing:
         sys.stderr.write(f"clshade: frames missing: {summary.missing[:20]}\n")
         return 1
@@ -319,6 +342,8 @@ def _explain(renderer, frame, file=None, notes=()) -> None:
 def _sequence(args, renderer, scene, render, frames: range, output: Path, video: bool) -> int:
     """Frames first..last at t = frame / fps, each written as soon as it is done (so an
     interrupted sequence keeps its finished frames), with a progress bar on stderr."""
+    from .sequence import render_sequence
+
     fps = args.fps if args.fps is not None else scene.render.fps
     srgb = args.srgb if args.srgb is not None else scene.render.srgb
     if args.time is not None:
@@ -330,47 +355,31 @@ def _sequence(args, renderer, scene, render, frames: range, output: Path, video:
 
         tmp = temporary_beside(output, ".mp4")
     bar = Progress(len(frames))
-    threads = args.encode_threads or min(8, os.cpu_count() or 1)
-    encoder = None if video else EncodePool(threads, save_atomic)
 
-    def finish(k, f, pending):
+    def to_video(f, image):
         nonlocal writer
-        image = pending.result()
-        if video:
-            try:
-                if writer is None:
-                    h, w = image.shape[:2]
-                    writer = video_writer_module().write_frames(
-                        tmp, (w, h), fps=fps, macro_block_size=1, quality=8)
-                    writer.send(None)
-                writer.send(np.ascontiguousarray(image))
-            except (OSError, RuntimeError) as exc:  # ffmpeg gone: the disk, most likely
-                raise OutputError(f"cannot write {output}: {exc}".splitlines()[0]) from None
-        else:
-            encoder.submit(image, frame_path(output, f), srgb, args.png_compression)
+        try:
+            if writer is None:
+                h, w = image.shape[:2]
+                writer = video_writer_module().write_frames(
+                    tmp, (w, h), fps=fps, macro_block_size=1, quality=8)
+                writer.send(None)
+            writer.send(np.ascontiguousarray(image))
+        except (OSError, RuntimeError) as exc:  # ffmpeg gone: the disk, most likely
+            raise OutputError(f"cannot write {output}: {exc}".splitlines()[0]) from None
+
+    def on_frame(k, f, pending):
         if args.explain and k == 1:
             _explain(renderer, pending, notes=scene.notes)
         bar.update(k, f"frame {f}")
 
+    t_start = time.perf_counter()
     try:
-        # frame k + 1 is queued before frame k is written: the device renders one while the
-        # host encodes and saves the other (Renderer.render_async)
-        queued = None
-        for k, f in enumerate(frames, 1):
-            try:
-                nxt = (k, f, render(time=f / fps, wait=False))
-            except BaseException:  # interrupted (or failed): the frame already queued is kept
-                if queued is not None:
-                    finish(*queued)
-                raise
-            if queued is not None:
-                finish(*queued)
-            queued = nxt
-        if queued is not None:
-            finish(*queued)
-        if encoder is not None:
-            encoder.close()
-            encoder = None
+        timings = render_sequence(
+            lambda t: render(time=t, wait=False), renderer.device_entry.label,
+            [(f, f / fps, frame_path(output, f)) for f in frames], srgb,
+            args.png_compression, args.encode_threads or min(8, os.cpu_count() or 1),
+            sink=to_video if video else None, on_frame=on_frame)
         bar.close()
         if video:
             try:
@@ -382,16 +391,17 @@ def _sequence(args, renderer, scene, render, frames: range, output: Path, video:
                 raise OutputError(f"cannot write {output}: {exc}".splitlines()[0]) from None
             tmp = None
     finally:
-        if encoder is not None:  # (an interruption: the frames handed over are finished)
-            try:
-                encoder.close()
-            except Exception:  # noqa: BLE001  (the first error is the one already raised)
-                pass
         bar.close()  # the bar's line ends before any message that follows
         if writer is not None:
             writer.close()
         if tmp is not None:
             Path(tmp).unlink(missing_ok=True)
+    if args.timings:
+        from .batch import Summary, write_timings
+
+        summary = Summary(rendered=len(frames), timings=list(timings.values()), workers=1,
+                          wall_s=time.perf_counter() - t_start)
+        write_timings(summary, Path(args.timings), " ".join(sys.argv))
     where = output if video else frame_path(output, frames[0]).name + " .. " + \
         frame_path(output, frames[-1]).name
     print(f"wrote {len(frames)} frames: {where}")

@@ -84,36 +84,46 @@ def png16_bytes(image, srgb: bool | None = None) -> bytes:
             + tags + chunk(b"IDAT", zlib.compress(raw.tobytes(), 6)) + chunk(b"IEND", b""))
 
 
-def save_atomic(image, output: Path, srgb: bool | None = None,
-                compression: int | None = None) -> None:
-    """Write ``image`` to ``output`` through a temporary file renamed into place: a failed
-    write leaves no partial file and never touches an existing one.  A uint8 image goes
-    through Pillow; a float one to .npy as it is, or to .png with 16 bits a channel.
-    ``srgb`` (PNG): tag the values as sRGB or as linear; ``compression`` (8-bit PNG): zlib's
-    level, 0 (fastest, largest) .. 9 (None: Pillow's default, 6)."""
+def encode(image, suffix: str, srgb: bool | None = None,
+           compression: int | None = None) -> bytes:
+    """The bytes of a ``suffix`` file (.png, .jpg, .npy, ...) holding ``image``: a uint8
+    image through Pillow, a float one with 16 bits a channel (PNG); .npy holds the array as
+    it is.  ``srgb`` (PNG): tag the values as sRGB or as linear; ``compression`` (8-bit PNG):
+    zlib's level, 0 (fastest, largest) .. 9 (None: Pillow's default, 6)."""
+    import io
+
     from PIL import Image
 
+    suffix = suffix.lower()
+    buf = io.BytesIO()
+    if suffix == ".npy":
+        import numpy as np
+
+        np.save(buf, image)
+    elif image.dtype.kind == "f":  # a 16-bit PNG
+        return png16_bytes(image, srgb)
+    elif suffix == ".png":
+        kw = {} if compression is None else {"compress_level": int(compression)}
+        if srgb is not None:
+            kw["pnginfo"] = png_colour_space(srgb)
+        Image.fromarray(image).save(buf, format="PNG", **kw)
+    else:
+        fmt = Image.registered_extensions().get(suffix)
+        if fmt is None:
+            raise OSError(f"no image format for {suffix!r}")
+        Image.fromarray(image).save(buf, format=fmt)
+    return buf.getvalue()
+
+
+def write_atomic(data: bytes, output: Path) -> None:
+    """``data`` written to ``output`` through a temporary file beside it, renamed into place:
+    a failed write leaves no partial file and never touches an existing one."""
     output = Path(output)
     tmp = temporary_beside(output)
     try:
         public(tmp)
-        if output.suffix.lower() == ".exr":
-            write_exr(tmp, image)
-        elif output.suffix.lower() == ".npy":
-            import numpy as np
-
-            with open(tmp, "wb") as f:
-                np.save(f, image)
-        elif image.dtype.kind == "f":  # a 16-bit PNG
-            with open(tmp, "wb") as f:
-                f.write(png16_bytes(image, srgb))
-        elif output.suffix.lower() == ".png":
-            kw = {} if compression is None else {"compress_level": int(compression)}
-            if srgb is not None:
-                kw["pnginfo"] = png_colour_space(srgb)
-            Image.fromarray(image).save(tmp, format="PNG", **kw)
-        else:
-            Image.fromarray(image).save(tmp)
+        with open(tmp, "wb") as f:
+            f.write(data)
         os.replace(tmp, output)
     except OSError as exc:
         Path(tmp).unlink(missing_ok=True)
@@ -123,17 +133,39 @@ def save_atomic(image, output: Path, srgb: bool | None = None,
         raise
 
 
+def save_atomic(image, output: Path, srgb: bool | None = None,
+                compression: int | None = None) -> tuple[float, float]:
+    """Write ``image`` to ``output`` (encode(), then write_atomic(); an .exr through
+    OpenEXR, float32 linear values): a failed write leaves no partial file and never
+    touches an existing one.  Returns the milliseconds spent encoding and writing."""
+    output = Path(output)
+    if output.suffix.lower() == ".exr":
+        t0 = time.perf_counter()
+        tmp = temporary_beside(output)
+        try:
+            public(tmp)
+            write_exr(tmp, image)
+            os.replace(tmp, output)
+        except OSError as exc:
+            Path(tmp).unlink(missing_ok=True)
+            raise OutputError(f"cannot write {output}: {_reason(exc)}") from None
+        except BaseException:
+            Path(tmp).unlink(missing_ok=True)
+            raise
+        return 0.0, (time.perf_counter() - t0) * 1e3
+    t0 = time.perf_counter()
+    try:
+        data = encode(image, output.suffix, srgb, compression)
+    except OSError as exc:
+        raise OutputError(f"cannot write {output}: {_reason(exc)}") from None
+    t1 = time.perf_counter()
+    write_atomic(data, output)
+    return (t1 - t0) * 1e3, (time.perf_counter() - t1) * 1e3
+
+
 def png_bytes(image, srgb: bool | None = None) -> bytes:
     """The PNG encoding of a uint8 image (for writing to standard output)."""
-    import io
-
-    from PIL import Image
-
-    buf = io.BytesIO()
-    Image.fromarray(image).save(buf, format="PNG",
-                                **({"pnginfo": png_colour_space(srgb)} if srgb is not None
-                                   else {}))
-    return buf.getvalue()
+    return encode(image, ".png", srgb)
 
 
 def temporary_beside(output: Path, suffix: str | None = None) -> str:

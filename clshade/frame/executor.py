@@ -41,6 +41,15 @@ class Submitted:
     image: np.ndarray
     image_event: object
     totals: tuple | None
+    read_event: object = None  # the image's copy (also once waited for)
+
+    def readback_ms(self) -> float:
+        """How long the image's copy to the host took on the device's clock (0 unknown)."""
+        ev = self.read_event
+        try:
+            return (ev.profile.end - ev.profile.start) * 1e-6 if ev is not None else 0.0
+        except Exception:  # noqa: BLE001  (a queue without profiling)
+            return 0.0
 
     def arrived(self) -> bool:
         from pyopencl import command_execution_status as status
@@ -130,8 +139,8 @@ class Executor:
         totals = self.rasterizer.read_totals(self.gpu, self.pool, fc.checks)
         buf, last = fc.image
         if wait:
-            cl.enqueue_copy(self.gpu.queue, img, buf)
-            return Submitted(spec, plan, fc, img, None, totals)
+            ev = cl.enqueue_copy(self.gpu.queue, img, buf)
+            return Submitted(spec, plan, fc, img, None, totals, ev)
         q = self.gpu.queue
         if profile.async_readback:  # on the read queue, once the image's kernel is done
             q.flush()
@@ -141,7 +150,7 @@ class Executor:
         else:
             ev = cl.enqueue_copy(q, img, buf, is_blocking=False)
         q.flush()  # under way now, not when the next frame waits
-        return Submitted(spec, plan, fc, img, ev, totals)
+        return Submitted(spec, plan, fc, img, ev, totals, ev)
 
     def complete(self, job: Submitted) -> Frame:
         """Wait for a submitted frame and read what it was asked for.  Where a counted pass
@@ -163,7 +172,8 @@ class Executor:
         fc.time_passes(job.plan)
         extra = {k: read(fc) for k, read in self.readers.items() if k in outputs}
         self.stages = job.plan
-        return Frame(job.image, lin, job.plan, gbuf, extra.get("shadow_maps", []), fc.log)
+        return Frame(job.image, lin, job.plan, gbuf, extra.get("shadow_maps", []), fc.log,
+                     job.readback_ms())
 
     # ------------------------------------------------------------------ read-backs
 

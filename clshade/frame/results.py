@@ -41,7 +41,8 @@ class Frame:
     when only the 8-bit image was asked for); ``stages``: the passes that ran, timed;
     ``shadow_maps``: clshade.shadows.maps.ShadowMap per shadow-casting light, if asked;
     ``launches``: (pass, kernel file, entry point, defines or None) of every kernel it
-    launched, in order (what ran, for checking against the plan)."""
+    launched, in order (what ran, for checking against the plan); ``readback_ms``: the
+    8-bit image's copy to the host, on the device's clock."""
 
     image: np.ndarray          # (H, W, 3) uint8
     linear: np.ndarray | None  # (H, W, 3) float32
@@ -49,6 +50,7 @@ class Frame:
     gbuffer: GBuffer | None = None
     shadow_maps: list = field(default_factory=list)
     launches: list = field(default_factory=list)
+    readback_ms: float = 0.0
 
 
 class PendingFrame:
@@ -59,6 +61,7 @@ class PendingFrame:
     def __init__(self, executor, job, image: np.ndarray, stages: list) -> None:
         self._executor, self._job = executor, job  # job None: rendered already
         self.image, self.stages = image, stages
+        self.readback_ms = 0.0  # the image's copy to the host, once result() has it
 
     def done(self) -> bool:
         """Whether the image has arrived (result() would not wait)."""
@@ -67,7 +70,7 @@ class PendingFrame:
     def result(self) -> np.ndarray:
         """Wait for the frame; its passes' times are then set (and the renderer's .stages)."""
         if self._job is not None:
-            self._executor.complete(self._job)
+            self.readback_ms = self._executor.complete(self._job).readback_ms
             self._job = None
         self._executor.stages = self.stages
         return self.image

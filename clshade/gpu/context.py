@@ -37,9 +37,11 @@ class GpuContext:
 
     @property
     def read_queue(self):
-        """A second, in-order queue for image read-backs."""
+        """A second, in-order queue for image read-backs (profiled: a frame says how long
+        its image took to arrive)."""
         if self._read_queue is None:
-            self._read_queue = self.cl.CommandQueue(self.ctx)
+            self._read_queue = self.cl.CommandQueue(
+                self.ctx, properties=self.cl.command_queue_properties.PROFILING_ENABLE)
         return self._read_queue
 
     def kernel(self, name: str, entry: str, defines: dict | None = None,
