@@ -12,7 +12,9 @@ as a sequence of frames at t = frame / fps:
   numpy, nothing written: the rate the renderer alone reaches;
 - ``end_to_end[FORMAT]``: the same frames written as ``clshade render --frames`` writes them
   (clshade.apps.sequence: encoded and written by a pool of threads beside the renderer), as
-  PNG (zlib level 6, Pillow's default; level 1) or as unencoded .npy arrays;
+  PNG (zlib level 6, Pillow's default; level 1, written for speed: unfiltered rows) or as
+  unencoded .npy arrays; on a GPU each frame is read into page-locked memory
+  (Renderer.host_array);
 - ``ray[N]``: through Ray (clshade.apps.batch): N GPU workers (a GPU each; ``ray[2x0.5]``:
   two sharing one GPU) or, on a CPU, N CPU workers, over four times as many frames; the
   workers' start (a renderer each, the scene loaded) is inside the round, as it is for a
@@ -88,11 +90,13 @@ def _record(benchmark, setup, kind, timings=None, n=None, **extra):
 def test_render_only(benchmark, renderer, setup):
     scene, ov, fps = setup["scene"], setup["overrides"], setup["scene"].render.fps
     out = {}
+    shape = (setup["size"][1], setup["size"][0], 3)
+    arrays = [renderer.host_array(shape) for _ in range(2)] if setup["gpu"] else [None] * 2
 
     def run():
         queued = None
         for f in setup["frames"]:
-            nxt = (f, renderer.render_async(scene, time=f / fps, **ov))
+            nxt = (f, renderer.render_async(scene, arrays[f % 2], time=f / fps, **ov))
             if queued is not None:
                 out[queued[0]] = queued[1].result()
             queued = nxt
@@ -110,14 +114,16 @@ def test_end_to_end(benchmark, renderer, setup, tmp_path, fmt):
     scene, ov, fps = setup["scene"], setup["overrides"], setup["scene"].render.fps
     suffix, level = (".npy", None) if fmt == "npy" else (".png", 1 if fmt == "png1" else None)
     threads = min(8, os.cpu_count() or 1)
+    shape = (setup["size"][1], setup["size"][0], 3)
     got = {}
 
     def run():
         d = _clear(tmp_path / "o")
         jobs = [(f, f / fps, frame_path(d / f"f{suffix}", f)) for f in setup["frames"]]
-        got["t"] = render_sequence(lambda t: renderer.render_async(scene, time=t, **ov),
-                                   renderer.device_entry.label, jobs, scene.render.srgb,
-                                   level, threads)
+        got["t"] = render_sequence(
+            lambda t, out: renderer.render_async(scene, out, time=t, **ov),
+            renderer.device_entry.label, jobs, scene.render.srgb, level, threads,
+            host_arrays=(lambda: renderer.host_array(shape)) if setup["gpu"] else None)
 
     run()
     benchmark.pedantic(run, rounds=3)

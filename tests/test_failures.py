@@ -134,10 +134,12 @@ def test_a_folder_given_as_the_scene(tmp_path, capsys):
 
 # ------------------------------------------------------------------ flags and first contact
 
-@pytest.mark.parametrize("flag,value", [("--timings", "t.json"), ("--ray-workers", "2")])
-def test_ray_flags_without_ray(tmp_path, capsys, flag, value):
+@pytest.mark.parametrize("flag,value,needs", [
+    ("--timings", "t.json", "--frames"), ("--ray-workers", "2", "--ray"),
+    ("--ray-gpus", "1", "--ray"), ("--ray-chunk", "4", "--ray")])
+def test_ray_flags_without_ray(tmp_path, capsys, flag, value, needs):
     code, _, err = run(capsys, "render", "demo", flag, value, "-o", tmp_path / "o.png")
-    assert code == 2 and flag in one_line(err) and "--ray" in err
+    assert code == 2 and flag in one_line(err) and needs in err
     assert not (tmp_path / "o.png").exists()
 
 
@@ -264,8 +266,17 @@ def test_float_output_and_standard_output(tmp_path, capsys, renderer):
     img = np.asarray(Image.open(io.BytesIO(buf.getvalue())))
     assert np.array_equal(img, np.rint(want * 255).astype(np.uint8))
     assert "wrote standard output" in capsys.readouterr().err
-    code, _, err = run(capsys, "render", s, "--frames", "0:1", "-o", tmp_path / "f.npy")
-    assert code == 2 and ".npy takes one frame" in one_line(err)
+    code, _, err = run(capsys, "render", s, "--frames", "0:1", "-o", tmp_path / "f.exr")
+    assert code == 2 and ".exr takes one frame" in one_line(err)
+    # a sequence's .npy holds each frame's 8-bit image, unencoded: the PNG's pixels
+    d = tmp_path / "seq"
+    d.mkdir()
+    for suffix in (".npy", ".png"):
+        assert main(["render", str(s), "--frames", "0:1", "-o", str(d / f"f{suffix}")]) == 0
+    for f in range(2):
+        arr = np.load(d / f"f_{f:04d}.npy")
+        assert arr.dtype == np.uint8 and arr.shape == img.shape
+        assert np.array_equal(arr, np.asarray(Image.open(d / f"f_{f:04d}.png")))
 
 
 def test_an_unreachable_ray_cluster(tmp_path, capsys):

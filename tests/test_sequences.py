@@ -166,7 +166,7 @@ def test_a_write_failure_in_the_encode_pool_is_one_line_and_stops(tmp_path, caps
             written.append(path)
         return real(image, path, *a)
 
-    monkeypatch.setattr("clshade.apps.cli.save_atomic", failing)
+    monkeypatch.setattr("clshade.apps.sequence.save_atomic", failing)
     code, _, err = run(capsys, "render", motion_scene, "--size", "64x36", "--frames", "0:9",
                        "--encode-threads", 4, "-o", tmp_path / "f.png")
     assert code == 3 and "no space left" in err and "Traceback" not in err, err
@@ -174,3 +174,22 @@ def test_a_write_failure_in_the_encode_pool_is_one_line_and_stops(tmp_path, caps
     # whole frames only, none after the failure was seen (4 threads: which two came first
     # may vary), and no temporary file left
     assert len(names) == 2 and all(n.startswith("f_") and n.endswith(".png") for n in names)
+
+
+@pytest.mark.parametrize("shape", [(1, 1), (3, 21845), (2, 21846), (37, 11), (64, 700)])
+def test_fast_png_levels_hold_the_pixels(shape):
+    """Levels 0 and 1 are written by clshade (unfiltered rows; level 0 as stored deflate
+    blocks of at most 65535 bytes, whose boundaries these sizes straddle): Pillow decodes
+    the same pixels, with the colour-space tags."""
+    import io
+
+    from clshade.apps.output import encode
+
+    rng = np.random.default_rng(sum(shape))
+    img = rng.integers(0, 256, (*shape, 3), dtype=np.uint8)
+    for level in (0, 1):
+        data = encode(img, ".png", True, level)
+        im = Image.open(io.BytesIO(data))
+        assert np.array_equal(np.asarray(im), img)
+        assert "srgb" in im.info and abs(im.info["gamma"] - 0.45455) < 1e-6
+    assert len(encode(img, ".png", None, 0)) > 3 * img.size // 3  # stored: no smaller

@@ -114,13 +114,22 @@ class FrameWorker:
         present = sum(Path(out).exists() for _, _, out in jobs)
         # the lock is held while frames render, not while the last ones are written: the
         # worker's other chunk renders meanwhile
-        timings = render_sequence(lambda t: r.render_async(scene, time=t, **overrides),
-                                  label, jobs, srgb, compression, threads,
-                                  skip_existing=True, before=_fault, lock=self.lock)
+        st = r.settings(scene, **overrides)
+        timings = render_sequence(
+            lambda t, out: r.render_async(scene, out, time=t, **overrides), label, jobs, srgb,
+            compression, threads, skip_existing=True, before=_fault, lock=self.lock,
+            host_arrays=(lambda: r.host_array((st.height, st.width, 3))) if _is_gpu(r)
+            else None)
         return {"timings": [timings[f] for f in sorted(timings)], "skipped": present,
                 "note": self.note, "device": label,
                 "worker": f"{platform.node()}:{os.getpid()}",
                 "wall_s": time.perf_counter() - t0}
+
+
+def _is_gpu(renderer) -> bool:
+    import pyopencl as cl
+
+    return bool(renderer.device.type & cl.device_type.GPU)
 
 
 def _fault(frame: int) -> None:

@@ -287,7 +287,7 @@ def _render(args) -> int:
     if args.ray is not None:
         return _ray(args, scene, frames, output, video, overrides)
     if frames is not None:
-        return _sequence(args, renderer, scene, render, frames, output, video)
+        return _sequence(args, renderer, scene, render, frames, output, video, overrides)
     if output.suffix.lower() == ".exr":
         overrides["srgb"] = False  # EXR's values are linear, whatever the scene says
     frame = render(want_linear=output.suffix.lower() in FLOAT_SUFFIXES or args.bit_depth == 16)
@@ -339,7 +339,8 @@ def _explain(renderer, frame, file=None, notes=()) -> None:
     print(f"{'total':<10} {sum(s.ms for s in frame.stages):9.3f} ms", file=file)
 
 
-def _sequence(args, renderer, scene, render, frames: range, output: Path, video: bool) -> int:
+def _sequence(args, renderer, scene, render, frames: range, output: Path, video: bool,
+              overrides: dict) -> int:
     """Frames first..last at t = frame / fps, each written as soon as it is done (so an
     interrupted sequence keeps its finished frames), with a progress bar on stderr."""
     from .sequence import render_sequence
@@ -375,11 +376,21 @@ def _sequence(args, renderer, scene, render, frames: range, output: Path, video:
 
     t_start = time.perf_counter()
     try:
+        import pyopencl as cl
+
+        try:
+            size = renderer.settings(scene, **{k: v for k, v in overrides.items()
+                                               if v is not None})
+        except SceneError:  # (the first frame's render says which option, and stops)
+            size = None
+        gpu = bool(renderer.device.type & cl.device_type.GPU) and size is not None
         timings = render_sequence(
-            lambda t: render(time=t, wait=False), renderer.device_entry.label,
+            lambda t, out: render(time=t, wait=False, out=out), renderer.device_entry.label,
             [(f, f / fps, frame_path(output, f)) for f in frames], srgb,
             args.png_compression, args.encode_threads or min(8, os.cpu_count() or 1),
-            sink=to_video if video else None, on_frame=on_frame)
+            sink=to_video if video else None, on_frame=on_frame,
+            host_arrays=(lambda: renderer.host_array((size.height, size.width, 3)))
+            if gpu and not video else None)
         bar.close()
         if video:
             try:

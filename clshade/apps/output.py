@@ -62,26 +62,87 @@ def write_exr(path, image) -> None:
         f.write(str(path))
 
 
+def _png_chunk(kind: bytes, data: bytes) -> bytes:
+    import struct
+    import zlib
+
+    return (struct.pack(">I", len(data)) + kind + data
+            + struct.pack(">I", zlib.crc32(data, zlib.crc32(kind)) & 0xFFFFFFFF))
+
+
+def _png(width: int, height: int, depth: int, srgb: bool | None,
+         idat: bytes) -> bytes:
+    """An RGB PNG of ``depth`` bits a channel: its signature and chunks around ``idat``."""
+    import struct
+
+    tags = b"".join(_png_chunk(k, d) for k, d in colour_space_chunks(srgb)) \
+        if srgb is not None else b""
+    return (b"\x89PNG\r\n\x1a\n"
+            + _png_chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, depth, 2, 0, 0, 0))
+            + tags + _png_chunk(b"IDAT", idat) + _png_chunk(b"IEND", b""))
+
+
+def _unfiltered_rows(samples) -> bytes:
+    """PNG scanlines of (H, W*C*bytes) uint8 ``samples``: each row filter type 0 (none),
+    then the row."""
+    import numpy as np
+
+    h = samples.shape[0]
+    raw = np.zeros((h, 1 + samples.shape[1]), np.uint8)
+    raw[:, 1:] = samples
+    return raw.tobytes()
+
+
 def png16_bytes(image, srgb: bool | None = None) -> bytes:
     """A 16-bit RGB PNG of a float image in [0, 1] (round(65535 v)): Pillow writes 16 bits
     for grey images only, and the format is a few chunks of zlib-compressed rows."""
-    import struct
     import zlib
 
     import numpy as np
 
     h, w = image.shape[:2]
     rows = np.rint(np.clip(image, 0.0, 1.0) * 65535.0).astype(">u2").reshape(h, w * 3)
-    raw = np.zeros((h, 1 + 6 * w), np.uint8)  # each row: filter type 0, then the samples
-    raw[:, 1:] = rows.view(np.uint8).reshape(h, 6 * w)
+    data = _unfiltered_rows(rows.view(np.uint8).reshape(h, 6 * w))
+    return _png(w, h, 16, srgb, zlib.compress(data, 6))
 
-    def chunk(kind: bytes, data: bytes) -> bytes:
-        return (struct.pack(">I", len(data)) + kind + data
-                + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF))
 
-    tags = b"".join(chunk(k, d) for k, d in colour_space_chunks(srgb)) if srgb is not None else b""
-    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 16, 2, 0, 0, 0))
-            + tags + chunk(b"IDAT", zlib.compress(raw.tobytes(), 6)) + chunk(b"IEND", b""))
+def _stored_zlib(data: bytes) -> bytes:
+    """``data`` as a zlib stream of stored (uncompressed) deflate blocks: zlib's own level 0
+    runs at a fraction of memory speed."""
+    import struct
+    import zlib
+
+    import numpy as np
+
+    block = 65535
+    n = max(1, -(-len(data) // block))
+    body = np.zeros((n, 5 + block), np.uint8)
+    padded = np.zeros(n * block, np.uint8)
+    padded[:len(data)] = np.frombuffer(data, np.uint8)
+    body[:, 5:] = padded.reshape(n, block)
+    lengths = np.full(n, block, np.uint32)
+    lengths[-1] = len(data) - block * (n - 1)
+    body[:, 0] = 0
+    body[-1, 0] = 1  # the final block
+    body[:, 1] = lengths & 0xFF
+    body[:, 2] = lengths >> 8
+    body[:, 3] = ~lengths & 0xFF
+    body[:, 4] = (~lengths >> 8) & 0xFF
+    out = body.reshape(-1)[:(n - 1) * (5 + block) + 5 + int(lengths[-1])]
+    return b"\x78\x01" + out.tobytes() + struct.pack(">I", zlib.adler32(data) & 0xFFFFFFFF)
+
+
+def fast_png_bytes(image, level: int, srgb: bool | None = None) -> bytes:
+    """An 8-bit RGB PNG of ``image`` written for speed (zlib ``level`` 0 or 1): rows with no
+    filter, so no per-pixel work before zlib (Pillow's adaptive filters cost more than
+    zlib's level 1 itself), and level 0 as stored blocks made here (zlib's own level 0 runs
+    at a fraction of memory speed)."""
+    import zlib
+
+    h, w = image.shape[:2]
+    data = _unfiltered_rows(image.reshape(h, 3 * w))
+    return _png(w, h, 8, srgb, _stored_zlib(data) if level == 0
+                else zlib.compress(data, level))
 
 
 def encode(image, suffix: str, srgb: bool | None = None,
@@ -89,7 +150,8 @@ def encode(image, suffix: str, srgb: bool | None = None,
     """The bytes of a ``suffix`` file (.png, .jpg, .npy, ...) holding ``image``: a uint8
     image through Pillow, a float one with 16 bits a channel (PNG); .npy holds the array as
     it is.  ``srgb`` (PNG): tag the values as sRGB or as linear; ``compression`` (8-bit PNG):
-    zlib's level, 0 (fastest, largest) .. 9 (None: Pillow's default, 6)."""
+    zlib's level, 0 (fastest, largest) .. 9 (None: Pillow's default, 6); 0 and 1, the
+    levels asked for speed, through fast_png_bytes."""
     import io
 
     from PIL import Image
@@ -102,6 +164,9 @@ def encode(image, suffix: str, srgb: bool | None = None,
         np.save(buf, image)
     elif image.dtype.kind == "f":  # a 16-bit PNG
         return png16_bytes(image, srgb)
+    elif suffix == ".png" and compression in (0, 1) and image.ndim == 3 \
+            and image.shape[2] == 3:
+        return fast_png_bytes(image, int(compression), srgb)
     elif suffix == ".png":
         kw = {} if compression is None else {"compress_level": int(compression)}
         if srgb is not None:

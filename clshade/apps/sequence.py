@@ -31,15 +31,17 @@ def frame_timing(frame: int, pending, device: str) -> dict:
 def render_sequence(render, device: str, jobs, srgb: bool | None = None,
                     compression: int | None = None, threads: int = 1, sink=None,
                     on_frame=None, skip_existing: bool = False, before=None,
-                    lock=None) -> dict[int, dict]:
-    """Render ``jobs`` ((frame, scene time, output path) each), ``render(t)`` queuing the
-    frame at time t (a PendingFrame: Renderer.render_async; ``device`` names its device),
-    and write each image to its path (save_atomic: ``srgb``, PNG
-    ``compression``) from ``threads`` threads; or, with ``sink(frame, image)``, give each
-    image to ``sink`` on this thread instead (a video's encoder).  ``on_frame(k, frame,
+                    lock=None, host_arrays=None) -> dict[int, dict]:
+    """Render ``jobs`` ((frame, scene time, output path) each), ``render(t, out)`` queuing
+    the frame at time t (a PendingFrame: Renderer.render_async; ``device`` names its
+    device; ``out``: the array to read it into, or None), and write each image to its path
+    (save_atomic: ``srgb``, PNG ``compression``) from ``threads`` threads; or, with
+    ``sink(frame, image)``, give each image to ``sink`` on this thread instead (a video's encoder).  ``on_frame(k, frame,
     pending)`` after the k-th frame (from 1) is taken; ``before(frame)`` before each is
     queued; ``skip_existing``: frames whose file exists are left alone; ``lock``: held
-    while frames render (not while the last ones are written).
+    while frames render (not while the last ones are written); ``host_arrays()``: a new
+    array to read a frame into (Renderer.host_array: page-locked, which a GPU copies into
+    about four times as fast), made once for each frame that can be in flight and reused.
 
     Returns each frame's times (frame_timing, with encode_ms and write_ms once written).
     A failed write stops the sequence (the frames handed over before it are finished) and
@@ -51,7 +53,21 @@ def render_sequence(render, device: str, jobs, srgb: bool | None = None,
         timings[frame].update(encode_ms=round(enc, 3), write_ms=round(wr, 3))
 
     pool = None if sink is not None else EncodePool(threads, write)
+    # a frame's array is reused once the frame written from it is done: at most
+    # pool.limit frames are being written, one is being taken and one is queued
+    ring = [] if host_arrays is None else [None] * ((pool.limit if pool else 0) + 2)
     taken = 0
+    queued_count = 0
+
+    def array():
+        nonlocal queued_count
+        if not ring:
+            return None
+        k = queued_count % len(ring)
+        queued_count += 1
+        if ring[k] is None:
+            ring[k] = host_arrays()
+        return ring[k]
 
     def finish(frame, path, pending):
         nonlocal taken
@@ -74,7 +90,7 @@ def render_sequence(render, device: str, jobs, srgb: bool | None = None,
                 if before is not None:
                     before(frame)
                 try:
-                    nxt = (frame, path, render(t))
+                    nxt = (frame, path, render(t, array()))
                 except BaseException:  # interrupted (or failed): the queued frame is kept
                     if queued is not None:
                         finish(*queued)
