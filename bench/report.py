@@ -194,6 +194,9 @@ def page(path: Path) -> str:
     sweep = sweep_table(data)
     if sweep:
         lines += ["## Triangle-count sweep", ""] + sweep
+    seq = sequence_table(data)
+    if seq:
+        lines += ["## Sequences end to end", ""] + seq
     lines += ["## Every row", ""] + all_rows(data)
     return "\n".join(lines).rstrip() + "\n"
 
@@ -252,6 +255,37 @@ def sweep_table(data) -> list[str]:
             lines.append("| " + " | ".join(cells) + " |")
         lines.append("")
     return lines
+
+
+def sequence_rows(data) -> list[dict]:
+    """A run's sequence rows (bench/test_sequence.py): kind, frames a second, the split."""
+    out = []
+    for b in data["benchmarks"]:
+        sq = b.get("extra_info", {}).get("sequence")
+        if sq:
+            out.append({**sq, "split": b["extra_info"].get("split_ms", {})})
+    return out
+
+
+def sequence_table(data) -> list[str]:
+    """Each way of running a sequence: frames a second end to end, against rendering alone,
+    and the median frame's render, read-back, encode and write times."""
+    rows = sequence_rows(data)
+    if not rows:
+        return []
+    alone = next((r["frames_per_s"] for r in rows if r["kind"] == "render only"), None)
+    head = ["sequence", "size", "frames", "frames/s", "of render-only", "render ms",
+            "read-back ms", "encode ms", "write ms"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        sp = r["split"]
+        cells = [r["kind"], r["size"].replace("x", "×"), str(r["frames"]),
+                 f"{r['frames_per_s']:.1f}",
+                 f"{r['frames_per_s'] / alone:.2f}" if alone else ""]
+        cells += [_ms(sp[k]) if k in sp else "" for k in
+                  ("render_ms", "readback_ms", "encode_ms", "write_ms")]
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines + [""]
 
 
 def sweep_picture(data, out: Path, title: str = "") -> None:
@@ -352,6 +386,16 @@ def headlines(data) -> list[tuple[str, str]]:
                     f"one shadowed spot, {size.replace('x', '×')}",
                     f"textured {_ms(tex)} ms; untextured {_ms(plain)} ms: **{tex / plain:.2f}×** "
                     "the time"))
+    seq = {r["kind"]: r for r in sequence_rows(data)}
+    if "render only" in seq:
+        alone = seq["render only"]
+        parts = [f"render only {alone['frames_per_s']:.1f} frames/s"]
+        for kind, r in seq.items():
+            if kind != "render only":
+                parts.append(f"{kind} {r['frames_per_s']:.1f} "
+                             f"(**{r['frames_per_s'] / alone['frames_per_s']:.2f}×**)")
+        out.append((f"a sequence of the full frame, {alone['size'].replace('x', '×')}, "
+                    "rendered and written", "; ".join(parts)))
     for size in ("3840x2160",):
         alone = _med(rows, f"test_full_frame[{size}-host_array]")
         queued = _med(rows, f"test_full_frame_pipelined[{size}]")

@@ -173,6 +173,9 @@ def test_ray(benchmark, renderer, setup, tmp_path, name, workers, share):
     finally:
         ray.shutdown()
     s = got["s"]
-    _record(benchmark, setup, f"ray {name}", s.timings, n=len(frames), workers=s.workers,
+    kind = {"1": "Ray, 1 worker", "2x0.5": "Ray, 2 workers sharing a GPU"}.get(
+        name, f"Ray, {s.workers} workers")
+    _record(benchmark, setup, kind + (" (GPU)" if gpu else " (CPU)"), s.timings,
+            n=len(frames), workers=s.workers,
             gpus_per_worker=s.gpus_per_worker, chunk=s.chunk, notes=s.notes,
             devices=sorted({t["device"] for t in s.timings}))
