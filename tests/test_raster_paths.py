@@ -125,3 +125,29 @@ def test_the_cpu_takes_the_small_path_where_a_pass_is_dense(tiles):
     assert small_class(p, 19_999, 100_000) == 0
     assert small_class(p, 20_000, 100_000, masked=True) == 0
     assert small_class(dataclasses.replace(p, small_triangles=0), 10**6, 1) == 0
+
+
+def test_forcing_a_path_from_the_command_line(tmp_path, capsys):
+    """--raster-path binned / small:N / auto: the same image, and --explain says which path
+    each pass took and why; a nonsense path is one line."""
+    from PIL import Image
+
+    from clshade.apps.cli import main
+
+    images, notes = {}, {}
+    for path in ("auto", "binned", "small:4", "small"):
+        out = tmp_path / f"{path.replace(':', '_')}.png"
+        assert main(["render", "demo", "--size", "96x54", "--raster-path", path, "--explain",
+                     "-o", str(out)]) == 0
+        images[path] = np.asarray(Image.open(out))
+        notes[path] = capsys.readouterr().out
+    for path in images:
+        assert np.array_equal(images[path], images["auto"]), path
+    assert "all binned (the profile's small_triangles is 0)" in notes["binned"]
+    assert "boxes under 4x4 px by atomics" in notes["small:4"]
+    assert "boxes under 16x16 px by atomics" in notes["small"]
+    assert main(["render", "demo", "--raster-path", "small:99", "-o",
+                 str(tmp_path / "x.png")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("clshade: --raster-path: expected auto")
+    assert not (tmp_path / "x.png").exists()

@@ -69,8 +69,8 @@ class FrameWorker:
     ``device``: the OpenCL device of a CPU worker, and a GPU worker's fallback; ``gpu``:
     whether Ray gave it a GPU, whose OpenCL device it opens."""
 
-    def __init__(self, device: str | None, gpu: bool) -> None:
-        self.device, self.gpu = device, gpu
+    def __init__(self, device: str | None, gpu: bool, profile: dict | None = None) -> None:
+        self.device, self.gpu, self.profile = device, gpu, profile
         self.renderer = None
         self.note: str | None = None  # how the device was found, where not by PCI address
         self.scenes: dict = {}
@@ -93,6 +93,11 @@ class FrameWorker:
                 else:
                     self.note = "Ray gave this worker no GPU id"
             self.renderer = Renderer(device=spec)
+            if self.profile:  # DeviceProfile fields the user chose (--raster-path)
+                import dataclasses
+
+                self.renderer.profile = dataclasses.replace(self.renderer.profile,
+                                                            **self.profile)
         return self.renderer
 
     def render(self, scene_path: str, jobs: list, overrides: dict,
@@ -187,7 +192,7 @@ def render_on_ray(scene_path: str | Path, frames, paths: dict[int, Path], fps: f
                   retries: int = 3, progress: bool = True, workers: int | None = None,
                   compression: int | None = None, gpus: float | None = None,
                   chunk: int | None = None, threads: int | None = None,
-                  local_gpus: int | None = None) -> Summary:
+                  local_gpus: int | None = None, profile: dict | None = None) -> Summary:
     """Render ``frames`` (frame -> output path in ``paths``) at t = frame / fps on Ray.
 
     address      a cluster ('HOST:PORT', 'ray://HOST:PORT', 'auto'); None: a local one of
@@ -200,6 +205,7 @@ def render_on_ray(scene_path: str | Path, frames, paths: dict[int, Path], fps: f
     chunk        frames given to a worker at a time (None: about a quarter of each
                  worker's share, at most 16)
     threads      threads encoding and writing frames in each worker (None: up to 8)
+    profile      DeviceProfile fields every worker's renderer takes (raster_path())
     compression  PNGs' zlib level"""
     ray = ray_module()
     started = False
@@ -240,7 +246,7 @@ def render_on_ray(scene_path: str | Path, frames, paths: dict[int, Path], fps: f
             num_cpus=1, num_gpus=g, max_concurrency=2, max_restarts=0)
 
         def new_actor():
-            return actor_class.remote(device, g > 0)
+            return actor_class.remote(device, g > 0, profile)
 
         queue = deque((todo[i:i + size], 0) for i in range(0, len(todo), size))
         running: dict = {}

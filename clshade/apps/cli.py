@@ -111,6 +111,10 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--timings", metavar="FILE",
                    help="with --frames: write per-frame timings, in pytest-benchmark's JSON "
                    "(render, read-back, encode and write of each frame)")
+    r.add_argument("--raster-path", metavar="PATH",
+                   help="auto (the device's choice, default), binned (every triangle through "
+                   "the screen tiles) or small[:N] (triangles under N px a side by atomics, "
+                   "N default 16): the same image either way")
     r.add_argument("--device", help="OpenCL device: index, P:D, or part of a name "
                    "(default: $CLSHADE_DEVICE, else PoCL's CPU device)")
     r.add_argument("--explain", action="store_true",
@@ -249,6 +253,14 @@ def _render(args) -> int:
         raise SceneError(f"expected 0 .. 64 GPUs a worker, got {args.ray_gpus:g}", "--ray-gpus")
     if args.ray_chunk is not None and not 1 <= args.ray_chunk <= 100000:
         raise SceneError(f"expected at least 1 frame, got {args.ray_chunk}", "--ray-chunk")
+    path_fields = None
+    if args.raster_path is not None:
+        from ..raster.rasterizer import raster_path
+
+        try:
+            path_fields = raster_path(args.raster_path)
+        except ValueError as exc:
+            raise SceneError(str(exc), "--raster-path") from None
     scene_file = args.scene if args.scene else scene_dir() / "demo.toml"
     scene = load_scene(scene_file)
     for note in scene.notes:  # what the scene's files hold that is not drawn: never silence
@@ -267,6 +279,11 @@ def _render(args) -> int:
         renderer = None
     else:
         renderer = Renderer(device=args.device)
+        if path_fields:
+            import dataclasses
+
+            renderer.profile = dataclasses.replace(renderer.profile, **path_fields)
+    args.path_fields = path_fields
     overrides = dict(width=width, height=height, shading=args.shading,
                      supersample=args.supersample, srgb=args.srgb, cull=args.cull,
                      shadow_filter=args.shadow_filter, shadow_map_size=args.shadow_map_size,
@@ -313,7 +330,8 @@ def _ray(args, scene, frames, output: Path, video: bool, overrides: dict) -> int
                             address=None if args.ray == "local" else args.ray,
                             device=args.device, progress=True, workers=args.ray_workers,
                             compression=args.png_compression, gpus=args.ray_gpus,
-                            chunk=args.ray_chunk, threads=args.encode_threads)
+                            chunk=args.ray_chunk, threads=args.encode_threads,
+                            profile=args.path_fields)
     for note in summary.notes:  # how GPU workers found their devices, where not by PCI
         sys.stderr.write(f"clshade: warning: {note}\n")
     if args.timings:

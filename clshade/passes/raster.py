@@ -10,6 +10,7 @@ from ..raster.rasterizer import (
     SMALL_ENTRIES,
     Rasterizer,
     RasterJob,
+    path_note,
     raster_defines,
     small_class,
     tile_grid,
@@ -69,8 +70,7 @@ def raster_passes(scene, settings, profile) -> list[Pass]:
         fine, masked, extra = "fine_raster_masked", ", alpha masks", ("tris",) + MASK_READS
     small = small_side(scene, profile, tris, w * h)
     fines = (fine,) + (SMALL_ENTRIES if small else ())
-    if small:
-        masked += f"; boxes under {small}x{small} px by atomics (raster_small.cl)"
+    masked += "; " + path_note(profile, tris, w * h, has_alpha_masks(scene))
     rdef = raster_defines(tile, small) or {}
     return [
         SetupPass("setup", "setup.cl", ("count_triangles", "setup_triangles"),

@@ -54,6 +54,41 @@ def small_class(profile, ntris: int, samples: int, masked: bool = False) -> int:
     return profile.small_triangles if ntris >= profile.small_min_density * samples else 0
 
 
+def path_note(profile, ntris: int, samples: int, masked: bool = False) -> str:
+    """Which raster path a pass of ``ntris`` triangles over ``samples`` samples takes and
+    why, for --explain (small_class decides)."""
+    small = small_class(profile, ntris, samples, masked)
+    if small:
+        return f"boxes under {small}x{small} px by atomics (raster_small.cl)"
+    if masked and profile.small_triangles:
+        return "all binned: alpha masks are tested in the fine raster"
+    if not profile.small_triangles:
+        return "all binned (the profile's small_triangles is 0)"
+    if not ntris:
+        return "no triangles"
+    return (f"all binned: {ntris / max(samples, 1):.2f} triangles a sample, under the "
+            f"{profile.small_min_density:g} this device's small path needs")
+
+
+def raster_path(text: str) -> dict | None:
+    """The DeviceProfile fields a raster path names: 'auto' (None: the device's own
+    choice), 'binned' (every triangle through the tiles) or 'small[:N]' (boxes under N
+    pixels a side, default 16, by atomics in every pass, whatever its density).  ValueError
+    for anything else."""
+    from ..gpu.profile import MAX_SMALL_SIDE
+
+    t = str(text).strip().lower()
+    if t == "auto":
+        return None
+    if t == "binned":
+        return {"small_triangles": 0}
+    name, _, side = t.partition(":")
+    if name == "small" and (not side or (side.isdigit() and 1 <= int(side) <= MAX_SMALL_SIDE)):
+        return {"small_triangles": int(side or 16), "small_min_density": 0.0}
+    raise ValueError(f"expected auto, binned or small[:N] (N = 1 .. {MAX_SMALL_SIDE}), "
+                     f"got {text!r}")
+
+
 #: what a pass with small triangles launches beyond the binned path's kernels
 SMALL_ENTRIES = ("clear_keys", "raster_small", "merge_small")
 

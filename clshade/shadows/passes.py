@@ -17,7 +17,7 @@ from ..gpu import structs
 from ..passes.common import shader_inserts
 from ..passes.texture import MASK_READS, has_alpha_masks, mask_buffers, stage_object_maps
 from ..passes.vertex import object_xforms, vertex_defines
-from ..raster.rasterizer import SMALL_ENTRIES, Rasterizer, RasterJob, small_class
+from ..raster.rasterizer import SMALL_ENTRIES, Rasterizer, RasterJob, path_note, small_class
 from ..raster.scan import SCAN_ENTRIES
 from ..scene.lights import active_lights
 from .filters import filter_of
@@ -161,6 +161,7 @@ def shadow_passes(scene, settings, profile=None) -> list[ShadowPass]:
     map: no object receives shadows)."""
     out = []
     masked = has_alpha_masks(scene)
+    casters = sum(o.mesh.triangle_count for o in scene.objects if o.cast_shadows)
     for i, lt in enumerate(active_lights(scene)):
         if not lt.shadows:
             continue
@@ -174,7 +175,9 @@ def shadow_passes(scene, settings, profile=None) -> list[ShadowPass]:
             ("transform_vertices", "count_triangles", "setup_triangles", "clear_counts",
              "bin_count", "bin_write", "fine_raster_masked" if masked else "fine_raster"),
             f"{lt.type} light {i}, {size[0]}x{size[1]}, {shape}"
-            + (", alpha masks" if masked else ""),
+            + (", alpha masks" if masked else "")
+            + (f"; {path_note(profile, casters, size[0] * size[1], masked)}"
+               if profile is not None else ""),
             vertex_defines(settings),
             reads=("positions", "normals", "vertex_obj", "caster_tris")
             + (MASK_READS if masked else ()),
