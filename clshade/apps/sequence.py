@@ -37,8 +37,8 @@ def render_sequence(render, device: str, jobs, srgb: bool | None = None,
     device; ``out``: the array to read it into, or None), and write each image to its path
     (save_atomic: ``srgb``, PNG ``compression``) from ``threads`` threads; or, with
     ``sink(frame, image)``, give each image to ``sink`` on this thread instead (a video's
-    encoder).  ``on_frame(k, frame, pending)`` after the k-th frame (from 1) is taken; ``before(frame)`` before each is
-    queued; ``skip_existing``: frames whose file exists are left alone; ``lock``: held
+    encoder).  ``on_frame(k, frame, pending)`` after the k-th frame (from 1) is taken;
+    ``before(frame)`` before each is queued; ``skip_existing``: frames whose file exists are left alone; ``lock``: held
     while frames render (not while the last ones are written); ``host_arrays()``: a new
     array to read a frame into (Renderer.host_array: page-locked, which a GPU copies into
     about four times as fast), made once for each frame that can be in flight and reused.
