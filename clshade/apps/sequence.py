@@ -32,16 +32,20 @@ def render_sequence(render, device: str, jobs, srgb: bool | None = None,
                     compression: int | None = None, threads: int = 1, sink=None,
                     on_frame=None, skip_existing: bool = False, before=None,
                     lock=None, host_arrays=None) -> dict[int, dict]:
-    """Render ``jobs`` ((frame, scene time, output path) each), ``render(t, out)`` queuing
-    the frame at time t (a PendingFrame: Renderer.render_async; ``device`` names its
-    device; ``out``: the array to read it into, or None), and write each image to its path
-    (save_atomic: ``srgb``, PNG ``compression``) from ``threads`` threads; or, with
+    """Render ``jobs`` ((frame, scene time, output path) each), ``render(t, out)``
+    queuing the frame at time t (a PendingFrame: Renderer.render_async; ``device`` names
+    its device; ``out``: the array to read it into, or None), and write each image to its
+    path (save_atomic: ``srgb``, PNG ``compression``) from ``threads`` threads; or, with
     ``sink(frame, image)``, give each image to ``sink`` on this thread instead (a video's
-    encoder).  ``on_frame(k, frame, pending)`` after the k-th frame (from 1) is taken;
-    ``before(frame)`` before each is queued; ``skip_existing``: frames whose file exists are left alone; ``lock``: held
-    while frames render (not while the last ones are written); ``host_arrays()``: a new
-    array to read a frame into (Renderer.host_array: page-locked, which a GPU copies into
-    about four times as fast), made once for each frame that can be in flight and reused.
+    encoder).
+
+    on_frame(k, frame, pending)  called after the k-th frame (from 1) is taken
+    before(frame)                called before each frame is queued
+    skip_existing                frames whose file exists are left alone
+    lock                         held while frames render, not while the last are written
+    host_arrays()                a new array to read a frame into (Renderer.host_array:
+                                 page-locked, which a GPU copies into about four times as
+                                 fast), made once for each frame that can be in flight
 
     Returns each frame's times (frame_timing, with encode_ms and write_ms once written).
     A failed write stops the sequence (the frames handed over before it are finished) and
