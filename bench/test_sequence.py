@@ -113,8 +113,11 @@ def test_end_to_end(benchmark, renderer, setup, tmp_path, fmt):
 
     scene, ov, fps = setup["scene"], setup["overrides"], setup["scene"].render.fps
     suffix, level = (".npy", None) if fmt == "npy" else (".png", 1 if fmt == "png1" else None)
+    from clshade.apps.sequence import HostArrays
+
     threads = min(8, os.cpu_count() or 1)
     shape = (setup["size"][1], setup["size"][0], 3)
+    arrays = HostArrays(renderer.host_array) if setup["gpu"] else None  # kept across rounds
     got = {}
 
     def run():
@@ -123,7 +126,7 @@ def test_end_to_end(benchmark, renderer, setup, tmp_path, fmt):
         got["t"] = render_sequence(
             lambda t, out: renderer.render_async(scene, out, time=t, **ov),
             renderer.device_entry.label, jobs, scene.render.srgb, level, threads,
-            host_arrays=(lambda: renderer.host_array(shape)) if setup["gpu"] else None)
+            arrays=arrays, shape=shape)
 
     run()
     benchmark.pedantic(run, rounds=3)

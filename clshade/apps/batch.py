@@ -75,6 +75,7 @@ class FrameWorker:
         self.note: str | None = None  # how the device was found, where not by PCI address
         self.scenes: dict = {}
         self.lock = threading.Lock()  # one chunk renders at a time; another may be writing
+        self.arrays = None  # page-locked arrays frames are read into (a GPU), kept
 
     def _open(self):
         if self.renderer is None:
@@ -106,7 +107,7 @@ class FrameWorker:
         frames whose file exists; returns each frame's timings, in milliseconds: render (the
         device's passes), readback (the image's copy), encode and write."""
         from ..scene.loader import load_scene
-        from .sequence import render_sequence
+        from .sequence import HostArrays, render_sequence
 
         t0 = time.perf_counter()
         with self.lock:
@@ -120,11 +121,12 @@ class FrameWorker:
         # the lock is held while frames render, not while the last ones are written: the
         # worker's other chunk renders meanwhile
         st = r.settings(scene, **overrides)
+        if self.arrays is None and _is_gpu(r):
+            self.arrays = HostArrays(r.host_array)
         timings = render_sequence(
             lambda t, out: r.render_async(scene, out, time=t, **overrides), label, jobs, srgb,
             compression, threads, skip_existing=True, before=_fault, lock=self.lock,
-            host_arrays=(lambda: r.host_array((st.height, st.width, 3))) if _is_gpu(r)
-            else None)
+            arrays=self.arrays, shape=(st.height, st.width, 3))
         return {"timings": [timings[f] for f in sorted(timings)], "skipped": present,
                 "note": self.note, "device": label,
                 "worker": f"{platform.node()}:{os.getpid()}",

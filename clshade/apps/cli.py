@@ -361,7 +361,7 @@ def _sequence(args, renderer, scene, render, frames: range, output: Path, video:
               overrides: dict) -> int:
     """Frames first..last at t = frame / fps, each written as soon as it is done (so an
     interrupted sequence keeps its finished frames), with a progress bar on stderr."""
-    from .sequence import render_sequence
+    from .sequence import HostArrays, render_sequence
 
     fps = args.fps if args.fps is not None else scene.render.fps
     srgb = args.srgb if args.srgb is not None else scene.render.srgb
@@ -407,8 +407,8 @@ def _sequence(args, renderer, scene, render, frames: range, output: Path, video:
             [(f, f / fps, frame_path(output, f)) for f in frames], srgb,
             args.png_compression, args.encode_threads or min(8, os.cpu_count() or 1),
             sink=to_video if video else None, on_frame=on_frame,
-            host_arrays=(lambda: renderer.host_array((size.height, size.width, 3)))
-            if gpu and not video else None)
+            arrays=HostArrays(renderer.host_array) if gpu and not video else None,
+            shape=(size.height, size.width, 3) if size is not None else None)
         bar.close()
         if video:
             try:

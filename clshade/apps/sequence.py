@@ -13,9 +13,31 @@ from __future__ import annotations
 import contextlib
 import os
 import platform
+import threading
 from pathlib import Path
 
 from .output import EncodePool, save_atomic
+
+
+class HostArrays:
+    """Arrays to read frames into, made by ``make(shape)`` (Renderer.host_array: page-locked,
+    which a GPU copies into about four times as fast, and slow to allocate) and kept for
+    the next sequence: ``take`` one, ``give`` them back once their frames are written."""
+
+    def __init__(self, make) -> None:
+        self.make, self.free, self.lock = make, {}, threading.Lock()
+
+    def take(self, shape) -> object:
+        with self.lock:
+            spare = self.free.get(tuple(shape))
+            if spare:
+                return spare.pop()
+        return self.make(tuple(shape))
+
+    def give(self, arrays) -> None:
+        with self.lock:
+            for a in arrays:
+                self.free.setdefault(a.shape, []).append(a)
 
 
 def frame_timing(frame: int, pending, device: str) -> dict:
@@ -31,7 +53,8 @@ def frame_timing(frame: int, pending, device: str) -> dict:
 def render_sequence(render, device: str, jobs, srgb: bool | None = None,
                     compression: int | None = None, threads: int = 1, sink=None,
                     on_frame=None, skip_existing: bool = False, before=None,
-                    lock=None, host_arrays=None) -> dict[int, dict]:
+                    lock=None, arrays: HostArrays | None = None,
+                    shape=None) -> dict[int, dict]:
     """Render ``jobs`` ((frame, scene time, output path) each), ``render(t, out)``
     queuing the frame at time t (a PendingFrame: Renderer.render_async; ``device`` names
     its device; ``out``: the array to read it into, or None), and write each image to its
@@ -43,9 +66,10 @@ def render_sequence(render, device: str, jobs, srgb: bool | None = None,
     before(frame)                called before each frame is queued
     skip_existing                frames whose file exists are left alone
     lock                         held while frames render, not while the last are written
-    host_arrays()                a new array to read a frame into (Renderer.host_array:
-                                 page-locked, which a GPU copies into about four times as
-                                 fast), made once for each frame that can be in flight
+    arrays, shape                where to read the frames into: one array of ``shape``
+                                 for each frame that can be in flight, taken from
+                                 ``arrays`` and given back at the end (None: a new array
+                                 each frame)
 
     Returns each frame's times (frame_timing, with encode_ms and write_ms once written).
     A failed write stops the sequence (the frames handed over before it are finished) and
@@ -59,7 +83,7 @@ def render_sequence(render, device: str, jobs, srgb: bool | None = None,
     pool = None if sink is not None else EncodePool(threads, write)
     # a frame's array is reused once the frame written from it is done: at most
     # pool.limit frames are being written, one is being taken and one is queued
-    ring = [] if host_arrays is None else [None] * ((pool.limit if pool else 0) + 2)
+    ring = [] if arrays is None else [None] * ((pool.limit if pool else 0) + 2)
     taken = 0
     queued_count = 0
 
@@ -70,7 +94,7 @@ def render_sequence(render, device: str, jobs, srgb: bool | None = None,
         k = queued_count % len(ring)
         queued_count += 1
         if ring[k] is None:
-            ring[k] = host_arrays()
+            ring[k] = arrays.take(shape)
         return ring[k]
 
     def finish(frame, path, pending):
@@ -113,4 +137,6 @@ def render_sequence(render, device: str, jobs, srgb: bool | None = None,
                 pool.close()
             except Exception:  # noqa: BLE001  (the first error is the one already raised)
                 pass
+        if arrays is not None:  # every write from them is done
+            arrays.give([a for a in ring if a is not None])
     return timings
