@@ -16,7 +16,8 @@ as a sequence of frames at t = frame / fps:
   unencoded .npy arrays; on a GPU each frame is read into page-locked memory
   (Renderer.host_array);
 - ``ray[N]``: through Ray (clshade.apps.batch): N GPU workers (a GPU each; ``ray[2x0.5]``:
-  two sharing one GPU) or, on a CPU, N CPU workers, over four times as many frames; the
+  two sharing one GPU) or, on a CPU, N CPU workers, writing PNG at level 1 over four
+  times as many frames; the
   workers' start (a renderer each, the scene loaded) is inside the round, as it is for a
   user.
 
@@ -115,7 +116,7 @@ def test_end_to_end(benchmark, renderer, setup, tmp_path, fmt):
     suffix, level = (".npy", None) if fmt == "npy" else (".png", 1 if fmt == "png1" else None)
     from clshade.apps.sequence import HostArrays
 
-    threads = min(8, os.cpu_count() or 1)
+    threads = min(32, os.cpu_count() or 1)
     shape = (setup["size"][1], setup["size"][0], 3)
     arrays = HostArrays(renderer.host_array) if setup["gpu"] else None  # kept across rounds
     got = {}
@@ -135,7 +136,7 @@ def test_end_to_end(benchmark, renderer, setup, tmp_path, fmt):
             encode_threads=threads)
 
 
-RAY = [("1", 1, None)] + [("2x0.5", 2, 0.5)]
+RAY = [("1", 1, None)] + [("2x0.5", 2, 0.5)]  # PNG at level 1, the fast format
 
 
 @pytest.mark.parametrize("name,workers,share", RAY + [("all", None, None)],
@@ -168,7 +169,7 @@ def test_ray(benchmark, renderer, setup, tmp_path, name, workers, share):
             _clear(tmp_path / "o")
             got["s"] = render_on_ray(setup["path"], frames, paths, fps,
                                      setup["overrides"], workers=n, gpus=g, progress=False,
-                                     device=os.environ.get("CLSHADE_DEVICE"))
+                                     device=os.environ.get("CLSHADE_DEVICE"), compression=1)
             assert not got["s"].missing
 
         run()

@@ -43,10 +43,11 @@ def test_a_killed_worker_loses_nothing(tmp_path, renderer):
     p = cli(*args, CLSHADE_FAULT_KILL_FRAME="3", CLSHADE_FAULT_MARKER=str(marker))
     assert p.returncode == 0, (p.stdout + p.stderr)[-3000:]
     assert marker.exists()  # a worker did die, on frame 3
-    # it held two chunks of one frame (one rendering, one queued behind): 1 or 2 retried
+    # it held two chunks (one rendering, one queued behind): their unwritten frames retried
+    chunk = int(re.search(r"chunks of (\d+) frames", p.stdout).group(1))
     m = re.search(r"8 rendered, 0 skipped \(already complete\), (\d) retried, 0 missing",
                   p.stdout)
-    assert m and 1 <= int(m.group(1)) <= 2, p.stdout[-2000:]
+    assert m and 1 <= int(m.group(1)) <= 2 * chunk, p.stdout[-2000:]
     names = sorted(x.name for x in out.iterdir())
     assert names == [f"f_{f:05d}.png" for f in range(8)]  # each once, no temporaries
     scene = clshade.load_scene(SCENE)
@@ -123,8 +124,9 @@ def _renders(renderer, frames, size=(64, 36)):
 @pytest.mark.skipif(not HAVE_RAY, reason="needs ray (pip install 'clshade[ray]')")
 def test_a_worker_dying_mid_chunk_leaves_whole_frames(tmp_path, renderer):
     """Chunks of four frames: the worker given 4..7 dies on frame 5 while frame 4 may be
-    being written; 5..7 (and 4, unless it was finished) go to a new worker, and what the
-    dead one half-wrote is removed."""
+    being written; 5..7 (and 4, unless it was finished) go to a new worker (and 0..3 too,
+    as far as they were unwritten, where one worker held both chunks: one GPU), and what
+    the dead one half-wrote is removed."""
     pattern = tmp_path / "f_####.png"
     p = cli("render", SCENE, "--size", "64x36", "--frames", "0:7", "-o", pattern, "--ray",
             "--ray-workers", "2", "--ray-chunk", "4", CLSHADE_FAULT_KILL_FRAME="5",
@@ -132,7 +134,8 @@ def test_a_worker_dying_mid_chunk_leaves_whole_frames(tmp_path, renderer):
     assert p.returncode == 0, (p.stdout + p.stderr)[-3000:]
     m = re.search(r"8 rendered, 0 skipped \(already complete\), (\d) retried, 0 missing",
                   p.stdout)
-    assert m and 3 <= int(m.group(1)) <= 4, p.stdout[-2000:]
+    workers = int(re.search(r"on Ray: (\d+) workers", p.stdout).group(1))
+    assert m and 3 <= int(m.group(1)) <= (4 if workers > 1 else 8), p.stdout[-2000:]
     assert "chunks of 4 frames" in p.stdout
     assert sorted(x.name for x in tmp_path.iterdir()) == sorted(
         ["killed"] + [f"f_{f:04d}.png" for f in range(8)])  # no temporaries left

@@ -206,7 +206,7 @@ def render_on_ray(scene_path: str | Path, frames, paths: dict[int, Path], fps: f
                  divided by ``gpus``)
     chunk        frames given to a worker at a time (None: about a quarter of each
                  worker's share, at most 16)
-    threads      threads encoding and writing frames in each worker (None: up to 8)
+    threads      threads encoding and writing frames in each worker (None: up to 32)
     profile      DeviceProfile fields every worker's renderer takes (raster_path())
     compression  PNGs' zlib level"""
     ray = ray_module()
@@ -243,7 +243,7 @@ def render_on_ray(scene_path: str | Path, frames, paths: dict[int, Path], fps: f
         n = max(1, min(slots, workers or slots, len(todo) or 1))
         size = chunk or max(1, min(16, math.ceil(len(todo) / (4 * n))))
         summary.workers, summary.gpus_per_worker, summary.chunk = n, g, size
-        nthreads = threads or min(8, os.cpu_count() or 1)
+        nthreads = threads or min(32, os.cpu_count() or 1)
         actor_class = ray.remote(FrameWorker).options(
             num_cpus=1, num_gpus=g, max_concurrency=2, max_restarts=0)
 

@@ -91,7 +91,7 @@ def _parser() -> argparse.ArgumentParser:
                    "(default 6)")
     r.add_argument("--encode-threads", type=int, metavar="N",
                    help="--frames: threads encoding and writing frames beside the renderer "
-                   "(in each Ray worker with --ray; default: the CPU count, at most 8)")
+                   "(in each Ray worker with --ray; default: the CPU count, at most 32)")
     r.add_argument("--frames", metavar="A:B",
                    help="render frames A..B (inclusive) at t = frame / fps to numbered files "
                    "(OUT_0001.png, or OUT with #### in it; .npy: each frame's 8-bit image "
@@ -405,7 +405,7 @@ def _sequence(args, renderer, scene, render, frames: range, output: Path, video:
         timings = render_sequence(
             lambda t, out: render(time=t, wait=False, out=out), renderer.device_entry.label,
             [(f, f / fps, frame_path(output, f)) for f in frames], srgb,
-            args.png_compression, args.encode_threads or min(8, os.cpu_count() or 1),
+            args.png_compression, args.encode_threads or min(32, os.cpu_count() or 1),
             sink=to_video if video else None, on_frame=on_frame,
             arrays=HostArrays(renderer.host_array) if gpu and not video else None,
             shape=(size.height, size.width, 3) if size is not None else None)

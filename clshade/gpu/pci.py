@@ -38,24 +38,28 @@ class PciAddress:
 
 
 def opencl_pci_address(device) -> PciAddress | None:
-    """The PCI address an OpenCL device reports, or None where it reports none."""
+    """The PCI address an OpenCL device reports, or None where it reports none (NVIDIA's
+    driver lists cl_khr_pci_bus_info but, through pyopencl, answers only the NV query)."""
     exts = device.extensions.split()
-    try:
-        if "cl_khr_pci_bus_info" in exts:
+    if "cl_khr_pci_bus_info" in exts:
+        try:
             raw = device.get_info(CL_DEVICE_PCI_BUS_INFO_KHR)
             if isinstance(raw, (bytes, bytearray)) and len(raw) >= 12:
                 dom, bus, dev = (int.from_bytes(raw[i:i + 4], "little") for i in (0, 4, 8))
                 return PciAddress(dom, bus, dev)
-        if "cl_nv_device_attribute_query" in exts:
+        except Exception:  # noqa: BLE001  (listed but not answered: try NVIDIA's own query)
+            pass
+    if "cl_nv_device_attribute_query" in exts:
+        try:
             bus = int(device.get_info(CL_DEVICE_PCI_BUS_ID_NV))
             slot = int(device.get_info(CL_DEVICE_PCI_SLOT_ID_NV))
-            try:
-                dom = int(device.get_info(CL_DEVICE_PCI_DOMAIN_ID_NV))
-            except Exception:  # noqa: BLE001  (older drivers: no domain attribute)
-                dom = 0
-            return PciAddress(dom, bus, slot)
-    except Exception:  # noqa: BLE001  (an ICD that lists the extension but fails the query)
-        return None
+        except Exception:  # noqa: BLE001
+            return None
+        try:
+            dom = int(device.get_info(CL_DEVICE_PCI_DOMAIN_ID_NV))
+        except Exception:  # noqa: BLE001  (older drivers: no domain attribute)
+            dom = 0
+        return PciAddress(dom, bus, slot)
     return None
 
 
