@@ -60,6 +60,7 @@ def pytest_benchmark_update_json(config, benchmarks, output_json):
     import sys
 
     env = [f"{k}={os.environ[k]}" for k in ("CLSHADE_DEVICE", "CLSHADE_PYRENDER_PYTHON",
-                                            "CLSHADE_SWEEP_MAX", "CLSHADE_SWEEP_SIZES")
+                                            "CLSHADE_SWEEP_MAX", "CLSHADE_SWEEP_SIZES",
+                                            "CLSHADE_SEQ_FRAMES")
            if os.environ.get(k)]  # what the run depends on besides its arguments
     output_json["command"] = " ".join([*env, "pytest", *sys.argv[1:]])

@@ -215,14 +215,15 @@ def _save(fig, out: Path, title: str) -> None:
     plt.close(fig)
 
 
-def sweep_rows(data) -> dict:
-    """{(size, shadow): {triangles: {path: median ms}}} of a run's sweep rows."""
+def sweep_rows(data, stages: bool = False) -> dict:
+    """{(size, shadow): {triangles: {path: median ms}}} of a run's sweep rows (``stages``:
+    the rows' stage times, {path: {stage: ms}}, instead)."""
     out: dict = defaultdict(lambda: defaultdict(dict))
     for b in data["benchmarks"]:
         sw = b.get("extra_info", {}).get("sweep")
         if sw:
             out[(sw["size"], sw["shadow"])][sw["triangles"]][sw["path"]] = (
-                b["stats"]["median"] * 1e3)
+                b["extra_info"].get("stages_ms", {}) if stages else b["stats"]["median"] * 1e3)
     return out
 
 
@@ -233,13 +234,14 @@ def _tris(n: int) -> str:
 def sweep_table(data) -> list[str]:
     """Per size and shadow: each triangle count's frame time on each path and pyrender's,
     the triangles a second of the faster clshade path and pyrender's time over it."""
-    rows = sweep_rows(data)
+    rows, stage_rows = sweep_rows(data), sweep_rows(data, stages=True)
     lines = []
     for (size, shadow), by_count in sorted(rows.items()):
         paths = sorted({p for d in by_count.values() for p in d if p != "pyrender"})
         peer = any("pyrender" in d for d in by_count.values())
         head = ["triangles"] + [f"{p} ms" for p in paths] + (["pyrender ms"] if peer else []) \
-            + ["M triangles/s (faster path)"] + (["pyrender / clshade"] if peer else [])
+            + ["M triangles/s (faster path)"] + (["pyrender / clshade"] if peer else []) \
+            + ["slowest stage (faster path)"]
         light = "one shadowed spot" if shadow == "spot" else "no shadows"
         lines += [f"**{size.replace('x', '×')}, {light}**",
                   "", "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -252,6 +254,10 @@ def sweep_table(data) -> list[str]:
             if peer:
                 cells.append(f"**{d['pyrender'] / best:.1f}×**" if best and "pyrender" in d
                              else "")
+            fast = min((p for p in paths if p in d), key=d.get, default=None)
+            st = stage_rows[(size, shadow)][n].get(fast) or {}
+            top = max(st, key=st.get, default=None)
+            cells.append(f"{top} {_ms(st[top])} ms" if top else "")
             lines.append("| " + " | ".join(cells) + " |")
         lines.append("")
     return lines

@@ -158,7 +158,9 @@ def test_gpu_workers_sharing_one_gpu(tmp_path, renderer):
     assert s.line() == "6 rendered, 0 skipped (already complete), 0 retried, 0 missing"
     assert s.workers == 2 and s.gpus_per_worker == 0.5 and s.chunk == 1
     assert len({t["worker"] for t in s.timings}) == 2  # both workers rendered
-    if "NVIDIA" not in {t["device"].split(" | ")[0] for t in s.timings}:
+    if any("NVIDIA" in t["device"] for t in s.timings):
+        assert s.notes == []  # found by its PCI address
+    else:
         assert len(s.notes) == 1 and s.notes[0].startswith("GPU 0: ")
         assert "using" in s.notes[0]
     for f, want in _renders(renderer, range(6)).items():
