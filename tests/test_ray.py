@@ -176,4 +176,7 @@ def test_gpu_workers_need_a_cluster_with_gpus(tmp_path):
         render_on_ray(SCENE, range(1), paths, 30.0, {"width": 32, "height": 18}, workers=1,
                       local_gpus=0, gpus=1, progress=False)
     assert e.value.key == "--ray-gpus"
+    with pytest.raises(clshade.SceneError, match="hold no worker of 2 GPUs"):
+        render_on_ray(SCENE, range(1), paths, 30.0, {"width": 32, "height": 18}, workers=1,
+                      local_gpus=1, gpus=2, progress=False)
     assert not list(tmp_path.iterdir())

@@ -240,6 +240,9 @@ def render_on_ray(scene_path: str | Path, frames, paths: dict[int, Path], fps: f
                              "--ray-gpus")
         slots = (int(cluster.get("GPU", 0) / g + 1e-9) if g > 0
                  else int(cluster.get("CPU", 1)))
+        if slots < 1:
+            raise SceneError(f"the Ray cluster's {cluster.get('GPU', 0):g} GPUs hold no worker "
+                             f"of {g:g} GPUs", "--ray-gpus")
         n = max(1, min(slots, workers or slots, len(todo) or 1))
         size = chunk or max(1, min(16, math.ceil(len(todo) / (4 * n))))
         summary.workers, summary.gpus_per_worker, summary.chunk = n, g, size
