@@ -193,3 +193,43 @@ def test_fast_png_levels_hold_the_pixels(shape):
         assert np.array_equal(np.asarray(im), img)
         assert "srgb" in im.info and abs(im.info["gamma"] - 0.45455) < 1e-6
     assert len(encode(img, ".png", None, 0)) > 3 * img.size // 3  # stored: no smaller
+
+
+def test_frames_read_into_reused_arrays_are_each_their_own(tmp_path, monkeypatch,
+                                                            motion_scene):
+    """render_sequence with a pool of reused arrays (what a GPU reads into, page-locked):
+    each array is given to a new frame only once the frame written from it is done, so
+    with slow writes on three threads every file still holds its own frame (with too few
+    arrays, frame 1's file holds a later frame)."""
+    import time
+
+    from clshade.apps import sequence
+    from clshade.apps.sequence import HostArrays, render_sequence
+
+    r = clshade.Renderer()
+    scene = clshade.load_scene(motion_scene)
+    fps = scene.render.fps
+    real = sequence.save_atomic
+    made = []
+
+    def slow(image, path, *a):
+        time.sleep(0.05 * (int(path.stem[-2:]) % 3))  # writes finish out of order
+        return real(image, path, *a)
+
+    def make(shape):
+        made.append(np.zeros(shape, np.uint8))
+        return made[-1]
+
+    monkeypatch.setattr(sequence, "save_atomic", slow)
+    arrays = HostArrays(make)
+    jobs = [(f, f / fps, tmp_path / f"f_{f:02d}.png") for f in range(14)]
+    ov = dict(width=48, height=27, motion_blur=0)
+    timings = render_sequence(lambda t, out: r.render_async(scene, out, time=t, **ov),
+                              r.device_entry.label, jobs, None, None, 3, arrays=arrays,
+                              shape=(27, 48, 3))
+    assert sorted(timings) == list(range(14))
+    for f, t, path in jobs:
+        want = r.render(scene, time=t, **ov)
+        assert np.array_equal(np.asarray(Image.open(path)), want), f
+    assert len(made) == 2 * 3 + 2  # one array a frame that can be in flight, reused
+    assert sum(len(v) for v in arrays.free.values()) == len(made)  # all given back
