@@ -91,6 +91,8 @@ def raster_path(text: str) -> dict | None:
 
 #: what a pass with small triangles launches beyond the binned path's kernels
 SMALL_ENTRIES = ("clear_keys", "raster_small", "merge_small")
+#: what a depth-only pass (a shadow map) with small triangles launches instead
+SMALL_DEPTH_ENTRIES = ("raster_small_depth",)
 
 
 def room(n: int, extra: int) -> int:
@@ -292,16 +294,21 @@ class Rasterizer:
 
     def _small(self, enc, job: RasterJob, depth, depth_only: bool) -> None:
         """The records the bins left out (raster_small.cl): their keys, then the nearer of
-        each sample's key and the fine raster's."""
+        each sample's key and the fine raster's; in a depth-only pass, their depths straight
+        into the fine raster's."""
         n, records = job.width * job.height, job.sizing.records
-        keys = enc.pool.get(job.buffer("small_keys"), 8 * n)
         sdef = {"SMALL_SIDE": job.small}
+        if depth_only:
+            enc.launch("raster_small.cl", "raster_small_depth", (records,), None, job.setup,
+                       np.uint32(records), np.int32(job.width), depth, defines=sdef)
+            return
+        keys = enc.pool.get(job.buffer("small_keys"), 8 * n)
         enc.launch("raster_small.cl", "clear_keys", (n,), None, keys, np.uint32(n),
                    defines=sdef)
         enc.launch("raster_small.cl", "raster_small", (records,), None, job.setup,
                    np.uint32(records), np.int32(job.width), keys, defines=sdef)
         enc.launch("raster_small.cl", "merge_small", (n,), None, keys, np.uint32(n), depth,
-                   job.vis_id, defines=dict(sdef, DEPTH_ONLY=1) if depth_only else sdef)
+                   job.vis_id, defines=sdef)
 
     def draw(self, enc, job: RasterJob):
         """All three stages, charged to the encoder's current pass."""

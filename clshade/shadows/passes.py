@@ -17,7 +17,14 @@ from ..gpu import structs
 from ..passes.common import shader_inserts
 from ..passes.texture import MASK_READS, has_alpha_masks, mask_buffers, stage_object_maps
 from ..passes.vertex import object_xforms, vertex_defines
-from ..raster.rasterizer import SMALL_ENTRIES, Rasterizer, RasterJob, path_note, small_class
+from ..raster.rasterizer import (
+    SMALL_DEPTH_ENTRIES,
+    SMALL_ENTRIES,
+    Rasterizer,
+    RasterJob,
+    path_note,
+    small_class,
+)
 from ..raster.scan import SCAN_ENTRIES
 from ..scene.lights import active_lights
 from .filters import filter_of
@@ -184,6 +191,7 @@ def shadow_passes(scene, settings, profile=None) -> list[ShadowPass]:
             writes=("shadow_atlas",),
             uploads=("shadow_faces",) + (("object_maps",) if masked else ()),
             variants=SCAN_ENTRIES + Rasterizer.VARIANTS + ("place_map",)
-            + (SMALL_ENTRIES if profile is not None and profile.small_triangles else ()),
+            + (SMALL_ENTRIES + SMALL_DEPTH_ENTRIES
+               if profile is not None and profile.small_triangles else ()),
             light=i))
     return out
