@@ -115,7 +115,8 @@ class DeviceProfile:
             atlas_views=cpu,
             keep_outgrown=oclgrind,
             # bench/results/cpu-pocl-2core-sweep.json: from about 0.2 triangles a sample the
-            # small path was faster on the 2-core CPU; a GPU bins everything until measured
+            # small path was faster on the 2-core CPU; on the H200 (gpu-h200-sweep.json) it
+            # was only a little faster, both paths behind the binning: a GPU bins everything
             small_triangles=16 if cpu and not oclgrind else 0,
             small_min_density=0.2 if cpu else 0.0,
         )
