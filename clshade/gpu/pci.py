@@ -7,9 +7,14 @@ management library) gives it for a CUDA index or UUID, and NVIDIA's OpenCL gives
 device through cl_nv_device_attribute_query (CL_DEVICE_PCI_DOMAIN_ID_NV, _BUS_ID_NV,
 _SLOT_ID_NV) or cl_khr_pci_bus_info.
 
+NVIDIA's OpenCL lists only the GPUs CUDA_VISIBLE_DEVICES names (seen on an H200 machine:
+'0' lists the GPU, '1' none), and Ray sets that variable for each GPU worker, so a worker's
+OpenCL sees its own GPU alone; the PCI match makes sure of it wherever the variable is not
+set or a driver does otherwise.
+
 ``device_for_gpu`` returns the OpenCL device and, where the match cannot be made (no NVML,
 no PCI attributes, no device at that address), a one-line note of what was used instead:
-the GPU at that position among OpenCL's GPU devices, or clshade's usual device.
+NVIDIA's GPU at that place in OpenCL's list, or clshade's usual device.
 """
 
 from __future__ import annotations
@@ -104,8 +109,8 @@ def match_gpu(gpu: str, visible: list[str], address: PciAddress | None,
     """The OpenCL device at ``address`` (GPU ``gpu``'s PCI address; None where unknown, and
     ``reason`` says why) among ``entries`` (at ``addresses``): (entry, None).  Else the GPU
     by list order, with a note saying so: its place among the ``visible`` GPUs where OpenCL
-    lists that many (NVIDIA's honours CUDA_VISIBLE_DEVICES), else its index; else
-    (None, note)."""
+    lists that many (NVIDIA's lists only those CUDA_VISIBLE_DEVICES names), else its
+    index; else (None, note)."""
     import pyopencl as cl
 
     if address is not None:
