@@ -75,7 +75,8 @@ def check_overrides(overrides: dict) -> None:
 
 #: the knobs a renderer exposes as attributes (each a field of its DeviceProfile)
 _KNOBS = ("work_group", "tile_size", "shadow_tile_size", "device_scan", "device_counts",
-          "async_readback", "direct_shading", "small_triangles", "small_min_density")
+          "async_readback", "direct_shading", "small_triangles", "small_min_density",
+          "setup_slots")
 
 
 class Renderer:

@@ -16,6 +16,13 @@
  * Kernels
  *   count_triangles(clip, tris, ntris, width, height, cull, counts)
  *   setup_triangles(clip, tris, ntris, width, height, cull, offsets, out)
+ *   count_slots(clip, tris, ntris, width, height, cull, counts)
+ *   setup_slots(clip, tris, ntris, width, height, cull, offsets, out)
+ *     count_triangles and setup_triangles with a slot reserved for every unclipped triangle,
+ *     whether or not it makes a record (an empty box where it does not): the count is then
+ *     the clip test alone (a quarter of count_triangles' time on a CPU) and the records
+ *     keep their order, with holes the binning and rasterising skip.  One record slot a
+ *     source triangle: for a host whose memory holds that many.
  *   setup_triangles_capped(clip, tris, ntris, width, height, cull, offsets, out, capacity,
  *                          total, stats, slot)
  *     the same after a device-side scan (scan.cl) whose total is total[0], for a host that
@@ -264,6 +271,41 @@ __kernel void setup_triangles(__global const float4 *clip, __global const uint4 
     if (t >= ntris)
         return;
     process_triangle(clip, tris[t], t, width, height, cull, out, offsets[t], 0xFFFFFFFFu);
+}
+
+__kernel void count_slots(__global const float4 *clip, __global const uint4 *tris,
+                          const uint ntris, const int width, const int height, const int cull,
+                          __global uint *counts)
+{
+    const uint t = get_global_id(0);
+    if (t >= ntris)
+        return;
+    const uint4 tri = tris[t];
+    if (unclipped(clip[tri.x]) && unclipped(clip[tri.y]) && unclipped(clip[tri.z]))
+        counts[t] = 1u;  /* reserved: setup_slots writes a record or an empty box */
+    else
+        counts[t] = process_triangle(clip, tri, t, width, height, cull, 0, 0, 0u);
+}
+
+__kernel void setup_slots(__global const float4 *clip, __global const uint4 *tris,
+                          const uint ntris, const int width, const int height, const int cull,
+                          __global const uint *offsets, __global TriSetup *out)
+{
+    const uint t = get_global_id(0);
+    if (t >= ntris)
+        return;
+    const uint4 tri = tris[t];
+    const float4 c0 = clip[tri.x], c1 = clip[tri.y], c2 = clip[tri.z];
+    const uint first = offsets[t];
+    if (unclipped(c0) && unclipped(c1) && unclipped(c2)) {
+        /* as process_triangle: wholly beyond the far plane makes nothing */
+        const bool far = c0.z < 0.0f && c1.z < 0.0f && c2.z < 0.0f;
+        if (far || !process_unclipped(c0, c1, c2, t, width, height, cull, out, first,
+                                      0xFFFFFFFFu))
+            out[first].bbox = (int4)(0, 0, -1, -1);  /* the reserved slot, empty */
+    } else {
+        process_triangle(clip, tri, t, width, height, cull, out, first, 0xFFFFFFFFu);
+    }
 }
 
 __kernel void setup_triangles_capped(__global const float4 *clip, __global const uint4 *tris,

@@ -78,6 +78,10 @@ def main() -> None:
     # emission maps (shade_pixels_mapped), wrap modes, trilinear and anisotropic filtering
     r.render(textured(s), shadow_filter="hard")
     r.render(textured(s), shadow_filter="hard", texture_filter="anisotropic:4")
+    # record slots counted exactly (the profile's setup_slots = 0: a pass too big to reserve
+    # a slot a triangle) rather than one a triangle
+    r.setup_slots = 0
+    r.render(s, shadow_filter="hard")
     # a GPU's paths: prefix sums on the device (blocks of 16, so three levels run), binning
     # and fine raster split over several work-items per triangle and tile
     g = clshade.Renderer()

@@ -31,9 +31,10 @@ def small():
 
 @pytest.fixture(scope="module")
 def tiles():
-    """A renderer that bins every triangle (the reference path)."""
+    """A renderer that bins every triangle and counts its records exactly (the reference
+    path; the others reserve a record slot a triangle, the CPU's default)."""
     r = clshade.Renderer()
-    r.profile = dataclasses.replace(r.profile, small_triangles=0)
+    r.profile = dataclasses.replace(r.profile, small_triangles=0, setup_slots=0)
     return r
 
 
@@ -113,6 +114,33 @@ def test_every_bundled_scene_renders_the_same_bytes_with_small_triangles(small, 
         assert np.array_equal(got.gbuffer.triangle, want.gbuffer.triangle), side
         for a, b in zip(got.shadow_maps, want.shadow_maps, strict=True):
             assert np.array_equal(a.depth, b.depth), side
+
+
+@pytest.mark.parametrize("name", ["demo", "shadows"])
+def test_a_record_slot_a_triangle_renders_the_same_bytes(tiles, name):
+    """setup.cl's count_slots / setup_slots (a slot for every unclipped triangle, empty where
+    it makes no record) against the exact count: the same image, triangles and shadow maps;
+    a pass of more triangles than the profile's setup_slots counts exactly."""
+    s = clshade.load_scene(scene_dir() / f"{name}.toml")
+    kw = dict(width=160, height=96)
+    want = tiles.render_frame(s, want_gbuffer=True, want_shadow_maps=True, **kw)
+    r = clshade.Renderer()
+    r.profile = dataclasses.replace(tiles.profile, setup_slots=10**9)
+    got = r.render_frame(s, want_gbuffer=True, want_shadow_maps=True, **kw)
+    ran = {e for _, _, e, _ in got.launches}
+    assert {"count_slots", "setup_slots"} <= ran and "setup_triangles" not in ran
+    assert "setup_slots" not in {e for _, _, e, _ in want.launches}
+    assert np.array_equal(got.image, want.image)
+    assert np.array_equal(got.gbuffer.triangle, want.gbuffer.triangle)
+    assert np.array_equal(got.gbuffer.depth, want.gbuffer.depth)
+    for a, b in zip(got.shadow_maps, want.shadow_maps, strict=True):
+        assert np.array_equal(a.depth, b.depth)
+    ntris = sum(o.mesh.triangle_count for o in s.objects)
+    r.profile = dataclasses.replace(tiles.profile, setup_slots=ntris - 1)  # one too many
+    assert "setup_triangles" in {e for _, _, e, _ in r.render_frame(s, **kw).launches}
+    assert r.plan(s, **kw)[1].entry == ("count_triangles", "setup_triangles")
+    r.profile = dataclasses.replace(tiles.profile, setup_slots=ntris)
+    assert r.plan(s, **kw)[1].entry == ("count_slots", "setup_slots")
 
 
 def test_the_cpu_takes_the_small_path_where_a_pass_is_dense(tiles):

@@ -58,6 +58,11 @@ class DeviceProfile:
                         this many pixels a side skip binning and are drawn one work-item
                         each with 64-bit atomics (raster_small.cl); 0: every triangle binned
                         (the same bytes either way)
+    setup_slots         rasteriser passes of up to this many triangles sized by counts read
+                        back reserve a record slot for every unclipped triangle (setup.cl's
+                        count_slots: the clip test alone, not a second setup), at
+                        TriSetup's 128 bytes a triangle; larger passes count exactly
+                        (0: always exact)
     small_min_density   a raster pass takes the small-triangle path only where it has at
                         least this many triangles a sample (its keys cost a clear and a
                         merge per sample; measured on a 2-core CPU: 0.2, under which the
@@ -79,6 +84,7 @@ class DeviceProfile:
     keep_outgrown: bool = False
     small_triangles: int = 0
     small_min_density: float = 0.0
+    setup_slots: int = 0
 
     def __post_init__(self) -> None:
         if not 0.0 <= float(self.small_min_density) < float("inf"):
@@ -91,6 +97,9 @@ class DeviceProfile:
         _tile_side("shadow_tile_size", self.shadow_tile_size)
         if self.work_group is not None:
             _positive("work_group", self.work_group)
+        if isinstance(self.setup_slots, bool) or not isinstance(self.setup_slots, int) \
+                or self.setup_slots < 0:
+            raise ValueError(f"setup_slots must be a whole number >= 0, got {self.setup_slots!r}")
         for name in ("bin_split", "raster_split", "scan_group"):
             _positive(name, getattr(self, name))
         if self.scan_group & (self.scan_group - 1):
@@ -119,6 +128,9 @@ class DeviceProfile:
             # was only a little faster, both paths behind the binning: a GPU bins everything
             small_triangles=16 if cpu and not oclgrind else 0,
             small_min_density=0.2 if cpu else 0.0,
+            # a slot a triangle up to 2 M triangles (256 MiB of records a pass) where the
+            # counts are read back (a CPU); a GPU sizes from the frame before
+            setup_slots=2_000_000 if cpu else 0,
         )
 
     def local(self, n: int, max_group: int) -> tuple[int] | None:

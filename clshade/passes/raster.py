@@ -12,6 +12,7 @@ from ..raster.rasterizer import (
     RasterJob,
     path_note,
     raster_defines,
+    setup_entries,
     small_class,
     tile_grid,
 )
@@ -73,7 +74,7 @@ def raster_passes(scene, settings, profile) -> list[Pass]:
     masked += "; " + path_note(profile, tris, w * h, has_alpha_masks(scene))
     rdef = raster_defines(tile, small) or {}
     return [
-        SetupPass("setup", "setup.cl", ("count_triangles", "setup_triangles"),
+        SetupPass("setup", "setup.cl", setup_entries(profile, tris),
                   f"{tris} triangles, cull {settings.cull}", reads=("clip", "tris"),
                   writes=("setup",), variants=SCAN_ENTRIES + capped),
         BinPass("bin", "raster.cl", ("clear_counts", "bin_count", "bin_write"),

@@ -70,6 +70,15 @@ def path_note(profile, ntris: int, samples: int, masked: bool = False) -> str:
             f"{profile.small_min_density:g} this device's small path needs")
 
 
+def setup_entries(profile, ntris: int) -> tuple[str, str]:
+    """The setup pass's two kernels for ``ntris`` triangles: a record slot a triangle
+    (count_slots, setup_slots) where the counts are read back and the profile's setup_slots
+    allows that many, else the exact count (count_triangles, setup_triangles)."""
+    if not profile.device_counts and ntris <= profile.setup_slots:
+        return "count_slots", "setup_slots"
+    return "count_triangles", "setup_triangles"
+
+
 def raster_path(text: str) -> dict | None:
     """The DeviceProfile fields a raster path names: 'auto' (None: the device's own
     choice), 'binned' (every triangle through the tiles) or 'small[:N]' (boxes under N
@@ -141,7 +150,8 @@ class RasterJob:
 
 
 class ReadBack:
-    """Sizing by counts read back: the records and bin lists sized exactly."""
+    """Sizing by counts read back: the records and bin lists sized exactly (or, where
+    DeviceProfile.setup_slots allows, a record slot for every unclipped triangle)."""
 
     def __init__(self, remember=None) -> None:
         self.nsetup = self.pairs = 0
@@ -149,14 +159,15 @@ class ReadBack:
 
     def setup(self, enc, job, cull) -> None:
         pool, nt = enc.pool, job.ntris
+        count, setup = setup_entries(enc.profile, nt)
         if nt:
             counts = pool.get("tri_counts", 4 * nt)
-            enc.launch("setup.cl", "count_triangles", (nt,), None, job.clip, job.tris,
+            enc.launch("setup.cl", count, (nt,), None, job.clip, job.tris,
                        np.uint32(nt), np.int32(job.width), np.int32(job.height), cull, counts)
             _, self.nsetup = exclusive_scan(enc, counts, nt, "tri_offsets")
         job.setup = pool.get(job.buffer("setup"), structs.TRI_SETUP.itemsize * self.nsetup)
         if self.nsetup:
-            enc.launch("setup.cl", "setup_triangles", (nt,), None, job.clip, job.tris,
+            enc.launch("setup.cl", setup, (nt,), None, job.clip, job.tris,
                        np.uint32(nt), np.int32(job.width), np.int32(job.height), cull,
                        pool["tri_offsets"], job.setup)
 
@@ -219,7 +230,8 @@ class Rasterizer:
     frames) and the page-locked arrays their totals are read into."""
 
     #: the entry points a pass of the rasteriser may launch beyond its stages' own
-    VARIANTS = ("setup_triangles_capped", "check_bins", "bin_write_capped")
+    VARIANTS = ("setup_triangles_capped", "check_bins", "bin_write_capped", "count_slots",
+                "setup_slots")
 
     def __init__(self) -> None:
         self._capacity: dict = {}

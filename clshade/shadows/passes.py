@@ -23,6 +23,7 @@ from ..raster.rasterizer import (
     Rasterizer,
     RasterJob,
     path_note,
+    setup_entries,
     small_class,
 )
 from ..raster.scan import SCAN_ENTRIES
@@ -179,7 +180,9 @@ def shadow_passes(scene, settings, profile=None) -> list[ShadowPass]:
             shape = "cube of 6 faces (cone wider than 60 degrees)"
         out.append(ShadowPass(
             f"shadow[{i}]", "vertex.cl+setup.cl+raster.cl",
-            ("transform_vertices", "count_triangles", "setup_triangles", "clear_counts",
+            ("transform_vertices",
+             *(setup_entries(profile, casters) if profile is not None
+               else ("count_triangles", "setup_triangles")), "clear_counts",
              "bin_count", "bin_write", "fine_raster_masked" if masked else "fine_raster"),
             f"{lt.type} light {i}, {size[0]}x{size[1]}, {shape}"
             + (", alpha masks" if masked else "")
