@@ -265,9 +265,14 @@ def render_on_ray(scene_path: str | Path, frames, paths: dict[int, Path], fps: f
                                               nthreads)
                 running[ref] = (k, actors[k], part, attempt)
 
-        for _ in range(2):  # two chunks a worker: one renders while the other is written
-            for k in range(n):
+        def top_up(k: int) -> None:  # two chunks a worker: one renders, one is written
+            while queue and sum(v[1] is actors[k] for v in running.values()) < 2:
                 feed(k)
+
+        for k in range(n):  # (one each first, so every worker starts at once)
+            feed(k)
+        for k in range(n):
+            top_up(k)
         done = 0
         bar = Progress(len(todo), enabled=progress)
         died = (ray.exceptions.RayActorError, ray.exceptions.WorkerCrashedError,
@@ -293,7 +298,7 @@ def render_on_ray(scene_path: str | Path, frames, paths: dict[int, Path], fps: f
                 done += len(part)
                 if res["note"] and res["note"] not in summary.notes:
                     summary.notes.append(res["note"])
-                feed(k)
+                top_up(k)
             else:  # the worker died: what it wrote stays, the rest goes to a new worker
                 rest = [f for f in part if not paths[f].exists()]
                 summary.rendered += len(part) - len(rest)
@@ -306,7 +311,7 @@ def render_on_ray(scene_path: str | Path, frames, paths: dict[int, Path], fps: f
                     queue.appendleft((rest, attempt + 1))
                 else:
                     done += len(rest)
-                feed(k)
+                top_up(k)
             bar.update(done, "frames on Ray")
         if todo:
             bar.close()
