@@ -35,19 +35,14 @@ import pytest
 
 import clshade
 from clshade.apps.output import frame_path
+from clshade.gpu.device import is_gpu
 
 MOTION = Path(__file__).resolve().parent.parent / "scenes" / "motion.toml"
 
 
-def _is_gpu(renderer) -> bool:
-    import pyopencl as cl
-
-    return bool(renderer.device.type & cl.device_type.GPU)
-
-
 @pytest.fixture(scope="module")
 def setup(renderer, tmp_path_factory):
-    gpu = _is_gpu(renderer)
+    gpu = is_gpu(renderer.device)
     size = (3840, 2160) if gpu and not acc.QUICK else (640, 360)
     frames = range(int(os.environ.get("CLSHADE_SEQ_FRAMES", "60" if gpu else "8")))
     if acc.QUICK:

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from ..errors import ClshadeError, ClusterError, SceneError
+from ..gpu.device import is_gpu, pick_device
 from .output import Progress, write_atomic
 
 
@@ -115,28 +116,21 @@ class FrameWorker:
             if scene_path not in self.scenes:
                 self.scenes[scene_path] = load_scene(scene_path)
         scene = self.scenes[scene_path]
-        srgb = r.settings(scene, **overrides).srgb
+        st = r.settings(scene, **overrides)
         label = r.device_entry.label
         present = sum(Path(out).exists() for _, _, out in jobs)
         # the lock is held while frames render, not while the last ones are written: the
         # worker's other chunk renders meanwhile
-        st = r.settings(scene, **overrides)
-        if self.arrays is None and _is_gpu(r):
+        if self.arrays is None and is_gpu(r.device):
             self.arrays = HostArrays(r.host_array)
         timings = render_sequence(
-            lambda t, out: r.render_async(scene, out, time=t, **overrides), label, jobs, srgb,
+            lambda t, out: r.render_async(scene, out, time=t, **overrides), label, jobs, st.srgb,
             compression, threads, skip_existing=True, before=_fault, lock=self.lock,
             arrays=self.arrays, shape=(st.height, st.width, 3))
         return {"timings": [timings[f] for f in sorted(timings)], "skipped": present,
                 "note": self.note, "device": label,
                 "worker": f"{platform.node()}:{os.getpid()}",
                 "wall_s": time.perf_counter() - t0}
-
-
-def _is_gpu(renderer) -> bool:
-    import pyopencl as cl
-
-    return bool(renderer.device.type & cl.device_type.GPU)
 
 
 def _fault(frame: int) -> None:
@@ -171,11 +165,7 @@ def _wants_gpus(device: str | None, cluster: dict) -> float:
     if not cluster.get("GPU"):
         return 0.0
     try:
-        import pyopencl as cl
-
-        from ..gpu.device import pick_device
-
-        return 1.0 if pick_device(device).device.type & cl.device_type.GPU else 0.0
+        return 1.0 if is_gpu(pick_device(device).device) else 0.0
     except ClshadeError:  # no OpenCL here (a head node without drivers): the cluster's GPUs
         return 1.0
 

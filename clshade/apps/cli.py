@@ -394,14 +394,14 @@ def _sequence(args, renderer, scene, render, frames: range, output: Path, video:
 
     t_start = time.perf_counter()
     try:
-        import pyopencl as cl
+        from ..gpu.device import is_gpu
 
         try:
             size = renderer.settings(scene, **{k: v for k, v in overrides.items()
                                                if v is not None})
         except SceneError:  # (the first frame's render says which option, and stops)
             size = None
-        gpu = bool(renderer.device.type & cl.device_type.GPU) and size is not None
+        gpu = is_gpu(renderer.device) and size is not None
         timings = render_sequence(
             lambda t, out: render(time=t, wait=False, out=out), renderer.device_entry.label,
             [(f, f / fps, frame_path(output, f)) for f in frames], srgb,

@@ -180,15 +180,13 @@ def encode(image, suffix: str, srgb: bool | None = None,
     return buf.getvalue()
 
 
-def write_atomic(data: bytes, output: Path) -> None:
-    """``data`` written to ``output`` through a temporary file beside it, renamed into place:
-    a failed write leaves no partial file and never touches an existing one."""
-    output = Path(output)
+def _through_temporary(output: Path, write) -> None:
+    """``write(tmp)`` into a temporary file beside ``output``, then renamed into place: a
+    failed write leaves no partial file and never touches an existing one."""
     tmp = temporary_beside(output)
     try:
         public(tmp)
-        with open(tmp, "wb") as f:
-            f.write(data)
+        write(tmp)
         os.replace(tmp, output)
     except OSError as exc:
         Path(tmp).unlink(missing_ok=True)
@@ -196,6 +194,12 @@ def write_atomic(data: bytes, output: Path) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def write_atomic(data: bytes, output: Path) -> None:
+    """``data`` written to ``output`` through a temporary file beside it, renamed into place:
+    a failed write leaves no partial file and never touches an existing one."""
+    _through_temporary(Path(output), lambda tmp: Path(tmp).write_bytes(data))
 
 
 def save_atomic(image, output: Path, srgb: bool | None = None,
@@ -206,17 +210,7 @@ def save_atomic(image, output: Path, srgb: bool | None = None,
     output = Path(output)
     if output.suffix.lower() == ".exr":
         t0 = time.perf_counter()
-        tmp = temporary_beside(output)
-        try:
-            public(tmp)
-            write_exr(tmp, image)
-            os.replace(tmp, output)
-        except OSError as exc:
-            Path(tmp).unlink(missing_ok=True)
-            raise OutputError(f"cannot write {output}: {_reason(exc)}") from None
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        _through_temporary(output, lambda tmp: write_exr(tmp, image))
         return 0.0, (time.perf_counter() - t0) * 1e3
     t0 = time.perf_counter()
     try:

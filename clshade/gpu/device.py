@@ -52,6 +52,13 @@ def enumerate_devices() -> list[DeviceEntry]:
     return out
 
 
+def is_gpu(device) -> bool:
+    """Whether a pyopencl Device is a GPU."""
+    import pyopencl as cl
+
+    return bool(device.type & cl.device_type.GPU)
+
+
 def _default(entries: list[DeviceEntry]) -> DeviceEntry:
     import pyopencl as cl
 

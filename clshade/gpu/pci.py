@@ -23,7 +23,7 @@ import ctypes
 import os
 from dataclasses import dataclass
 
-from .device import DeviceEntry, enumerate_devices, pick_device
+from .device import DeviceEntry, enumerate_devices, is_gpu, pick_device
 
 #: cl_nv_device_attribute_query's PCI attributes and cl_khr_pci_bus_info's
 CL_DEVICE_PCI_BUS_ID_NV = 0x4008
@@ -111,14 +111,12 @@ def match_gpu(gpu: str, visible: list[str], address: PciAddress | None,
     by list order, with a note saying so: its place among the ``visible`` GPUs where OpenCL
     lists that many (NVIDIA's lists only those CUDA_VISIBLE_DEVICES names), else its
     index; else (None, note)."""
-    import pyopencl as cl
-
     if address is not None:
         for e, a in zip(entries, addresses, strict=True):
             if a == address:
                 return e, None
         reason = f"no OpenCL device is at PCI {address}"
-    gpus = [e for e in entries if e.device.type & cl.device_type.GPU
+    gpus = [e for e in entries if is_gpu(e.device)
             and "nvidia" in e.platform.name.lower()]  # (a CUDA id names an NVIDIA GPU)
     if gpu in visible and len(gpus) == len(visible):
         position = visible.index(gpu)
