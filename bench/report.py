@@ -231,9 +231,15 @@ def _tris(n: int) -> str:
     return f"{n / 1e6:.2f} M" if n >= 10**6 else f"{n / 1e3:.0f} k"
 
 
+#: the stages of the view's raster pass (its device time: the triangles a second it keeps up)
+VIEW_STAGES = ("setup", "bin", "raster")
+
+
 def sweep_table(data) -> list[str]:
     """Per size and shadow: each triangle count's frame time on each path and pyrender's,
-    the triangles a second of the faster clshade path and pyrender's time over it."""
+    the triangles a second of the faster clshade path and pyrender's time over it, and of
+    that path the view's raster pass alone (setup, bin and raster: device time) and the
+    shadow pass."""
     rows, stage_rows = sweep_rows(data), sweep_rows(data, stages=True)
     lines = []
     for (size, shadow), by_count in sorted(rows.items()):
@@ -241,6 +247,7 @@ def sweep_table(data) -> list[str]:
         peer = any("pyrender" in d for d in by_count.values())
         head = ["triangles"] + [f"{p} ms" for p in paths] + (["pyrender ms"] if peer else []) \
             + ["M triangles/s (faster path)"] + (["pyrender / clshade"] if peer else []) \
+            + ["view pass M triangles/s"] + (["shadow pass ms"] if shadow == "spot" else []) \
             + ["slowest stage (faster path)"]
         light = "one shadowed spot" if shadow == "spot" else "no shadows"
         lines += [f"**{size.replace('x', '×')}, {light}**",
@@ -256,6 +263,10 @@ def sweep_table(data) -> list[str]:
                              else "")
             fast = min((p for p in paths if p in d), key=d.get, default=None)
             st = stage_rows[(size, shadow)][n].get(fast) or {}
+            view = sum(st.get(k, 0.0) for k in VIEW_STAGES)
+            cells.append(f"{n / view / 1e3:.0f}" if view else "")
+            if shadow == "spot":
+                cells.append(_ms(st["shadow[0]"]) if "shadow[0]" in st else "")
             top = max(st, key=st.get, default=None)
             cells.append(f"{top} {_ms(st[top])} ms" if top else "")
             lines.append("| " + " | ".join(cells) + " |")

@@ -2,7 +2,7 @@
 and pyrender in the same run.
 
     pytest bench/test_raster_sweep.py --benchmark-json=bench/results/NAME.json
-    CLSHADE_SWEEP_MAX=10000000 ...      # up to 10 M triangles (default: 1 M)
+    CLSHADE_SWEEP_MAX=10000000 ...      # up to 10 M triangles (default: 1 M; 2 M from 2e6)
     CLSHADE_SWEEP_SIZES=1920x1080,3840x2160 ...   # image sizes (default: 1920x1080)
 
 The scene (written as a TOML file, so pyrender loads the very same one): 64 spheres on an
@@ -28,8 +28,8 @@ from test_peers import Peer, _peer_python
 import clshade
 
 MAX = int(float(os.environ.get("CLSHADE_SWEEP_MAX", "1e6")))
-COUNTS = [10_000] if acc.QUICK else [c for c in (10_000, 100_000, 1_000_000, 10_000_000)
-                                      if c <= MAX]
+COUNTS = [10_000] if acc.QUICK else [c for c in (10_000, 100_000, 1_000_000, 2_000_000,
+                                                 10_000_000) if c <= MAX]
 SIZES = [(640, 360)] if acc.QUICK else [
     tuple(int(v) for v in s.split("x"))
     for s in os.environ.get("CLSHADE_SWEEP_SIZES", "1920x1080").split(",")]

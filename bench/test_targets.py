@@ -2,7 +2,9 @@
 shadows with 8x8 PCF, 16-sample motion blur) from scenes/motion.toml with six more point
 lights, at 640x360 and 3840x2160 (the GPU target: under 5 ms), 8-bit image read back: into a
 new numpy array each frame ("new"), or into one page-locked array from Renderer.host_array()
-reused frame after frame ("host_array", what a program rendering a sequence would do)."""
+reused frame after frame ("host_array", what a program rendering a sequence would do).
+test_full_frame_1m is the same frame with the ball tessellated into 1.05 M triangles (the
+GPU target: a 3840x2160 frame alone, read back, under 5 ms)."""
 
 import dataclasses
 from pathlib import Path
@@ -25,6 +27,16 @@ def full_scene():
     lights = [dataclasses.replace(lt, shadows=True) for lt in s.lights] + extra
     assert len(lights) == 8 and sum(lt.shadows for lt in lights) == 2
     return dataclasses.replace(s, lights=lights)
+
+
+@pytest.fixture(scope="module")
+def full_scene_1m(full_scene):
+    """The full frame's scene with its ball of 1024 x 512 segments: 1.05 M triangles, most
+    of them under a pixel at 3840x2160 (small triangles), beside the ground's large ones."""
+    seg = 128 if acc.QUICK else 1024  # (the quick run: 33 k triangles, the code path alone)
+    objs = [dataclasses.replace(o, mesh=clshade.sphere(0.5, seg, seg // 2)) if o.name == "ball"
+            else o for o in full_scene.objects]
+    return dataclasses.replace(full_scene, objects=objs)
 
 
 @pytest.mark.parametrize("into", ["new", "host_array"])
@@ -66,4 +78,20 @@ def test_full_frame_pipelined(benchmark, renderer, full_scene, size):
         pending.popleft().result()
     benchmark.extra_info.update(target="full frame, pipelined (throughput)",
                                 read_into="host_array x2", stages_ms={
+                                    s.name: round(s.ms, 3) for s in renderer.stages})
+
+
+@pytest.mark.parametrize("into", ["new", "host_array"])
+@pytest.mark.parametrize("size", [(640, 360)] if acc.QUICK else [(640, 360), (3840, 2160)],
+                         ids=lambda s: f"{s[0]}x{s[1]}")
+def test_full_frame_1m(benchmark, renderer, full_scene_1m, size, into):
+    kw = dict(width=size[0], height=size[1], supersample=1, shadow_filter="pcf:8",
+              motion_blur=16)
+    if into == "host_array":
+        kw["out"] = renderer.host_array((size[1], size[0], 3))
+    renderer.render(full_scene_1m, **kw)
+    benchmark(renderer.render, full_scene_1m, **kw)
+    tris = sum(o.mesh.triangle_count for o in full_scene_1m.objects)
+    benchmark.extra_info.update(target="full frame, 1 M triangles", read_into=into,
+                                triangles=tris, stages_ms={
                                     s.name: round(s.ms, 3) for s in renderer.stages})

@@ -14,13 +14,21 @@
  * index.  The result is the same bytes whatever order the list is in.
  *
  * Kernels
- *   bin_count(tris, ntris, tiles_x, tile_counts)        atomic count per tile
- *   bin_write(tris, ntris, tiles_x, tile_cursor, tile_tris)
- *     both 2-D: (ntris, split).  Work-item (i, k) visits the tiles k, k + split, k + 2 split,
- *     ... of triangle i's bounding box (row-major), so one big triangle's thousands of tiles
- *     spread over `split` work-items (1 on a CPU, where each work-item is a loop anyway;
- *     256 on a GPU, where a lone work-item walking 10^5 tiles takes 100 ms).
- *   bin_write_capped(tris, ntris, tiles_x, tile_cursor, tile_tris, capacity)
+ *   bin_count(tris, ntris, tiles_x, tile_counts, wide_tiles, wide)   atomic count per tile
+ *   bin_write(tris, ntris, tiles_x, tile_cursor, tile_tris, wide_tiles)
+ *     one work-item per record, walking the tiles of its box.  A record whose box spans more
+ *     than wide_tiles tiles is not walked there: bin_count lists it in wide (wide[0] the
+ *     count, wide[1 ..] the records; wide[0] cleared beforehand) and bin_write skips it.
+ *     wide_tiles 0xFFFFFFFF (a CPU, where each work-item is a loop anyway): none is wide.
+ *   bin_count_wide(tris, wide, tiles_x, tile_counts)
+ *   bin_write_wide(tris, wide, tiles_x, tile_cursor, tile_tris, capacity)
+ *     the wide list's records, 2-D (rows, split): work-item (r, k) takes records r,
+ *     r + rows, ... of the list (its length read on the device: no count goes to the host)
+ *     and of each the tiles k, k + split, k + 2 split, ... of its box (row-major), so a big
+ *     triangle's thousands of tiles spread over `split` work-items (a lone work-item walking
+ *     10^5 tiles takes 100 ms on a GPU) while a small one takes one work-item, not `split`.
+ *     bin_write_wide writes only the entries that fit tile_tris[0..capacity).
+ *   bin_write_capped(tris, ntris, tiles_x, tile_cursor, tile_tris, wide_tiles, capacity)
  *     bin_write writing only the entries that fit tile_tris[0..capacity): for a host that
  *     sizes the lists from an earlier frame instead of reading the total back
  *   check_bins(tile_counts, ntiles, capacity, total, stats, slot)
@@ -51,6 +59,7 @@
  *   tile_cursor   uint[tiles]        starts as the exclusive scan of tile_counts
  *   tile_offsets  uint[tiles]        exclusive scan of tile_counts
  *   tile_tris     uint[sum]          TriSetup indices, grouped by tile
+ *   wide          uint[1 + ntris]    the wide records: their count, then their indices
  *   vis_depth     float[height*width]  out: z_ndc of the visible surface, -1 where none
  *   vis_id        uint[height*width]   out: TriSetup index, NO_TRIANGLE where none
  * Tiles are numbered row-major, tiles_x = ceil(width / TILE_SIZE).
@@ -156,35 +165,49 @@ __kernel void place_map(__global const float *vis_depth, __global float *atlas,
         atlas[offset + i] = vis_depth[i];
 }
 
+/* Is record bb one for the wide list (its box over wide_tiles tiles)?  The rest are binned
+ * by one work-item each. */
+#define IS_WIDE(bb, wide_tiles) ((uint)tiles_in(bb) > (wide_tiles))
+
+/* a wide record for the wide kernels: wide[0] counts them, wide[1 ..] lists them */
+inline void list_wide(volatile __global uint *wide, const uint i)
+{
+    wide[1u + atomic_inc(&wide[0])] = i;
+}
+
 __kernel void bin_count(__global const TriSetup *tris, const uint ntris, const int tiles_x,
-                        volatile __global uint *tile_counts)
+                        volatile __global uint *tile_counts, const uint wide_tiles,
+                        volatile __global uint *wide)
 {
     const uint i = get_global_id(0);
-    const int k = get_global_id(1), split = get_global_size(1);
     if (i >= ntris)
         return;
-    const int4 bb = tris[i].bbox;  /* the range alone says whether this item has tiles */
-    if (k >= tiles_in(bb) || IS_SMALL(bb))
+    const int4 bb = tris[i].bbox;  /* the range alone says whether the record has tiles */
+    if (bb.z < bb.x || bb.w < bb.y || IS_SMALL(bb))
         return;
+    if (IS_WIDE(bb, wide_tiles)) {
+        list_wide(wide, i);
+        return;
+    }
     const TriSetup t = tris[i];
-    FOR_TILES(bb, k, split, {
+    FOR_TILES(bb, 0, 1, {
         if (touches_tile(t, tx, ty))
             atomic_inc(&tile_counts[ty * tiles_x + tx]);
     });
 }
 
 __kernel void bin_write(__global const TriSetup *tris, const uint ntris, const int tiles_x,
-                        volatile __global uint *tile_cursor, __global uint *tile_tris)
+                        volatile __global uint *tile_cursor, __global uint *tile_tris,
+                        const uint wide_tiles)
 {
     const uint i = get_global_id(0);
-    const int k = get_global_id(1), split = get_global_size(1);
     if (i >= ntris)
         return;
-    const int4 bb = tris[i].bbox;  /* the range alone says whether this item has tiles */
-    if (k >= tiles_in(bb) || IS_SMALL(bb))
+    const int4 bb = tris[i].bbox;
+    if (bb.z < bb.x || bb.w < bb.y || IS_SMALL(bb) || IS_WIDE(bb, wide_tiles))
         return;
     const TriSetup t = tris[i];
-    FOR_TILES(bb, k, split, {
+    FOR_TILES(bb, 0, 1, {
         if (touches_tile(t, tx, ty))
             tile_tris[atomic_inc(&tile_cursor[ty * tiles_x + tx])] = i;
     });
@@ -192,17 +215,55 @@ __kernel void bin_write(__global const TriSetup *tris, const uint ntris, const i
 
 __kernel void bin_write_capped(__global const TriSetup *tris, const uint ntris,
                                const int tiles_x, volatile __global uint *tile_cursor,
-                               __global uint *tile_tris, const uint capacity)
+                               __global uint *tile_tris, const uint wide_tiles,
+                               const uint capacity)
 {
     const uint i = get_global_id(0);
-    const int k = get_global_id(1), split = get_global_size(1);
     if (i >= ntris)
         return;
     const int4 bb = tris[i].bbox;
-    if (k >= tiles_in(bb) || IS_SMALL(bb))
+    if (bb.z < bb.x || bb.w < bb.y || IS_SMALL(bb) || IS_WIDE(bb, wide_tiles))
         return;
     const TriSetup t = tris[i];
-    FOR_TILES(bb, k, split, {
+    FOR_TILES(bb, 0, 1, {
+        if (touches_tile(t, tx, ty)) {
+            const uint at = atomic_inc(&tile_cursor[ty * tiles_x + tx]);
+            if (at < capacity)
+                tile_tris[at] = i;
+        }
+    });
+}
+
+/* The wide list's records, work-item (r, k) of a (rows, split) launch taking records
+ * r, r + rows, ... and of each the tiles k, k + split, ... */
+#define FOR_WIDE(wide, BODY)                                                               \
+    do {                                                                                   \
+        const uint rows_ = get_global_size(0), n_wide_ = (wide)[0];                         \
+        const int k_ = get_global_id(1), split_ = get_global_size(1);                       \
+        for (uint w_ = get_global_id(0); w_ < n_wide_; w_ += rows_) {                       \
+            const uint i = (wide)[1u + w_];                                                 \
+            const int4 bb = tris[i].bbox;                                                   \
+            if (k_ >= tiles_in(bb))                                                         \
+                continue;                                                                  \
+            const TriSetup t = tris[i];                                                    \
+            FOR_TILES(bb, k_, split_, BODY);                                               \
+        }                                                                                  \
+    } while (0)
+
+__kernel void bin_count_wide(__global const TriSetup *tris, __global const uint *wide,
+                             const int tiles_x, volatile __global uint *tile_counts)
+{
+    FOR_WIDE(wide, {
+        if (touches_tile(t, tx, ty))
+            atomic_inc(&tile_counts[ty * tiles_x + tx]);
+    });
+}
+
+__kernel void bin_write_wide(__global const TriSetup *tris, __global const uint *wide,
+                             const int tiles_x, volatile __global uint *tile_cursor,
+                             __global uint *tile_tris, const uint capacity)
+{
+    FOR_WIDE(wide, {
         if (touches_tile(t, tx, ty)) {
             const uint at = atomic_inc(&tile_cursor[ty * tiles_x + tx]);
             if (at < capacity)

@@ -45,6 +45,18 @@ class Encoder:
         self.log.append((self.current, file, entry, defines))
         return ev
 
+    def launch_items(self, file: str, entry: str, n: int, *args, defines: dict | None = None,
+                     inserts: dict | None = None):
+        """Queue a 1-D kernel over ``n`` items that returns for ids at or past its count:
+        in work-groups of DeviceProfile.item_group, the global size rounded up to one, where
+        the profile has one (a GPU driver left to choose must take a divisor of ``n``, one
+        work-item for a prime), else over exactly ``n`` with the driver's local size."""
+        g = self.profile.item_group
+        if g and g <= self.gpu.max_work_group_size:
+            return self.launch(file, entry, (-(-n // g) * g,), (g,), *args, defines=defines,
+                               inserts=inserts)
+        return self.launch(file, entry, (n,), None, *args, defines=defines, inserts=inserts)
+
     def copy(self, dst, src, byte_count: int):
         """A device-side copy, charged to the current pass."""
         ev = self.gpu.cl.enqueue_copy(self.gpu.queue, dst, src, byte_count=byte_count)

@@ -35,7 +35,14 @@ class DeviceProfile:
     tile_size           the view rasteriser's screen tiles, pixels a side (4, 8 or 16)
     shadow_tile_size    the shadow passes' tiles (16 on a CPU, where 16-wide rows fill an
                         AVX-512 register and binning visits a quarter of the tiles; else 8)
-    bin_split           binning work-items per triangle (1 on a CPU, 256 on a GPU)
+    bin_split           binning work-items a wide triangle's tiles are spread over (1 on a
+                        CPU, where one work-item walks every triangle's tiles; 256 on a GPU)
+    bin_direct_tiles    with bin_split over 1: triangles whose box spans at most this many
+                        tiles are binned by one work-item each, the rest (the wide list)
+                        split bin_split ways (0: every triangle split)
+    item_group          work-group size of the launches over triangles and vertices, their
+                        global size rounded up to it (0: exactly n items, the driver's
+                        local size: a GPU driver must then take a divisor of n)
     raster_split        fine-raster work-items per tile (1 on a CPU, one a row on a GPU)
     scan_group          work-group size of the device prefix sums (scan.cl's SCAN_GROUP)
     device_scan         prefix sums of the rasteriser's counts on the device (a GPU) rather
@@ -73,6 +80,8 @@ class DeviceProfile:
     tile_size: int = 8
     shadow_tile_size: int = 8
     bin_split: int = 1
+    bin_direct_tiles: int = 16
+    item_group: int = 0
     raster_split: int = 1
     scan_group: int = 256
     device_scan: bool = False
@@ -100,6 +109,10 @@ class DeviceProfile:
         if isinstance(self.setup_slots, bool) or not isinstance(self.setup_slots, int) \
                 or self.setup_slots < 0:
             raise ValueError(f"setup_slots must be a whole number >= 0, got {self.setup_slots!r}")
+        for name in ("bin_direct_tiles", "item_group"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+                raise ValueError(f"{name} must be a whole number >= 0, got {v!r}")
         for name in ("bin_split", "raster_split", "scan_group"):
             _positive(name, getattr(self, name))
         if self.scan_group & (self.scan_group - 1):
@@ -117,6 +130,7 @@ class DeviceProfile:
             # 8 under Oclgrind, whose uninitialised-value check misreads 16-lane vectors
             shadow_tile_size=16 if cpu and not oclgrind else 8,
             bin_split=1 if cpu else 256,
+            item_group=0 if cpu else 256,
             raster_split=1 if cpu else 16,
             device_scan=not cpu,
             device_counts=not cpu,
@@ -124,10 +138,10 @@ class DeviceProfile:
             atlas_views=cpu,
             keep_outgrown=oclgrind,
             # bench/results/cpu-pocl-2core-sweep.json: from about 0.2 triangles a sample the
-            # small path was faster on the 2-core CPU; on the H200 (gpu-h200-sweep.json) it
-            # was only a little faster, both paths behind the binning: a GPU bins everything
-            small_triangles=16 if cpu and not oclgrind else 0,
-            small_min_density=0.2 if cpu else 0.0,
+            # small path was faster on the 2-core CPU; on the H200 from about 0.02 (at
+            # 0.005 the keys' clear and merge cost more than the bins they save)
+            small_triangles=0 if oclgrind else 16,
+            small_min_density=0.2 if cpu else 0.02,
             # a slot a triangle up to 2 M triangles (256 MiB of records a pass) where the
             # counts are read back (a CPU); a GPU sizes from the frame before
             setup_slots=2_000_000 if cpu else 0,

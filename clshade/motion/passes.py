@@ -54,8 +54,8 @@ class VelocityPass(Pass):
         nv, n = fc.nv, fc.n
         cs, ce = fc.pool.get("clip_start", 16 * nv), fc.pool.get("clip_end", 16 * nv)
         if nv:
-            fc.launch("velocity.cl", "motion_vertices", (nv,), None, fc.buf("positions"),
-                      fc.buf("vertex_obj"), fc.buf("motions"), cs, ce, np.uint32(nv))
+            fc.launch_items("velocity.cl", "motion_vertices", nv, fc.buf("positions"),
+                            fc.buf("vertex_obj"), fc.buf("motions"), cs, ce, np.uint32(nv))
         fc.launch("velocity.cl", "build_velocity", (n,), fc.local(n), fc.buf("vis_id"),
                   fc.buf("setup"), fc.buf("tris"), cs, ce, fc.buf("reproject"),
                   np.int32(fc.w), np.int32(fc.h), np.float32(2 * max(fc.w, fc.h)),

@@ -134,16 +134,16 @@ class LightPass(ShadingPass):
                 out = fc.buf("vcolor", 16 * fc.nv)
                 if tint:
                     fc.copy(out, fc.buf("vertex_colors"), 16 * fc.nv)
-                fc.launch("shade.cl", "light_vertices", (fc.nv,), None, fc.buf("eye_pos"),
-                          fc.buf("eye_nrm"), fc.buf("vertex_obj"), *args, np.uint32(fc.nv),
-                          out, defines=self.defines, inserts=ins)
+                fc.launch_items("shade.cl", "light_vertices", fc.nv, fc.buf("eye_pos"),
+                                fc.buf("eye_nrm"), fc.buf("vertex_obj"), *args, np.uint32(fc.nv),
+                                out, defines=self.defines, inserts=ins)
         elif fc.nt:
             out = fc.buf("vcolor", 16 * fc.nt)
             if tint:
                 fc.copy(out, fc.buf("face_colors"), 16 * fc.nt)
-            fc.launch("shade.cl", "light_faces", (fc.nt,), None, fc.buf("tris"),
-                      fc.buf("eye_pos"), *args, np.uint32(fc.nt), out, defines=self.defines,
-                      inserts=ins)
+            fc.launch_items("shade.cl", "light_faces", fc.nt, fc.buf("tris"),
+                            fc.buf("eye_pos"), *args, np.uint32(fc.nt), out, defines=self.defines,
+                            inserts=ins)
 
 
 def light_pass(mode: str, defines: dict, text: str, atlas_layout) -> LightPass:

@@ -46,11 +46,11 @@ class VertexPass(Pass):
         nv = fc.nv
         out = [fc.buf(k, 16 * nv) for k in ("eye_pos", "eye_nrm", "clip")]
         if nv:
-            fc.launch("vertex.cl", "transform_vertices", (nv,), None, fc.buf("positions"),
-                      fc.buf("normals"), fc.buf("vertex_obj"), fc.buf("xforms"),
-                      fc.buf("projection"), *out, np.uint32(nv), fc.t_now,
-                      defines=self.defines or None,
-                      inserts=shader_inserts(fc.settings, "vertex_shader"))
+            fc.launch_items("vertex.cl", "transform_vertices", nv, fc.buf("positions"),
+                            fc.buf("normals"), fc.buf("vertex_obj"), fc.buf("xforms"),
+                            fc.buf("projection"), *out, np.uint32(nv), fc.t_now,
+                            defines=self.defines or None,
+                            inserts=shader_inserts(fc.settings, "vertex_shader"))
 
 
 def vertex_pass(scene, settings) -> VertexPass:

@@ -28,6 +28,10 @@ from .scan import device_scan, exclusive_scan
 
 #: how many counted passes' sizes are remembered before they are all forgotten
 MAX_REMEMBERED = 256
+#: the wide kernels' rows: records of the wide list taken at once (each split bin_split ways)
+WIDE_ROWS = 1024
+#: raster.cl's wide_tiles for "no record is wide" (one work-item walks every record's tiles)
+NONE_WIDE = 0xFFFFFFFF
 
 
 def tile_grid(w: int, h: int, tile: int) -> tuple[int, int, int]:
@@ -162,14 +166,14 @@ class ReadBack:
         count, setup = setup_entries(enc.profile, nt)
         if nt:
             counts = pool.get("tri_counts", 4 * nt)
-            enc.launch("setup.cl", count, (nt,), None, job.clip, job.tris,
-                       np.uint32(nt), np.int32(job.width), np.int32(job.height), cull, counts)
+            enc.launch_items("setup.cl", count, nt, job.clip, job.tris,
+                             np.uint32(nt), np.int32(job.width), np.int32(job.height), cull, counts)
             _, self.nsetup = exclusive_scan(enc, counts, nt, "tri_offsets")
         job.setup = pool.get(job.buffer("setup"), structs.TRI_SETUP.itemsize * self.nsetup)
         if self.nsetup:
-            enc.launch("setup.cl", setup, (nt,), None, job.clip, job.tris,
-                       np.uint32(nt), np.int32(job.width), np.int32(job.height), cull,
-                       pool["tri_offsets"], job.setup)
+            enc.launch_items("setup.cl", setup, nt, job.clip, job.tris,
+                             np.uint32(nt), np.int32(job.width), np.int32(job.height), cull,
+                             pool["tri_offsets"], job.setup)
 
     @property
     def records(self) -> int:
@@ -199,15 +203,15 @@ class FromFrameBefore:
         pool, nt = enc.pool, job.ntris
         cap_s = self.caps[0]
         counts = pool.get("tri_counts", 4 * nt)
-        enc.launch("setup.cl", "count_triangles", (nt,), None, job.clip, job.tris,
-                   np.uint32(nt), np.int32(job.width), np.int32(job.height), cull, counts)
+        enc.launch_items("setup.cl", "count_triangles", nt, job.clip, job.tris,
+                         np.uint32(nt), np.int32(job.width), np.int32(job.height), cull, counts)
         offsets, total = device_scan(enc, counts, nt, "tri_offsets")
         job.setup = pool.get(job.buffer("setup"), structs.TRI_SETUP.itemsize * cap_s)
         # over the room too: the records past the triangles' get empty boxes
-        enc.launch("setup.cl", "setup_triangles_capped", (max(nt, cap_s),), None, job.clip,
-                   job.tris, np.uint32(nt), np.int32(job.width), np.int32(job.height), cull,
-                   offsets, job.setup, np.uint32(cap_s), total, pool["count_stats"],
-                   np.uint32(self.slot))
+        enc.launch_items("setup.cl", "setup_triangles_capped", max(nt, cap_s), job.clip,
+                         job.tris, np.uint32(nt), np.int32(job.width), np.int32(job.height), cull,
+                         offsets, job.setup, np.uint32(cap_s), total, pool["count_stats"],
+                         np.uint32(self.slot))
 
     @property
     def records(self) -> int:
@@ -231,7 +235,7 @@ class Rasterizer:
 
     #: the entry points a pass of the rasteriser may launch beyond its stages' own
     VARIANTS = ("setup_triangles_capped", "check_bins", "bin_write_capped", "count_slots",
-                "setup_slots")
+                "setup_slots", "bin_count_wide", "bin_write_wide")
 
     def __init__(self) -> None:
         self._capacity: dict = {}
@@ -257,8 +261,11 @@ class Rasterizer:
         job.sizing.setup(enc, job, cull)
 
     def bin(self, enc, job: RasterJob) -> None:
-        """List each record in the tiles its box touches: count, scan, write."""
-        pool, sizing = enc.pool, job.sizing
+        """List each record in the tiles its box touches: count, scan, write.  With a
+        bin_split over 1 (a GPU), records spanning more than DeviceProfile.bin_direct_tiles
+        tiles go to a device-side wide list, whose tiles the wide kernels spread over
+        bin_split work-items a record; the rest are binned one work-item a record."""
+        pool, sizing, profile = enc.pool, job.sizing, enc.profile
         rdef = raster_defines(job.tile, job.small)
         tiles_x, _, ntiles = tile_grid(job.width, job.height, job.tile)
         tile_counts = pool.get("tile_counts", 4 * ntiles)
@@ -266,15 +273,29 @@ class Rasterizer:
                    np.uint32(ntiles), defines=rdef)
         n = sizing.records
         if n:
-            enc.launch("raster.cl", "bin_count", (n, enc.profile.bin_split), None, job.setup,
-                       np.uint32(n), np.int32(tiles_x), tile_counts, defines=rdef)
+            split = profile.bin_split
+            wide_tiles = np.uint32(NONE_WIDE if split == 1 else profile.bin_direct_tiles)
+            wide = pool.get(job.buffer("bin_wide"), 4 * (n + 1) if split > 1 else 4)
+            if split > 1:
+                enc.launch("raster.cl", "clear_counts", (1,), None, wide, np.uint32(1),
+                           defines=rdef)
+            wide_grid = (min(n, WIDE_ROWS), split)
+            enc.launch_items("raster.cl", "bin_count", n, job.setup, np.uint32(n),
+                             np.int32(tiles_x), tile_counts, wide_tiles, wide, defines=rdef)
+            if split > 1:
+                enc.launch("raster.cl", "bin_count_wide", wide_grid, None, job.setup, wide,
+                           np.int32(tiles_x), tile_counts, defines=rdef)
             offsets, entries, write, extra = sizing.lists(enc, job, tile_counts, ntiles)
             cursor = pool.get("tile_cursor", 4 * ntiles)
             enc.copy(cursor, offsets, 4 * ntiles)
             tile_tris = pool.get("tile_tris", 4 * entries)
-            enc.launch("raster.cl", write, (n, enc.profile.bin_split), None, job.setup,
-                       np.uint32(n), np.int32(tiles_x), cursor, tile_tris, *extra,
-                       defines=rdef)
+            enc.launch_items("raster.cl", write, n, job.setup, np.uint32(n),
+                             np.int32(tiles_x), cursor, tile_tris, wide_tiles, *extra,
+                             defines=rdef)
+            if split > 1:
+                enc.launch("raster.cl", "bin_write_wide", wide_grid, None, job.setup, wide,
+                           np.int32(tiles_x), cursor, tile_tris, np.uint32(entries),
+                           defines=rdef)
         else:  # empty lists: every tile's offset 0 (read, though no entry is)
             offsets, tile_tris = pool.get("tile_offsets", 4 * ntiles), pool.get("tile_tris", 4)
             enc.launch("raster.cl", "clear_counts", (ntiles,), None, offsets,
@@ -311,14 +332,14 @@ class Rasterizer:
         n, records = job.width * job.height, job.sizing.records
         sdef = {"SMALL_SIDE": job.small}
         if depth_only:
-            enc.launch("raster_small.cl", "raster_small_depth", (records,), None, job.setup,
-                       np.uint32(records), np.int32(job.width), depth, defines=sdef)
+            enc.launch_items("raster_small.cl", "raster_small_depth", records, job.setup,
+                             np.uint32(records), np.int32(job.width), depth, defines=sdef)
             return
         keys = enc.pool.get(job.buffer("small_keys"), 8 * n)
         enc.launch("raster_small.cl", "clear_keys", (n,), None, keys, np.uint32(n),
                    defines=sdef)
-        enc.launch("raster_small.cl", "raster_small", (records,), None, job.setup,
-                   np.uint32(records), np.int32(job.width), keys, defines=sdef)
+        enc.launch_items("raster_small.cl", "raster_small", records, job.setup,
+                         np.uint32(records), np.int32(job.width), keys, defines=sdef)
         enc.launch("raster_small.cl", "merge_small", (n,), None, keys, np.uint32(n), depth,
                    job.vis_id, defines=sdef)
 

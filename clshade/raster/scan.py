@@ -46,7 +46,9 @@ def device_scan(enc, counts, n: int, name: str):
             return sums
         offsets = pool.get(f"scan_offsets{level}", 8 * blocks)
         total = scan(sums, blocks, offsets, "scan_sums", "add_sum_offsets", level + 1)
-        enc.launch("scan.cl", add_entry, (m,), None, dst, np.uint32(m), offsets,
+        # rounded up to the group: a driver left to choose takes a divisor of m (one
+        # work-item a group for a prime)
+        enc.launch("scan.cl", add_entry, (g * -(-m // g),), (g,), dst, np.uint32(m), offsets,
                    defines=defines)
         return total
 

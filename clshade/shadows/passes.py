@@ -54,11 +54,11 @@ class ShadowPass(Pass):
             if s is not self:
                 continue
             if nv and fc.ncasters:
-                fc.launch("vertex.cl", "transform_vertices", (nv,), None, fc.buf("positions"),
-                          fc.buf("normals"), fc.buf("vertex_obj"), pool[f"sm_xforms{j}"],
-                          pool[f"sm_projection{j}"], sm_pos, sm_nrm, sm_clip, np.uint32(nv),
-                          fc.t_now, defines=vertex_defines(fc.settings) or None,
-                          inserts=shader_inserts(fc.settings, "vertex_shader"))
+                fc.launch_items("vertex.cl", "transform_vertices", nv, fc.buf("positions"),
+                                fc.buf("normals"), fc.buf("vertex_obj"), pool[f"sm_xforms{j}"],
+                                pool[f"sm_projection{j}"], sm_pos, sm_nrm, sm_clip, np.uint32(nv),
+                                fc.t_now, defines=vertex_defines(fc.settings) or None,
+                                inserts=shader_inserts(fc.settings, "vertex_shader"))
             npix = f.width * f.height
             view = views.get(fc, atlas, off, npix) if views is not None else None
             job = RasterJob(sm_clip, fc.buf("caster_tris"), "caster_tris", ntris, f.width,
