@@ -43,13 +43,11 @@
  */
 #pragma OPENCL EXTENSION cl_khr_int64_base_atomics : enable
 #pragma OPENCL EXTENSION cl_khr_int64_extended_atomics : enable
-#include "edges.h"
+#define SMALL_KEYS 1
+#include "small.h"
 
 #ifndef SMALL_SIDE
 #define SMALL_SIDE 16
-#endif
-#ifndef SMALL_READ_FIRST
-#define SMALL_READ_FIRST 1
 #endif
 
 #define NO_KEY 0xffffffffffffffffUL
@@ -59,49 +57,6 @@ __kernel void clear_keys(__global ulong *keys, const uint n)
     const uint i = get_global_id(0);
     if (i < n)
         keys[i] = NO_KEY;
-}
-
-/* Walk one small record's box: where a sample is covered, its depth takes part in the
- * minimum -- as a 64-bit key into keys[] (depth_only 0), or as the depth's bits into depth[]
- * by a 32-bit atomic_max (depth_only 1: non-negative floats order as their int bits, and
- * -1.0, an empty sample, as a negative int below them all). */
-inline void walk_small(const TriSetup t, const int4 bb, const uint id, const int width,
-                       volatile __global ulong *keys, volatile __global int *depth,
-                       const int depth_only)
-{
-    const int bw = bb.z - bb.x, bh = bb.w - bb.y;
-    const Edges g = edges_at(t, bb.x, bb.y);
-    const float inv_area = t.depth.w;
-    for (int r = 0; r <= bh; ++r) {
-        const long rowy = (long)r * SUBPIXEL_ONE;
-        for (int c = 0; c <= bw; ++c) {
-            const long colx = (long)c * SUBPIXEL_ONE;
-            const long e0 = g.e[0] + g.dx[0] * rowy - g.dy[0] * colx;
-            const long e1 = g.e[1] + g.dx[1] * rowy - g.dy[1] * colx;
-            const long e2 = g.e[2] + g.dx[2] * rowy - g.dy[2] * colx;
-            if (e0 < g.min[0] || e1 < g.min[1] || e2 < g.min[2])
-                continue;
-            /* as the fine raster: the weight of vertex k is the edge opposite it */
-            const float d = ((float)e1 * t.depth.x + (float)e2 * t.depth.y
-                             + (float)e0 * t.depth.z) * inv_area;
-            if (!(d >= 0.0f))
-                continue;
-            const uint bits = d == 0.0f ? 0u : as_uint(d);  /* -0.0 as +0.0 */
-            const int at = (bb.y + r) * width + bb.x + c;
-            if (depth_only) {
-#if SMALL_READ_FIRST
-                if ((int)bits > depth[at])  /* depths only rise: a stale read never skips */
-#endif
-                    atomic_max(depth + at, (int)bits);
-            } else {
-                const ulong key = ((ulong)(~bits) << 32) | (ulong)id;
-#if SMALL_READ_FIRST
-                if (key < keys[at])  /* keys only fall: a stale read never skips a needed atomic */
-#endif
-                    atom_min(keys + at, key);
-            }
-        }
-    }
 }
 
 /* the box of record id if it is small (else bw < 0: empty, or binned by raster.cl) */
@@ -122,7 +77,7 @@ __kernel void raster_small(__global const TriSetup *tris, const uint ntris, cons
     const int4 bb = small_box(tris, id);
     if (bb.z < bb.x)
         return;
-    walk_small(tris[id], bb, id, width, keys, 0, 0);
+    walk_small_keys(tris[id], bb, id, width, keys);
 }
 
 __kernel void raster_small_depth(__global const TriSetup *tris, const uint ntris,
@@ -134,7 +89,7 @@ __kernel void raster_small_depth(__global const TriSetup *tris, const uint ntris
     const int4 bb = small_box(tris, id);
     if (bb.z < bb.x)
         return;
-    walk_small(tris[id], bb, id, width, 0, depth, 1);
+    walk_small_depth(tris[id], bb, width, depth);
 }
 
 __kernel void merge_small(__global const ulong *keys, const uint n, __global float *vis_depth,

@@ -31,6 +31,13 @@
  *     only the records that fit out[0..capacity), gives out[total[0]..capacity) an empty
  *     bounding box (so binning launched over all capacity records skips the unused ones)
  *     and stats[slot] = total[0].  Global size: at least max(ntris, capacity).
+ *   raster_small_source(clip, tris, ntris, width, height, cull, depth)
+ *     with SMALL_SIDE > 0, for depth-only passes (shadow maps): the kernels above then make
+ *     no record for an unclipped triangle whose box is under SMALL_SIDE pixels a side; this
+ *     one draws those from their source triangles, after the fine raster, into its depth
+ *     (int bits) by a 32-bit atomic_max, as raster_small.cl's raster_small_depth draws a
+ *     small record (small.h): the same depths, without writing or reading 128-byte
+ *     records.  With SMALL_SIDE 0 it draws nothing.
  * Buffers
  *   clip     float4[V]     clip-space vertex positions (vertex.cl)
  *   tris     uint4[T]      vertex indices i0, i1, i2 and the object index
@@ -41,7 +48,9 @@
  *   stats    ulong[]       out: stats[slot] = total[0]
  *   cull     int           0: none, 1: back faces, 2: front faces (front = counter-clockwise
  *                          in normalised device coordinates, as OpenGL's default)
- * Defines: GUARD_BAND (default 4.0f, in units of w).
+ *   depth    int[H W]      in/out: the fine raster's depth, as int bits (raster_small.cl)
+ * Defines: GUARD_BAND (default 4.0f, in units of w); SMALL_SIDE (default 0: every triangle
+ * gets its records).
  */
 #include "clshade.h"
 
@@ -51,6 +60,9 @@
 
 #ifndef GUARD_BAND
 #define GUARD_BAND 4.0f
+#endif
+#ifndef SMALL_SIDE
+#define SMALL_SIDE 0
 #endif
 
 #define MAX_POLY 9
@@ -111,12 +123,12 @@ inline long floor_div(const long a, const long b)
 inline int first_pixel(const int lo) { return (int)-floor_div(-(long)(lo - SUBPIXEL_HALF), SUBPIXEL_ONE); }
 inline int last_pixel(const int hi) { return (int)floor_div((long)(hi - SUBPIXEL_HALF), SUBPIXEL_ONE); }
 
-/* Set up a triangle that needs no clipping (the common case): the general path below with
- * its one fan triangle, without the polygon arrays a work-item would keep in memory.  The
- * same arithmetic in the same order, so the records are the same bits. */
-inline uint process_unclipped(const float4 c0, const float4 c1, const float4 c2, const uint src,
-                              const int width, const int height, const int cull,
-                              __global TriSetup *out, const uint first, const uint capacity)
+/* The record of a triangle that needs no clipping (the common case) into *rec (where rec
+ * is not null); false where it makes none.  The general path below with its one fan
+ * triangle, without the polygon arrays a work-item would keep in memory.  The same
+ * arithmetic in the same order, so the records are the same bits. */
+inline bool unclipped_record(const float4 c0, const float4 c1, const float4 c2, const uint src,
+                             const int width, const int height, const int cull, TriSetup *rec)
 {
     const float sxs = (float)(width * SUBPIXEL_ONE);
     const float sys = (float)(height * SUBPIXEL_ONE);
@@ -130,17 +142,17 @@ inline uint process_unclipped(const float4 c0, const float4 c1, const float4 c2,
     const long area = (long)(s1.x - s0.x) * (long)(s2.y - s0.y)
                       - (long)(s1.y - s0.y) * (long)(s2.x - s0.x);
     if (area == 0)
-        return 0;
+        return false;
     const bool back = area > 0;
     if ((cull == CULL_BACK && back) || (cull == CULL_FRONT && !back))
-        return 0;
+        return false;
     const int px0 = max(0, first_pixel(min(s0.x, min(s1.x, s2.x))));
     const int px1 = min(width - 1, last_pixel(max(s0.x, max(s1.x, s2.x))));
     const int py0 = max(0, first_pixel(min(s0.y, min(s1.y, s2.y))));
     const int py1 = min(height - 1, last_pixel(max(s0.y, max(s1.y, s2.y))));
     if (px0 > px1 || py0 > py1)
-        return 0;
-    if (out && first < capacity) {
+        return false;
+    if (rec) {
         /* the vertices in the order that makes the area positive: 0, 1, 2 or 0, 2, 1 */
         const int2 sb = back ? s1 : s2, sc = back ? s2 : s1;
         TriSetup r;
@@ -153,8 +165,32 @@ inline uint process_unclipped(const float4 c0, const float4 c1, const float4 c2,
         r.bary0 = (float4)(1.0f, 0.0f, 0.0f, 0.0f);
         r.bary1 = back ? (float4)(0.0f, 1.0f, 0.0f, 0.0f) : (float4)(0.0f, 0.0f, 1.0f, 0.0f);
         r.bary2 = back ? (float4)(0.0f, 0.0f, 1.0f, 0.0f) : (float4)(0.0f, 1.0f, 0.0f, 0.0f);
-        out[first] = r;
+        *rec = r;
     }
+    return true;
+}
+
+/* a record's box under SMALL_SIDE pixels a side (raster.cl's IS_SMALL) */
+inline bool small_record_box(const int px0, const int py0, const int px1, const int py1)
+{
+    return SMALL_SIDE > 0 && px1 - px0 < SMALL_SIDE && py1 - py0 < SMALL_SIDE;
+}
+
+/* Set up a triangle that needs no clipping: its record to out[first] (where out is not
+ * null and first is under capacity); returns how many it makes (0 or 1).  With SMALL_SIDE
+ * (a depth-only pass with small triangles) a small one makes none: raster_small_source
+ * draws it from its source triangle. */
+inline uint process_unclipped(const float4 c0, const float4 c1, const float4 c2, const uint src,
+                              const int width, const int height, const int cull,
+                              __global TriSetup *out, const uint first, const uint capacity)
+{
+    TriSetup r;
+    if (!unclipped_record(c0, c1, c2, src, width, height, cull, &r))
+        return 0;
+    if (small_record_box(r.bbox.x, r.bbox.y, r.bbox.z, r.bbox.w))
+        return 0;
+    if (out && first < capacity)
+        out[first] = r;
     return 1;
 }
 
@@ -323,4 +359,29 @@ __kernel void setup_triangles_capped(__global const float4 *clip, __global const
         out[t].bbox = (int4)(0, 0, -1, -1);  /* no tiles: binning returns at once */
     if (t < ntris)
         process_triangle(clip, tris[t], t, width, height, cull, out, offsets[t], capacity);
+}
+
+/* the walk's depths as raster_small.cl and the fine raster compute them (OpenCL C's
+ * default, contraction on), not as the snapping above: the same bits on every path */
+#pragma OPENCL FP_CONTRACT ON
+#include "small.h"
+
+__kernel void raster_small_source(__global const float4 *clip, __global const uint4 *tris,
+                                  const uint ntris, const int width, const int height,
+                                  const int cull, volatile __global int *depth)
+{
+    const uint t = get_global_id(0);
+    if (t >= ntris)
+        return;
+    const uint4 tri = tris[t];
+    const float4 c0 = clip[tri.x], c1 = clip[tri.y], c2 = clip[tri.z];
+    /* the triangles process_unclipped left without a record: the rest have theirs */
+    if ((c0.z < 0.0f && c1.z < 0.0f && c2.z < 0.0f)
+        || !(unclipped(c0) && unclipped(c1) && unclipped(c2)))
+        return;
+    TriSetup r;
+    if (!unclipped_record(c0, c1, c2, t, width, height, cull, &r)
+        || !small_record_box(r.bbox.x, r.bbox.y, r.bbox.z, r.bbox.w))
+        return;
+    walk_small_depth(r, r.bbox, width, depth);
 }

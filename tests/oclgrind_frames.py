@@ -92,6 +92,7 @@ def main() -> None:
     g.profile = dataclasses.replace(g.profile, device_scan=True, scan_group=4, bin_split=3,
                                     bin_direct_tiles=1, item_group=8,
                                     raster_split=8, atlas_views=False, small_triangles=4,
+                                    small_from_source=True,
                                     small_min_density=0.0)
     g.render(scene(segments=20), shadow_filter="pcf:2", motion_blur=4)
     # counted passes (device_counts): sized by the frame before, then too small (the capped

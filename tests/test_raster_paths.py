@@ -20,11 +20,14 @@ SIDES = (2, 16, 64)
 
 @pytest.fixture(scope="module")
 def small():
-    """Renderers whose small-triangle class is each of SIDES."""
+    """Renderers whose small-triangle class is each of SIDES; at 2 and 64 their shadow maps
+    draw small triangles from their sources (setup.cl's raster_small_source, a GPU's way),
+    at 16 from their records (raster_small_depth, a CPU's)."""
     out = {}
     for side in SIDES:
         r = clshade.Renderer()
-        r.profile = dataclasses.replace(r.profile, small_triangles=side, small_min_density=0.0)
+        r.profile = dataclasses.replace(r.profile, small_triangles=side, small_min_density=0.0,
+                                        small_from_source=side != 16)
         out[side] = r
     return out
 
@@ -110,6 +113,8 @@ def test_every_bundled_scene_renders_the_same_bytes_with_small_triangles(small, 
     for side in (2, 64):
         got = small[side].render_frame(s, want_gbuffer=True, want_shadow_maps=True, **kw)
         assert any(e == "raster_small" for _, _, e, _ in got.launches), "not taken"
+        if got.shadow_maps:  # small shadow-map triangles drawn from their sources
+            assert any(e == "raster_small_source" for _, _, e, _ in got.launches), side
         assert np.array_equal(got.image, want.image), side
         assert np.array_equal(got.gbuffer.triangle, want.gbuffer.triangle), side
         for a, b in zip(got.shadow_maps, want.shadow_maps, strict=True):

@@ -65,6 +65,11 @@ class DeviceProfile:
                         this many pixels a side skip binning and are drawn one work-item
                         each with 64-bit atomics (raster_small.cl); 0: every triangle binned
                         (the same bytes either way)
+    small_from_source   depth-only passes with small triangles (shadow maps) draw the small
+                        unclipped ones from their source triangles (setup.cl's
+                        raster_small_source) and give them no record: a GPU, where writing
+                        and reading 128-byte records costs more than setting up twice; on
+                        a 2-core CPU the second setup cost more than the records
     setup_slots         rasteriser passes of up to this many triangles sized by counts read
                         back reserve a record slot for every unclipped triangle (setup.cl's
                         count_slots: the clip test alone, not a second setup), at
@@ -93,6 +98,7 @@ class DeviceProfile:
     keep_outgrown: bool = False
     small_triangles: int = 0
     small_min_density: float = 0.0
+    small_from_source: bool = False
     setup_slots: int = 0
 
     def __post_init__(self) -> None:
@@ -142,6 +148,7 @@ class DeviceProfile:
             # 0.005 the keys' clear and merge cost more than the bins they save)
             small_triangles=0 if oclgrind else 16,
             small_min_density=0.2 if cpu else 0.02,
+            small_from_source=not cpu,
             # a slot a triangle up to 2 M triangles (256 MiB of records a pass) where the
             # counts are read back (a CPU); a GPU sizes from the frame before
             setup_slots=2_000_000 if cpu else 0,

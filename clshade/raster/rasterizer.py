@@ -105,7 +105,7 @@ def raster_path(text: str) -> dict | None:
 #: what a pass with small triangles launches beyond the binned path's kernels
 SMALL_ENTRIES = ("clear_keys", "raster_small", "merge_small")
 #: what a depth-only pass (a shadow map) with small triangles launches instead
-SMALL_DEPTH_ENTRIES = ("raster_small_depth",)
+SMALL_DEPTH_ENTRIES = ("raster_small_depth", "raster_small_source")
 
 
 def room(n: int, extra: int) -> int:
@@ -143,6 +143,10 @@ class RasterJob:
     #: the small-triangle size class (DeviceProfile.small_triangles; 0: every record binned;
     #: masked jobs bin everything, the alpha test being the fine raster's)
     small: int = 0
+    #: setup.cl's defines: SMALL_SIDE in a depth-only pass with small triangles drawn from
+    #: their sources (DeviceProfile.small_from_source), whose small unclipped triangles get
+    #: no record (raster_small_source draws them); else None
+    setup_defines: dict | None = None
     # filled in as the stages run
     sizing: object = None
     setup: object = None
@@ -167,13 +171,14 @@ class ReadBack:
         if nt:
             counts = pool.get("tri_counts", 4 * nt)
             enc.launch_items("setup.cl", count, nt, job.clip, job.tris,
-                             np.uint32(nt), np.int32(job.width), np.int32(job.height), cull, counts)
+                             np.uint32(nt), np.int32(job.width), np.int32(job.height), cull, counts,
+                             defines=job.setup_defines)
             _, self.nsetup = exclusive_scan(enc, counts, nt, "tri_offsets")
         job.setup = pool.get(job.buffer("setup"), structs.TRI_SETUP.itemsize * self.nsetup)
         if self.nsetup:
             enc.launch_items("setup.cl", setup, nt, job.clip, job.tris,
                              np.uint32(nt), np.int32(job.width), np.int32(job.height), cull,
-                             pool["tri_offsets"], job.setup)
+                             pool["tri_offsets"], job.setup, defines=job.setup_defines)
 
     @property
     def records(self) -> int:
@@ -204,14 +209,15 @@ class FromFrameBefore:
         cap_s = self.caps[0]
         counts = pool.get("tri_counts", 4 * nt)
         enc.launch_items("setup.cl", "count_triangles", nt, job.clip, job.tris,
-                         np.uint32(nt), np.int32(job.width), np.int32(job.height), cull, counts)
+                         np.uint32(nt), np.int32(job.width), np.int32(job.height), cull, counts,
+                         defines=job.setup_defines)
         offsets, total = device_scan(enc, counts, nt, "tri_offsets")
         job.setup = pool.get(job.buffer("setup"), structs.TRI_SETUP.itemsize * cap_s)
         # over the room too: the records past the triangles' get empty boxes
         enc.launch_items("setup.cl", "setup_triangles_capped", max(nt, cap_s), job.clip,
                          job.tris, np.uint32(nt), np.int32(job.width), np.int32(job.height), cull,
                          offsets, job.setup, np.uint32(cap_s), total, pool["count_stats"],
-                         np.uint32(self.slot))
+                         np.uint32(self.slot), defines=job.setup_defines)
 
     @property
     def records(self) -> int:
@@ -247,6 +253,9 @@ class Rasterizer:
         """Clip, snap and cull the job's triangles into TriSetup records, sized by the
         frame before where ``enc.checks`` is a list and this pass has been seen."""
         cull = np.int32(CULL[job.cull])
+        if (job.small and job.depth_only and enc.profile.depth_only_shadows
+                and enc.profile.small_from_source):
+            job.setup_defines = {"SMALL_SIDE": job.small}
         counted = bool(job.ntris and enc.profile.device_counts and enc.checks is not None)
         key = caps = None
         if counted:
@@ -321,19 +330,24 @@ class Rasterizer:
                    (ntiles, split), (lsize[0], 1) if lsize else None, job.setup, *job.lists,
                    np.int32(tiles_x), np.int32(w), np.int32(h), *masks, depth, job.vis_id,
                    defines=rdef)
-        if job.small and job.sizing.records:
+        if job.small and (job.sizing.records or job.setup_defines):
             self._small(enc, job, depth, bool(rdef and rdef.get("DEPTH_ONLY")))
         return job.vis_id
 
     def _small(self, enc, job: RasterJob, depth, depth_only: bool) -> None:
         """The records the bins left out (raster_small.cl): their keys, then the nearer of
         each sample's key and the fine raster's; in a depth-only pass, their depths straight
-        into the fine raster's."""
+        into the fine raster's, and then the small triangles setup made no record for
+        (setup.cl's raster_small_source)."""
         n, records = job.width * job.height, job.sizing.records
         sdef = {"SMALL_SIDE": job.small}
-        if depth_only:
-            enc.launch_items("raster_small.cl", "raster_small_depth", records, job.setup,
-                             np.uint32(records), np.int32(job.width), depth, defines=sdef)
+        if depth_only:  # the small records (clipped triangles), then the small triangles
+            if records:
+                enc.launch_items("raster_small.cl", "raster_small_depth", records, job.setup,
+                                 np.uint32(records), np.int32(job.width), depth, defines=sdef)
+            enc.launch_items("setup.cl", "raster_small_source", job.ntris, job.clip, job.tris,
+                             np.uint32(job.ntris), np.int32(job.width), np.int32(job.height),
+                             np.int32(CULL[job.cull]), depth, defines=job.setup_defines)
             return
         keys = enc.pool.get(job.buffer("small_keys"), 8 * n)
         enc.launch("raster_small.cl", "clear_keys", (n,), None, keys, np.uint32(n),
