@@ -43,10 +43,11 @@ def test_device_scan_is_numpy_cumsum(r, group, n):
     assert total == int(counts.astype(np.uint64).sum())
 
 
-@pytest.mark.parametrize("direct", [0, 2, 16])
-def test_gpu_work_splits_render_the_same_bytes(r, direct):
-    """Device scan, binning one work-item a triangle up to ``direct`` tiles and the wider
-    ones' tiles over 256 work-items (0: every triangle split), launches over triangles in
+@pytest.mark.parametrize("direct,huge", [(0, 64), (2, 4), (16, 1024)])
+def test_gpu_work_splits_render_the_same_bytes(r, direct, huge):
+    """Device scan, binning one work-item a triangle up to ``direct`` tiles, the wider
+    ones' tiles over 256 work-items (0: every triangle split) and those over ``huge`` tiles
+    over every item of a launch, launches over triangles in
     work-groups of 64 (rounded up) and fine raster over one row per work-item give the
     image, G-buffer and velocities of the CPU's paths."""
     s = clshade.load_scene(ROOT / "scenes" / "demo.toml")
@@ -57,7 +58,8 @@ def test_gpu_work_splits_render_the_same_bytes(r, direct):
     cpu = r.render_frame(s, want_gbuffer=True, **kw)
     g = clshade.Renderer()
     g.profile = dataclasses.replace(g.profile, device_scan=True, bin_split=256, raster_split=8,
-                                    bin_direct_tiles=direct, item_group=64)
+                                    bin_direct_tiles=direct, bin_huge_tiles=huge,
+                                    item_group=64)
     gpu = g.render_frame(s, want_gbuffer=True, **kw)
     assert np.array_equal(cpu.image, gpu.image)
     assert np.array_equal(cpu.gbuffer.triangle, gpu.gbuffer.triangle)

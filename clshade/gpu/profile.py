@@ -40,6 +40,9 @@ class DeviceProfile:
     bin_direct_tiles    with bin_split over 1: triangles whose box spans at most this many
                         tiles are binned by one work-item each, the rest (the wide list)
                         split bin_split ways (0: every triangle split)
+    bin_huge_tiles      with bin_split over 1: triangles whose box spans more tiles than this
+                        (and than bin_direct_tiles) have their tiles spread over all the
+                        items of one launch (a few screen-filling triangles)
     item_group          work-group size of the launches over triangles and vertices, their
                         global size rounded up to it (0: exactly n items, the driver's
                         local size: a GPU driver must then take a divisor of n)
@@ -86,6 +89,7 @@ class DeviceProfile:
     shadow_tile_size: int = 8
     bin_split: int = 1
     bin_direct_tiles: int = 16
+    bin_huge_tiles: int = 1024
     item_group: int = 0
     raster_split: int = 1
     scan_group: int = 256
@@ -115,7 +119,7 @@ class DeviceProfile:
         if isinstance(self.setup_slots, bool) or not isinstance(self.setup_slots, int) \
                 or self.setup_slots < 0:
             raise ValueError(f"setup_slots must be a whole number >= 0, got {self.setup_slots!r}")
-        for name in ("bin_direct_tiles", "item_group"):
+        for name in ("bin_direct_tiles", "bin_huge_tiles", "item_group"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
                 raise ValueError(f"{name} must be a whole number >= 0, got {v!r}")

@@ -30,6 +30,8 @@ from .scan import device_scan, exclusive_scan
 MAX_REMEMBERED = 256
 #: the wide kernels' rows: records of the wide list taken at once (each split bin_split ways)
 WIDE_ROWS = 1024
+#: the huge kernels' items: each huge record's tiles spread over them all
+HUGE_ITEMS = 65536
 #: raster.cl's wide_tiles for "no record is wide" (one work-item walks every record's tiles)
 NONE_WIDE = 0xFFFFFFFF
 
@@ -241,7 +243,8 @@ class Rasterizer:
 
     #: the entry points a pass of the rasteriser may launch beyond its stages' own
     VARIANTS = ("setup_triangles_capped", "check_bins", "bin_write_capped", "count_slots",
-                "setup_slots", "bin_count_wide", "bin_write_wide")
+                "setup_slots", "bin_count_wide", "bin_write_wide", "bin_count_huge",
+                "bin_write_huge")
 
     def __init__(self) -> None:
         self._capacity: dict = {}
@@ -273,7 +276,9 @@ class Rasterizer:
         """List each record in the tiles its box touches: count, scan, write.  With a
         bin_split over 1 (a GPU), records spanning more than DeviceProfile.bin_direct_tiles
         tiles go to a device-side wide list, whose tiles the wide kernels spread over
-        bin_split work-items a record; the rest are binned one work-item a record."""
+        bin_split work-items a record, and those over bin_huge_tiles to a huge list, whose
+        tiles the huge kernels spread over all their items; the rest are binned one
+        work-item a record."""
         pool, sizing, profile = enc.pool, job.sizing, enc.profile
         rdef = raster_defines(job.tile, job.small)
         tiles_x, _, ntiles = tile_grid(job.width, job.height, job.tile)
@@ -284,16 +289,21 @@ class Rasterizer:
         if n:
             split = profile.bin_split
             wide_tiles = np.uint32(NONE_WIDE if split == 1 else profile.bin_direct_tiles)
-            wide = pool.get(job.buffer("bin_wide"), 4 * (n + 1) if split > 1 else 4)
+            huge_tiles = np.uint32(NONE_WIDE if split == 1 else
+                                   max(profile.bin_huge_tiles, profile.bin_direct_tiles))
+            wide = pool.get(job.buffer("bin_wide"), 4 * (2 + 2 * n) if split > 1 else 4)
             if split > 1:
-                enc.launch("raster.cl", "clear_counts", (1,), None, wide, np.uint32(1),
+                enc.launch("raster.cl", "clear_counts", (2,), None, wide, np.uint32(2),
                            defines=rdef)
-            wide_grid = (min(n, WIDE_ROWS), split)
+            wide_grid, huge_grid = (min(n, WIDE_ROWS), split), (HUGE_ITEMS,)
             enc.launch_items("raster.cl", "bin_count", n, job.setup, np.uint32(n),
-                             np.int32(tiles_x), tile_counts, wide_tiles, wide, defines=rdef)
+                             np.int32(tiles_x), tile_counts, wide_tiles, huge_tiles, wide,
+                             defines=rdef)
             if split > 1:
                 enc.launch("raster.cl", "bin_count_wide", wide_grid, None, job.setup, wide,
                            np.int32(tiles_x), tile_counts, defines=rdef)
+                enc.launch("raster.cl", "bin_count_huge", huge_grid, None, job.setup, wide,
+                           np.uint32(n), np.int32(tiles_x), tile_counts, defines=rdef)
             offsets, entries, write, extra = sizing.lists(enc, job, tile_counts, ntiles)
             cursor = pool.get("tile_cursor", 4 * ntiles)
             enc.copy(cursor, offsets, 4 * ntiles)
@@ -305,6 +315,9 @@ class Rasterizer:
                 enc.launch("raster.cl", "bin_write_wide", wide_grid, None, job.setup, wide,
                            np.int32(tiles_x), cursor, tile_tris, np.uint32(entries),
                            defines=rdef)
+                enc.launch("raster.cl", "bin_write_huge", huge_grid, None, job.setup, wide,
+                           np.uint32(n), np.int32(tiles_x), cursor, tile_tris,
+                           np.uint32(entries), defines=rdef)
         else:  # empty lists: every tile's offset 0 (read, though no entry is)
             offsets, tile_tris = pool.get("tile_offsets", 4 * ntiles), pool.get("tile_tris", 4)
             enc.launch("raster.cl", "clear_counts", (ntiles,), None, offsets,
