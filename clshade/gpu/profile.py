@@ -42,7 +42,9 @@ class DeviceProfile:
                         split bin_split ways (0: every triangle split)
     bin_huge_tiles      with bin_split over 1: triangles whose box spans more tiles than this
                         (and than bin_direct_tiles) have their tiles spread over all the
-                        items of one launch (a few screen-filling triangles)
+                        items of one launch (a few screen-filling triangles; on the H200
+                        256 and 1024 were slower than 4096 on a 4K frame whose ground
+                        plane has a few hundred large triangles)
     item_group          work-group size of the launches over triangles and vertices, their
                         global size rounded up to it (0: exactly n items, the driver's
                         local size: a GPU driver must then take a divisor of n)
@@ -89,7 +91,7 @@ class DeviceProfile:
     shadow_tile_size: int = 8
     bin_split: int = 1
     bin_direct_tiles: int = 16
-    bin_huge_tiles: int = 1024
+    bin_huge_tiles: int = 4096
     item_group: int = 0
     raster_split: int = 1
     scan_group: int = 256
