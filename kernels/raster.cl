@@ -14,29 +14,26 @@
  * index.  The result is the same bytes whatever order the list is in.
  *
  * Kernels
- *   bin_count(tris, ntris, tiles_x, tile_counts, wide_tiles, huge_tiles, wide)
+ *   bin_count(tris, ntris, tiles_x, tile_counts, ntiles, wide_tiles, huge_tiles, wide)
  *                                                       atomic count per tile
  *   bin_write(tris, ntris, tiles_x, tile_cursor, tile_tris, wide_tiles)
  *     one work-item per record, walking the tiles of its box.  A record whose box spans more
  *     than wide_tiles tiles is not walked there: bin_count lists it in wide -- in the huge
- *     list if it spans more than huge_tiles, else in the wide list (wide[0] and wide[1]
- *     their counts, cleared beforehand; wide[2 ..] the wide list, wide[2 + ntris ..] the
- *     huge one) -- and bin_write skips it.  wide_tiles 0xFFFFFFFF (a CPU, where each
- *     work-item is a loop anyway): none is wide.
- *   bin_count_wide(tris, wide, tiles_x, tile_counts)
- *   bin_write_wide(tris, wide, tiles_x, tile_cursor, tile_tris, capacity)
- *     the wide list's records, 2-D (rows, split): work-item (r, k) takes records r,
- *     r + rows, ... of the list (its length read on the device: no count goes to the host)
- *     and of each the tiles k, k + split, k + 2 split, ... of its box (row-major), so a big
- *     triangle's hundreds of tiles spread over `split` work-items while a small one takes
- *     one work-item, not `split`.
- *   bin_count_huge(tris, wide, ntris, tiles_x, tile_counts)
- *   bin_write_huge(tris, wide, ntris, tiles_x, tile_cursor, tile_tris, capacity)
- *     the huge list's records (a few screen-filling triangles), each over every item of a
- *     1-D launch: item g takes the tiles g, g + items, ... of one record after another, so
- *     10^5 tiles take a few steps each rather than 10^5 / split (a lone work-item walking
- *     10^5 tiles takes 100 ms on a GPU).  The write kernels write only the entries that
- *     fit tile_tris[0..capacity).
+ *     list (wide[ntris ..]) if it spans more than huge_tiles, else in the wide list
+ *     (wide[0 ..]), their lengths counted in tile_counts[ntiles] and tile_counts[ntiles + 1]
+ *     (cleared with the tile counts) -- and bin_write skips it.  wide_tiles 0xFFFFFFFF (a
+ *     CPU, where each work-item is a loop anyway): none is wide.
+ *   bin_count_wide(tris, ntris, tiles_x, tile_counts, ntiles, wide)
+ *   bin_write_wide(tris, ntris, tiles_x, tile_counts, ntiles, wide, tile_cursor, tile_tris,
+ *                  capacity)
+ *     the wide lists' records, 2-D (rows, split), their lengths read on the device (no count
+ *     goes to the host).  Of the wide list, work-item (r, k) takes records r, r + rows, ...
+ *     and of each the tiles k, k + split, ... of its box (row-major), so a big triangle's
+ *     hundreds of tiles spread over `split` work-items while a small one takes one, not
+ *     `split`.  The huge list's records (a few screen-filling triangles) have their tiles
+ *     spread over all rows x split items, one record after another, so 10^5 tiles take a
+ *     few steps each (a lone work-item walking 10^5 tiles takes 100 ms on a GPU).
+ *     bin_write_wide writes only the entries that fit tile_tris[0..capacity).
  *   bin_write_capped(tris, ntris, tiles_x, tile_cursor, tile_tris, wide_tiles, capacity)
  *     bin_write writing only the entries that fit tile_tris[0..capacity): for a host that
  *     sizes the lists from an earlier frame instead of reading the total back
@@ -64,11 +61,12 @@
  *     indices, object), uvs float2 per vertex.
  * Buffers
  *   tris          TriSetup[ntris]    setup.cl
- *   tile_counts   uint[tiles]        number of triangles binned into each tile
+ *   tile_counts   uint[tiles + 2]    number of triangles binned into each tile; the wide
+ *                                    lists' lengths
  *   tile_cursor   uint[tiles]        starts as the exclusive scan of tile_counts
  *   tile_offsets  uint[tiles]        exclusive scan of tile_counts
  *   tile_tris     uint[sum]          TriSetup indices, grouped by tile
- *   wide          uint[2 + 2 ntris]  the wide and huge counts, then the two lists
+ *   wide          uint[2 ntris]      the wide list, then the huge list
  *   vis_depth     float[height*width]  out: z_ndc of the visible surface, -1 where none
  *   vis_id        uint[height*width]   out: TriSetup index, NO_TRIANGLE where none
  * Tiles are numbered row-major, tiles_x = ceil(width / TILE_SIZE).
@@ -178,21 +176,22 @@ __kernel void place_map(__global const float *vis_depth, __global float *atlas,
  * by one work-item each. */
 #define IS_WIDE(bb, wide_tiles) ((uint)tiles_in(bb) > (wide_tiles))
 
-/* The wide lists (wide[0], wide[1] cleared beforehand): a record of over huge_tiles tiles
- * to the huge list (wide[1] counts them, wide[2 + ntris ..] lists them), else to the wide
- * list (wide[0] counts them, wide[2 ..] lists them). */
-inline void list_wide(volatile __global uint *wide, const uint i, const int4 bb,
-                      const uint ntris, const uint huge_tiles)
+/* The wide lists, counted in tile_counts[ntiles] (wide) and tile_counts[ntiles + 1] (huge),
+ * cleared with the tile counts: a record of over huge_tiles tiles to the huge list
+ * (wide[ntris ..]), else to the wide list (wide[0 ..]). */
+inline void list_wide(volatile __global uint *counters, volatile __global uint *wide,
+                      const uint i, const int4 bb, const uint ntris, const uint huge_tiles)
 {
     if ((uint)tiles_in(bb) > huge_tiles)
-        wide[2u + ntris + atomic_inc(&wide[1])] = i;
+        wide[ntris + atomic_inc(&counters[1])] = i;
     else
-        wide[2u + atomic_inc(&wide[0])] = i;
+        wide[atomic_inc(&counters[0])] = i;
 }
 
 __kernel void bin_count(__global const TriSetup *tris, const uint ntris, const int tiles_x,
-                        volatile __global uint *tile_counts, const uint wide_tiles,
-                        const uint huge_tiles, volatile __global uint *wide)
+                        volatile __global uint *tile_counts, const uint ntiles,
+                        const uint wide_tiles, const uint huge_tiles,
+                        volatile __global uint *wide)
 {
     const uint i = get_global_id(0);
     if (i >= ntris)
@@ -201,7 +200,7 @@ __kernel void bin_count(__global const TriSetup *tris, const uint ntris, const i
     if (bb.z < bb.x || bb.w < bb.y || IS_SMALL(bb))
         return;
     if (IS_WIDE(bb, wide_tiles)) {
-        list_wide(wide, i, bb, ntris, huge_tiles);
+        list_wide(tile_counts + ntiles, wide, i, bb, ntris, huge_tiles);
         return;
     }
     const TriSetup t = tris[i];
@@ -249,30 +248,25 @@ __kernel void bin_write_capped(__global const TriSetup *tris, const uint ntris,
     });
 }
 
-/* The wide list's records, work-item (r, k) of a (rows, split) launch taking records
- * r, r + rows, ... and of each the tiles k, k + split, ... */
-#define FOR_WIDE(wide, BODY)                                                               \
+/* The wide lists' records in a (rows, split) launch: of the wide list, work-item (r, k)
+ * takes records r, r + rows, ... and of each the tiles k, k + split, ...; of the huge list,
+ * every record's tiles spread over all the items (item g = r split + k takes the tiles g,
+ * g + rows split, ...).  n_wide and n_huge are the lists' lengths. */
+#define FOR_WIDE(wide, ntris, n_wide, n_huge, BODY)                                        \
     do {                                                                                   \
-        const uint rows_ = get_global_size(0), n_wide_ = (wide)[0];                         \
+        const uint rows_ = get_global_size(0);                                             \
         const int k_ = get_global_id(1), split_ = get_global_size(1);                       \
-        for (uint w_ = get_global_id(0); w_ < n_wide_; w_ += rows_) {                       \
-            const uint i = (wide)[2u + w_];                                                 \
+        for (uint w_ = get_global_id(0); w_ < (n_wide); w_ += rows_) {                      \
+            const uint i = (wide)[w_];                                                      \
             const int4 bb = tris[i].bbox;                                                   \
             if (k_ >= tiles_in(bb))                                                         \
                 continue;                                                                  \
             const TriSetup t = tris[i];                                                    \
             FOR_TILES(bb, k_, split_, BODY);                                               \
         }                                                                                  \
-    } while (0)
-
-/* The huge list's records, each over all the items of a 1-D launch: item g takes the
- * tiles g, g + items, ... of every huge record in turn. */
-#define FOR_HUGE(wide, ntris, BODY)                                                        \
-    do {                                                                                   \
-        const uint n_huge_ = (wide)[1];                                                     \
-        const int g_ = get_global_id(0), items_ = get_global_size(0);                       \
-        for (uint h_ = 0; h_ < n_huge_; ++h_) {                                             \
-            const uint i = (wide)[2u + (ntris) + h_];                                       \
+        const int g_ = (int)get_global_id(0) * split_ + k_, items_ = (int)rows_ * split_;   \
+        for (uint h_ = 0; h_ < (n_huge); ++h_) {                                            \
+            const uint i = (wide)[(ntris) + h_];                                            \
             const int4 bb = tris[i].bbox;                                                   \
             if (g_ >= tiles_in(bb))                                                         \
                 continue;                                                                  \
@@ -281,44 +275,25 @@ __kernel void bin_write_capped(__global const TriSetup *tris, const uint ntris,
         }                                                                                  \
     } while (0)
 
-__kernel void bin_count_wide(__global const TriSetup *tris, __global const uint *wide,
-                             const int tiles_x, volatile __global uint *tile_counts)
+__kernel void bin_count_wide(__global const TriSetup *tris, const uint ntris,
+                             const int tiles_x, volatile __global uint *tile_counts,
+                             const uint ntiles, __global const uint *wide)
 {
-    FOR_WIDE(wide, {
+    const uint n_wide = tile_counts[ntiles], n_huge = tile_counts[ntiles + 1];
+    FOR_WIDE(wide, ntris, n_wide, n_huge, {
         if (touches_tile(t, tx, ty))
             atomic_inc(&tile_counts[ty * tiles_x + tx]);
     });
 }
 
-__kernel void bin_write_wide(__global const TriSetup *tris, __global const uint *wide,
-                             const int tiles_x, volatile __global uint *tile_cursor,
-                             __global uint *tile_tris, const uint capacity)
-{
-    FOR_WIDE(wide, {
-        if (touches_tile(t, tx, ty)) {
-            const uint at = atomic_inc(&tile_cursor[ty * tiles_x + tx]);
-            if (at < capacity)
-                tile_tris[at] = i;
-        }
-    });
-}
-
-__kernel void bin_count_huge(__global const TriSetup *tris, __global const uint *wide,
-                             const uint ntris, const int tiles_x,
-                             volatile __global uint *tile_counts)
-{
-    FOR_HUGE(wide, ntris, {
-        if (touches_tile(t, tx, ty))
-            atomic_inc(&tile_counts[ty * tiles_x + tx]);
-    });
-}
-
-__kernel void bin_write_huge(__global const TriSetup *tris, __global const uint *wide,
-                             const uint ntris, const int tiles_x,
+__kernel void bin_write_wide(__global const TriSetup *tris, const uint ntris,
+                             const int tiles_x, __global const uint *tile_counts,
+                             const uint ntiles, __global const uint *wide,
                              volatile __global uint *tile_cursor, __global uint *tile_tris,
                              const uint capacity)
 {
-    FOR_HUGE(wide, ntris, {
+    const uint n_wide = tile_counts[ntiles], n_huge = tile_counts[ntiles + 1];
+    FOR_WIDE(wide, ntris, n_wide, n_huge, {
         if (touches_tile(t, tx, ty)) {
             const uint at = atomic_inc(&tile_cursor[ty * tiles_x + tx]);
             if (at < capacity)

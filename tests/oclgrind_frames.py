@@ -88,8 +88,8 @@ def main() -> None:
     # (and shadow maps rendered, then copied into the atlas: place_map)
     # (and small triangles by 64-bit atomics: raster_small.cl, the view and depth-only maps)
     # (boxes over one tile wide: their tiles split three ways, bin_count_wide and
-    # bin_write_wide; over two tiles, spread over every item, bin_count_huge and
-    # bin_write_huge; launches over triangles in work-groups of 8, rounded up)
+    # bin_write_wide; over two tiles, spread over all their items by the same two;
+    # launches over triangles in work-groups of 8, rounded up)
     g.profile = dataclasses.replace(g.profile, device_scan=True, scan_group=4, bin_split=3,
                                     bin_direct_tiles=1, bin_huge_tiles=2, item_group=8,
                                     raster_split=8, atlas_views=False, small_triangles=4,

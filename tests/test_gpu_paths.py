@@ -45,11 +45,11 @@ def test_device_scan_is_numpy_cumsum(r, group, n):
 
 @pytest.mark.parametrize("direct,huge", [(0, 64), (2, 4), (16, 1024)])
 def test_gpu_work_splits_render_the_same_bytes(r, direct, huge):
-    """Device scan, binning one work-item a triangle up to ``direct`` tiles, the wider
-    ones' tiles over 256 work-items (0: every triangle split) and those over ``huge`` tiles
-    over every item of a launch, launches over triangles in
-    work-groups of 64 (rounded up) and fine raster over one row per work-item give the
-    image, G-buffer and velocities of the CPU's paths."""
+    """Device scan (at huge 1024 in a GPU's blocks of 4096), binning one work-item a
+    triangle up to ``direct`` tiles, the wider ones' tiles over 256 work-items (0: every
+    triangle split) and those over ``huge`` tiles over every item of a launch, launches
+    over triangles in work-groups of 64 (rounded up) and fine raster over one row per
+    work-item give the image, G-buffer and velocities of the CPU's paths."""
     s = clshade.load_scene(ROOT / "scenes" / "demo.toml")
     moving = clshade.Motion(velocity=(3.0, 0.0, 0.0))
     s = dataclasses.replace(s, objects=[dataclasses.replace(o, motion=moving)
@@ -59,7 +59,7 @@ def test_gpu_work_splits_render_the_same_bytes(r, direct, huge):
     g = clshade.Renderer()
     g.profile = dataclasses.replace(g.profile, device_scan=True, bin_split=256, raster_split=8,
                                     bin_direct_tiles=direct, bin_huge_tiles=huge,
-                                    item_group=64)
+                                    item_group=64, scan_group=1024 if huge == 1024 else 256)
     gpu = g.render_frame(s, want_gbuffer=True, **kw)
     assert np.array_equal(cpu.image, gpu.image)
     assert np.array_equal(cpu.gbuffer.triangle, gpu.gbuffer.triangle)

@@ -144,6 +144,10 @@ class DeviceProfile:
             bin_split=1 if cpu else 256,
             item_group=0 if cpu else 256,
             raster_split=1 if cpu else 16,
+            # a GPU's scans in blocks of 4096 counts (1024 work-items): a pass of up to
+            # 16 M triangles scans in three launches rather than five
+            scan_group=256 if cpu else 1 << (min(1024, device.max_work_group_size)
+                                             .bit_length() - 1),
             device_scan=not cpu,
             device_counts=not cpu,
             async_readback=not cpu,

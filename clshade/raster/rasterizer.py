@@ -30,8 +30,6 @@ from .scan import device_scan, exclusive_scan
 MAX_REMEMBERED = 256
 #: the wide kernels' rows: records of the wide list taken at once (each split bin_split ways)
 WIDE_ROWS = 1024
-#: the huge kernels' items: each huge record's tiles spread over them all
-HUGE_ITEMS = 65536
 #: raster.cl's wide_tiles for "no record is wide" (one work-item walks every record's tiles)
 NONE_WIDE = 0xFFFFFFFF
 
@@ -243,8 +241,7 @@ class Rasterizer:
 
     #: the entry points a pass of the rasteriser may launch beyond its stages' own
     VARIANTS = ("setup_triangles_capped", "check_bins", "bin_write_capped", "count_slots",
-                "setup_slots", "bin_count_wide", "bin_write_wide", "bin_count_huge",
-                "bin_write_huge")
+                "setup_slots", "bin_count_wide", "bin_write_wide")
 
     def __init__(self) -> None:
         self._capacity: dict = {}
@@ -277,33 +274,31 @@ class Rasterizer:
         bin_split over 1 (a GPU), records spanning more than DeviceProfile.bin_direct_tiles
         tiles go to a device-side wide list, whose tiles the wide kernels spread over
         bin_split work-items a record, and those over bin_huge_tiles to a huge list, whose
-        tiles the huge kernels spread over all their items; the rest are binned one
+        tiles the same kernels spread over all their items; the rest are binned one
         work-item a record."""
         pool, sizing, profile = enc.pool, job.sizing, enc.profile
         rdef = raster_defines(job.tile, job.small)
         tiles_x, _, ntiles = tile_grid(job.width, job.height, job.tile)
-        tile_counts = pool.get("tile_counts", 4 * ntiles)
-        enc.launch("raster.cl", "clear_counts", (ntiles,), None, tile_counts,
-                   np.uint32(ntiles), defines=rdef)
-        n = sizing.records
+        n, split = sizing.records, profile.bin_split
+        # the tile counts, and after them the wide lists' two lengths (GPUs)
+        counted = ntiles + (2 if split > 1 and n else 0)
+        tile_counts = pool.get("tile_counts", 4 * (ntiles + 2))
+        enc.launch("raster.cl", "clear_counts", (counted,), None, tile_counts,
+                   np.uint32(counted), defines=rdef)
         if n:
-            split = profile.bin_split
             wide_tiles = np.uint32(NONE_WIDE if split == 1 else profile.bin_direct_tiles)
             huge_tiles = np.uint32(NONE_WIDE if split == 1 else
                                    max(profile.bin_huge_tiles, profile.bin_direct_tiles))
-            wide = pool.get(job.buffer("bin_wide"), 4 * (2 + 2 * n) if split > 1 else 4)
-            if split > 1:
-                enc.launch("raster.cl", "clear_counts", (2,), None, wide, np.uint32(2),
-                           defines=rdef)
-            wide_grid, huge_grid = (min(n, WIDE_ROWS), split), (HUGE_ITEMS,)
+            wide = pool.get(job.buffer("bin_wide"), 4 * 2 * n if split > 1 else 4)
+            wide_grid = (min(n, WIDE_ROWS), split)
+            nt = np.uint32(ntiles)
             enc.launch_items("raster.cl", "bin_count", n, job.setup, np.uint32(n),
-                             np.int32(tiles_x), tile_counts, wide_tiles, huge_tiles, wide,
+                             np.int32(tiles_x), tile_counts, nt, wide_tiles, huge_tiles, wide,
                              defines=rdef)
             if split > 1:
-                enc.launch("raster.cl", "bin_count_wide", wide_grid, None, job.setup, wide,
-                           np.int32(tiles_x), tile_counts, defines=rdef)
-                enc.launch("raster.cl", "bin_count_huge", huge_grid, None, job.setup, wide,
-                           np.uint32(n), np.int32(tiles_x), tile_counts, defines=rdef)
+                enc.launch("raster.cl", "bin_count_wide", wide_grid, None, job.setup,
+                           np.uint32(n), np.int32(tiles_x), tile_counts, nt, wide,
+                           defines=rdef)
             offsets, entries, write, extra = sizing.lists(enc, job, tile_counts, ntiles)
             cursor = pool.get("tile_cursor", 4 * ntiles)
             enc.copy(cursor, offsets, 4 * ntiles)
@@ -312,12 +307,9 @@ class Rasterizer:
                              np.int32(tiles_x), cursor, tile_tris, wide_tiles, *extra,
                              defines=rdef)
             if split > 1:
-                enc.launch("raster.cl", "bin_write_wide", wide_grid, None, job.setup, wide,
-                           np.int32(tiles_x), cursor, tile_tris, np.uint32(entries),
-                           defines=rdef)
-                enc.launch("raster.cl", "bin_write_huge", huge_grid, None, job.setup, wide,
-                           np.uint32(n), np.int32(tiles_x), cursor, tile_tris,
-                           np.uint32(entries), defines=rdef)
+                enc.launch("raster.cl", "bin_write_wide", wide_grid, None, job.setup,
+                           np.uint32(n), np.int32(tiles_x), tile_counts, nt, wide, cursor,
+                           tile_tris, np.uint32(entries), defines=rdef)
         else:  # empty lists: every tile's offset 0 (read, though no entry is)
             offsets, tile_tris = pool.get("tile_offsets", 4 * ntiles), pool.get("tile_tris", 4)
             enc.launch("raster.cl", "clear_counts", (ntiles,), None, offsets,
