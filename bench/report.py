@@ -422,6 +422,32 @@ def headlines(data) -> list[tuple[str, str]]:
                      if queued else [])
             out.append((f"full frame (8 lights, two shadowed with PCF 8×8, 16-sample blur), "
                         f"{size.replace('x', '×')}", "; ".join(parts)))
+        big = rows.get(f"test_full_frame_1m[{size}-host_array]")
+        if big:
+            st = big.get("extra_info", {}).get("stages_ms", {})
+            new = _med(rows, f"test_full_frame_1m[{size}-new]")
+            text = f"**{_ms(big['stats']['median'] * 1e3)} ms** alone (into `host_array()`)"
+            if new:
+                text += f", {_ms(new)} ms into a new array"
+            if st:
+                text += f"; its kernels {_ms(sum(st.values()))} ms of device time"
+            tris = big["extra_info"].get("triangles")
+            out.append((f"the full frame with {_tris(tris) if tris else '1 M'} triangles, "
+                        f"{size.replace('x', '×')}", text))
+    for (size, shadow), by_count in sorted(sweep_rows(data, stages=True).items()):
+        if shadow != "spot":
+            continue
+        for n, paths in sorted(by_count.items()):
+            st = paths.get("small16")
+            if n < 900_000 or not st or "shadow[0]" not in st:  # the millions
+                continue
+            view = sum(st.get(k, 0.0) for k in VIEW_STAGES)
+            rate = n / view / 1e3 if view else 0.0  # M triangles a second
+            rate_text = f"{rate / 1e3:.2f} G" if rate >= 1e3 else f"{rate:.1f} M"
+            out.append((f"{_tris(n)} triangles, {size.replace('x', '×')}, small16: the view's "
+                        "raster pass (setup, bin, raster) and the 2048² shadow pass, device "
+                        "time", f"view **{_ms(view)} ms** ({rate_text} triangles/s); "
+                        f"shadow pass **{_ms(st['shadow[0]'])} ms**"))
     return out
 
 
