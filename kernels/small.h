@@ -30,54 +30,60 @@
 #define SMALL_NEEDED(cond) 1
 #endif
 
-/* BODY(at, bits) for each covered sample of record t's box bb: at its index in a row-major
- * buffer of rows `width` long, bits its depth's bits (-0.0 as +0.0) */
-#define WALK_SMALL(t, bb, width, BODY)                                                     \
-    do {                                                                                   \
-        const int bw_ = (bb).z - (bb).x, bh_ = (bb).w - (bb).y;                             \
-        const Edges g_ = edges_at((t), (bb).x, (bb).y);                                     \
-        const float inv_area_ = (t).depth.w;                                               \
-        for (int r_ = 0; r_ <= bh_; ++r_) {                                                \
-            const long rowy_ = (long)r_ * SUBPIXEL_ONE;                                    \
-            for (int c_ = 0; c_ <= bw_; ++c_) {                                            \
-                const long colx_ = (long)c_ * SUBPIXEL_ONE;                                \
-                const long e0_ = g_.e[0] + g_.dx[0] * rowy_ - g_.dy[0] * colx_;            \
-                const long e1_ = g_.e[1] + g_.dx[1] * rowy_ - g_.dy[1] * colx_;            \
-                const long e2_ = g_.e[2] + g_.dx[2] * rowy_ - g_.dy[2] * colx_;            \
-                if (e0_ < g_.min[0] || e1_ < g_.min[1] || e2_ < g_.min[2])                 \
-                    continue;                                                              \
-                /* as the fine raster: the weight of vertex k is the edge opposite it */   \
-                const float d_ = ((float)e1_ * (t).depth.x + (float)e2_ * (t).depth.y      \
-                                  + (float)e0_ * (t).depth.z) * inv_area_;                 \
-                if (!(d_ >= 0.0f))                                                         \
-                    continue;                                                              \
-                const uint bits = d_ == 0.0f ? 0u : as_uint(d_);                           \
-                const int at = ((bb).y + r_) * (width) + (bb).x + c_;                      \
-                BODY                                                                       \
-            }                                                                              \
-        }                                                                                  \
-    } while (0)
+/* Walk one small record's box: where a sample is covered, its depth takes part in the
+ * minimum -- as a 64-bit key into keys[] (depth_only 0; SMALL_KEYS 1 only), or as the
+ * depth's bits into depth[] by a 32-bit atomic_max (depth_only 1). */
+inline void walk_small(const TriSetup t, const int4 bb, const uint id, const int width,
+                       volatile __global ulong *keys, volatile __global int *depth,
+                       const int depth_only)
+{
+    const int bw = bb.z - bb.x, bh = bb.w - bb.y;
+    const Edges g = edges_at(t, bb.x, bb.y);
+    const float inv_area = t.depth.w;
+    for (int r = 0; r <= bh; ++r) {
+        const long rowy = (long)r * SUBPIXEL_ONE;
+        for (int c = 0; c <= bw; ++c) {
+            const long colx = (long)c * SUBPIXEL_ONE;
+            const long e0 = g.e[0] + g.dx[0] * rowy - g.dy[0] * colx;
+            const long e1 = g.e[1] + g.dx[1] * rowy - g.dy[1] * colx;
+            const long e2 = g.e[2] + g.dx[2] * rowy - g.dy[2] * colx;
+            if (e0 < g.min[0] || e1 < g.min[1] || e2 < g.min[2])
+                continue;
+            /* as the fine raster: the weight of vertex k is the edge opposite it */
+            const float d = ((float)e1 * t.depth.x + (float)e2 * t.depth.y
+                             + (float)e0 * t.depth.z) * inv_area;
+            if (!(d >= 0.0f))
+                continue;
+            const uint bits = d == 0.0f ? 0u : as_uint(d);  /* -0.0 as +0.0 */
+            const int at = (bb.y + r) * width + bb.x + c;
+            if (depth_only) {
+                /* depths only rise: a stale read never skips a needed atomic */
+                if (SMALL_NEEDED((int)bits > depth[at]))
+                    atomic_max(depth + at, (int)bits);
+            }
+#if SMALL_KEYS
+            else {
+                /* keys only fall: a stale read never skips a needed atomic */
+                const ulong key = ((ulong)(~bits) << 32) | (ulong)id;
+                if (SMALL_NEEDED(key < keys[at]))
+                    atom_min(keys + at, key);
+            }
+#endif
+        }
+    }
+}
 
 inline void walk_small_depth(const TriSetup t, const int4 bb, const int width,
                              volatile __global int *depth)
 {
-    /* (depths only rise: a stale read never skips a needed atomic) */
-    WALK_SMALL(t, bb, width, {
-        if (SMALL_NEEDED((int)bits > depth[at]))
-            atomic_max(depth + at, (int)bits);
-    });
+    walk_small(t, bb, 0u, width, 0, depth, 1);
 }
 
 #if SMALL_KEYS
 inline void walk_small_keys(const TriSetup t, const int4 bb, const uint id, const int width,
                             volatile __global ulong *keys)
 {
-    /* (keys only fall: a stale read never skips a needed atomic) */
-    WALK_SMALL(t, bb, width, {
-        const ulong key = ((ulong)(~bits) << 32) | (ulong)id;
-        if (SMALL_NEEDED(key < keys[at]))
-            atom_min(keys + at, key);
-    });
+    walk_small(t, bb, id, width, keys, 0, 0);
 }
 #endif
 

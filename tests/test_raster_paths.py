@@ -119,6 +119,12 @@ def test_every_bundled_scene_renders_the_same_bytes_with_small_triangles(small, 
         assert np.array_equal(got.gbuffer.triangle, want.gbuffer.triangle), side
         for a, b in zip(got.shadow_maps, want.shadow_maps, strict=True):
             assert np.array_equal(a.depth, b.depth), side
+    if want.shadow_maps:  # ... and at 16 from their records alone
+        got = small[16].render_frame(s, want_shadow_maps=True, **kw)
+        entries = {e for _, _, e, _ in got.launches}
+        assert "raster_small_source" not in entries, entries
+        for a, b in zip(got.shadow_maps, want.shadow_maps, strict=True):
+            assert np.array_equal(a.depth, b.depth)
 
 
 @pytest.mark.parametrize("name", ["demo", "shadows"])

@@ -137,6 +137,9 @@ class DeviceProfile:
 
         cpu = bool(device.type & cl.device_type.CPU)
         oclgrind = device.platform.name == "Oclgrind"
+        ext = device.extensions.split()
+        atomics64 = ("cl_khr_int64_base_atomics" in ext
+                     and "cl_khr_int64_extended_atomics" in ext)
         return cls(
             tile_size=8,
             # 8 under Oclgrind, whose uninitialised-value check misreads 16-lane vectors
@@ -156,7 +159,8 @@ class DeviceProfile:
             # bench/results/cpu-pocl-2core-sweep.json: from about 0.2 triangles a sample the
             # small path was faster on the 2-core CPU; on the H200 from about 0.02 (at
             # 0.005 the keys' clear and merge cost more than the bins they save)
-            small_triangles=0 if oclgrind else 16,
+            # (raster_small.cl's keys need 64-bit atomic_min: without it, everything binned)
+            small_triangles=16 if atomics64 and not oclgrind else 0,
             small_min_density=0.2 if cpu else 0.02,
             small_from_source=not cpu,
             # a slot a triangle up to 2 M triangles (256 MiB of records a pass) where the

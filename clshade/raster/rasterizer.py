@@ -350,9 +350,11 @@ class Rasterizer:
             if records:
                 enc.launch_items("raster_small.cl", "raster_small_depth", records, job.setup,
                                  np.uint32(records), np.int32(job.width), depth, defines=sdef)
-            enc.launch_items("setup.cl", "raster_small_source", job.ntris, job.clip, job.tris,
-                             np.uint32(job.ntris), np.int32(job.width), np.int32(job.height),
-                             np.int32(CULL[job.cull]), depth, defines=job.setup_defines)
+            if job.setup_defines:  # (DeviceProfile.small_from_source)
+                enc.launch_items("setup.cl", "raster_small_source", job.ntris, job.clip,
+                                 job.tris, np.uint32(job.ntris), np.int32(job.width),
+                                 np.int32(job.height), np.int32(CULL[job.cull]), depth,
+                                 defines=job.setup_defines)
             return
         keys = enc.pool.get(job.buffer("small_keys"), 8 * n)
         enc.launch("raster_small.cl", "clear_keys", (n,), None, keys, np.uint32(n),
