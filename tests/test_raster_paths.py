@@ -131,12 +131,14 @@ def test_every_bundled_scene_renders_the_same_bytes_with_small_triangles(small, 
 def test_a_record_slot_a_triangle_renders_the_same_bytes(tiles, name):
     """setup.cl's count_slots / setup_slots (a slot for every unclipped triangle, empty where
     it makes no record) against the exact count: the same image, triangles and shadow maps;
-    a pass of more triangles than the profile's setup_slots counts exactly."""
+    a pass of more triangles than the profile's setup_slots counts exactly.  (Slots are for
+    counts read back: device_counts off, as on a CPU, on any device.)"""
     s = clshade.load_scene(scene_dir() / f"{name}.toml")
     kw = dict(width=160, height=96)
     want = tiles.render_frame(s, want_gbuffer=True, want_shadow_maps=True, **kw)
     r = clshade.Renderer()
-    r.profile = dataclasses.replace(tiles.profile, setup_slots=10**9)
+    read_back = dataclasses.replace(tiles.profile, device_counts=False)
+    r.profile = dataclasses.replace(read_back, setup_slots=10**9)
     got = r.render_frame(s, want_gbuffer=True, want_shadow_maps=True, **kw)
     ran = {e for _, _, e, _ in got.launches}
     assert {"count_slots", "setup_slots"} <= ran and "setup_triangles" not in ran
@@ -147,10 +149,10 @@ def test_a_record_slot_a_triangle_renders_the_same_bytes(tiles, name):
     for a, b in zip(got.shadow_maps, want.shadow_maps, strict=True):
         assert np.array_equal(a.depth, b.depth)
     ntris = sum(o.mesh.triangle_count for o in s.objects)
-    r.profile = dataclasses.replace(tiles.profile, setup_slots=ntris - 1)  # one too many
+    r.profile = dataclasses.replace(read_back, setup_slots=ntris - 1)  # one too many
     assert "setup_triangles" in {e for _, _, e, _ in r.render_frame(s, **kw).launches}
     assert r.plan(s, **kw)[1].entry == ("count_triangles", "setup_triangles")
-    r.profile = dataclasses.replace(tiles.profile, setup_slots=ntris)
+    r.profile = dataclasses.replace(read_back, setup_slots=ntris)
     assert r.plan(s, **kw)[1].entry == ("count_slots", "setup_slots")
 
 
