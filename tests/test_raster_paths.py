@@ -166,6 +166,13 @@ def test_the_cpu_takes_the_small_path_where_a_pass_is_dense(tiles):
     assert small_class(p, 19_999, 100_000) == 0
     assert small_class(p, 20_000, 100_000, masked=True) == 0
     assert small_class(dataclasses.replace(p, small_triangles=0), 10**6, 1) == 0
+    # --explain names where a shadow map's small triangles come from
+    from clshade.raster.rasterizer import path_note
+
+    src = dataclasses.replace(p, small_from_source=True)
+    assert "raster_small_source" in path_note(src, 20_000, 100_000, depth_only=True)
+    assert "(raster_small.cl)" in path_note(src, 20_000, 100_000)
+    assert "(raster_small.cl)" in path_note(p, 20_000, 100_000, depth_only=True)
 
 
 def test_forcing_a_path_from_the_command_line(tmp_path, capsys):

@@ -58,11 +58,15 @@ def small_class(profile, ntris: int, samples: int, masked: bool = False) -> int:
     return profile.small_triangles if ntris >= profile.small_min_density * samples else 0
 
 
-def path_note(profile, ntris: int, samples: int, masked: bool = False) -> str:
+def path_note(profile, ntris: int, samples: int, masked: bool = False,
+              depth_only: bool = False) -> str:
     """Which raster path a pass of ``ntris`` triangles over ``samples`` samples takes and
-    why, for --explain (small_class decides)."""
+    why, for --explain (small_class decides; ``depth_only``: a shadow map's pass)."""
     small = small_class(profile, ntris, samples, masked)
     if small:
+        if depth_only and profile.depth_only_shadows and profile.small_from_source:
+            return (f"boxes under {small}x{small} px by atomics, from their source "
+                    "triangles (setup.cl's raster_small_source)")
         return f"boxes under {small}x{small} px by atomics (raster_small.cl)"
     if masked and profile.small_triangles:
         return "all binned: alpha masks are tested in the fine raster"

@@ -186,7 +186,7 @@ def shadow_passes(scene, settings, profile=None) -> list[ShadowPass]:
              "bin_count", "bin_write", "fine_raster_masked" if masked else "fine_raster"),
             f"{lt.type} light {i}, {size[0]}x{size[1]}, {shape}"
             + (", alpha masks" if masked else "")
-            + (f"; {path_note(profile, casters, size[0] * size[1], masked)}"
+            + (f"; {path_note(profile, casters, size[0] * size[1], masked, True)}"
                if profile is not None else ""),
             vertex_defines(settings),
             reads=("positions", "normals", "vertex_obj", "caster_tris")
