@@ -128,3 +128,15 @@ def test_shadow_maps_render_in_place_in_the_atlas(r):
         for ma, mb in zip(a.shadow_maps, b.shadow_maps, strict=True):
             assert np.array_equal(ma.depth, mb.depth) and (ma.depth >= 0).mean() > 0.2
         assert np.array_equal(a.image, b.image)
+
+
+def test_work_groups_over_what_a_kernel_takes_are_capped(r):
+    """DeviceProfile.item_group larger than a kernel's CL_KERNEL_WORK_GROUP_SIZE (or the
+    device's) launches in the largest group the kernel takes: the same image."""
+    s = clshade.load_scene(ROOT / "scenes" / "demo.toml")
+    kw = dict(width=96, height=54, supersample=1, shadow_filter="pcf:2")
+    want = r.render(s, **kw)
+    g = clshade.Renderer()
+    g.profile = dataclasses.replace(g.profile, item_group=1 << 20)
+    assert np.array_equal(g.render(s, **kw), want)
+    assert 1 <= g.gpu.group_limit("setup.cl", "count_triangles") <= g.gpu.max_work_group_size

@@ -52,7 +52,9 @@ class Encoder:
         the profile has one (a GPU driver left to choose must take a divisor of ``n``, one
         work-item for a prime), else over exactly ``n`` with the driver's local size."""
         g = self.profile.item_group
-        if g and g <= self.gpu.max_work_group_size:
+        if g:  # (no larger than the kernel allows: a register-heavy kernel may take fewer)
+            g = min(g, self.gpu.group_limit(file, entry, defines, inserts))
+        if g:
             return self.launch(file, entry, (-(-n // g) * g,), (g,), *args, defines=defines,
                                inserts=inserts)
         return self.launch(file, entry, (n,), None, *args, defines=defines, inserts=inserts)

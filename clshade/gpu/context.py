@@ -33,6 +33,7 @@ class GpuContext:
         self.max_mem_alloc_size = d.max_mem_alloc_size
         self.mem_base_addr_align = d.mem_base_addr_align
         self._kernels: dict = {}
+        self._group_limits: dict = {}  # id(kernel): its largest power-of-two work-group
         self._read_queue = None
 
     @property
@@ -59,6 +60,18 @@ class GpuContext:
                 k.set_scalar_arg_dtypes(dtypes)
             self._kernels[key] = k
         return k
+
+    def group_limit(self, name: str, entry: str, defines: dict | None = None,
+                    inserts: dict | None = None) -> int:
+        """The largest power-of-two work-group the kernel can run with on this device
+        (CL_KERNEL_WORK_GROUP_SIZE, at most the device's), asked once per kernel."""
+        k = self.kernel(name, entry, defines, inserts)
+        limit = self._group_limits.get(id(k))  # (kernels live as long as the context)
+        if limit is None:
+            n = min(k.get_work_group_info(self.cl.kernel_work_group_info.WORK_GROUP_SIZE,
+                                          self.device), self.max_work_group_size)
+            limit = self._group_limits[id(k)] = 1 << (max(int(n), 1).bit_length() - 1)
+        return limit
 
     def built_entries(self) -> set[str]:
         """The kernel entry points built so far (what ran, for the Oclgrind checks)."""
