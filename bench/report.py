@@ -235,6 +235,11 @@ def _tris(n: int) -> str:
 VIEW_STAGES = ("setup", "bin", "raster")
 
 
+def _view_ms(stages: dict) -> float:
+    """The view's raster pass of a row's stage times (ms; 0 where it has none)."""
+    return sum(stages.get(k, 0.0) for k in VIEW_STAGES)
+
+
 def sweep_table(data) -> list[str]:
     """Per size and shadow: each triangle count's frame time on each path and pyrender's,
     the triangles a second of the faster clshade path and pyrender's time over it, and of
@@ -263,7 +268,7 @@ def sweep_table(data) -> list[str]:
                              else "")
             fast = min((p for p in paths if p in d), key=d.get, default=None)
             st = stage_rows[(size, shadow)][n].get(fast) or {}
-            view = sum(st.get(k, 0.0) for k in VIEW_STAGES)
+            view = _view_ms(st)
             cells.append(f"{n / view / 1e3:.0f}" if view else "")
             if shadow == "spot":
                 cells.append(_ms(st["shadow[0]"]) if "shadow[0]" in st else "")
@@ -441,7 +446,7 @@ def headlines(data) -> list[tuple[str, str]]:
             st = paths.get("small16")
             if n < 900_000 or not st or "shadow[0]" not in st:  # the millions
                 continue
-            view = sum(st.get(k, 0.0) for k in VIEW_STAGES)
+            view = _view_ms(st)
             rate = n / view / 1e3 if view else 0.0  # M triangles a second
             rate_text = f"{rate / 1e3:.2f} G" if rate >= 1e3 else f"{rate:.1f} M"
             out.append((f"{_tris(n)} triangles, {size.replace('x', '×')}, small16: the view's "

@@ -39,15 +39,21 @@ def full_scene_1m(full_scene):
     return dataclasses.replace(full_scene, objects=objs)
 
 
-@pytest.mark.parametrize("into", ["new", "host_array"])
-@pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
-def test_full_frame(benchmark, renderer, full_scene, size, into):
+def _frame_alone(benchmark, renderer, scene, size, into):
+    """The full frame's settings at ``size``, one frame at a time, read into a new array
+    each frame or into one host_array()."""
     kw = dict(width=size[0], height=size[1], supersample=1, shadow_filter="pcf:8",
               motion_blur=16)
     if into == "host_array":
         kw["out"] = renderer.host_array((size[1], size[0], 3))
-    renderer.render(full_scene, **kw)
-    benchmark(renderer.render, full_scene, **kw)
+    renderer.render(scene, **kw)
+    benchmark(renderer.render, scene, **kw)
+
+
+@pytest.mark.parametrize("into", ["new", "host_array"])
+@pytest.mark.parametrize("size", SIZES, ids=lambda s: f"{s[0]}x{s[1]}")
+def test_full_frame(benchmark, renderer, full_scene, size, into):
+    _frame_alone(benchmark, renderer, full_scene, size, into)
     benchmark.extra_info.update(target="full frame", read_into=into, stages_ms={
         s.name: round(s.ms, 3) for s in renderer.stages})
 
@@ -85,12 +91,7 @@ def test_full_frame_pipelined(benchmark, renderer, full_scene, size):
 @pytest.mark.parametrize("size", [(640, 360)] if acc.QUICK else [(640, 360), (3840, 2160)],
                          ids=lambda s: f"{s[0]}x{s[1]}")
 def test_full_frame_1m(benchmark, renderer, full_scene_1m, size, into):
-    kw = dict(width=size[0], height=size[1], supersample=1, shadow_filter="pcf:8",
-              motion_blur=16)
-    if into == "host_array":
-        kw["out"] = renderer.host_array((size[1], size[0], 3))
-    renderer.render(full_scene_1m, **kw)
-    benchmark(renderer.render, full_scene_1m, **kw)
+    _frame_alone(benchmark, renderer, full_scene_1m, size, into)
     tris = sum(o.mesh.triangle_count for o in full_scene_1m.objects)
     benchmark.extra_info.update(target="full frame, 1 M triangles", read_into=into,
                                 triangles=tris, stages_ms={

@@ -58,13 +58,19 @@ def small_class(profile, ntris: int, samples: int, masked: bool = False) -> int:
     return profile.small_triangles if ntris >= profile.small_min_density * samples else 0
 
 
+def from_source(profile) -> bool:
+    """Whether a depth-only pass's small triangles are drawn from their source triangles
+    (setup.cl's raster_small_source) rather than from records."""
+    return profile.depth_only_shadows and profile.small_from_source
+
+
 def path_note(profile, ntris: int, samples: int, masked: bool = False,
               depth_only: bool = False) -> str:
     """Which raster path a pass of ``ntris`` triangles over ``samples`` samples takes and
     why, for --explain (small_class decides; ``depth_only``: a shadow map's pass)."""
     small = small_class(profile, ntris, samples, masked)
     if small:
-        if depth_only and profile.depth_only_shadows and profile.small_from_source:
+        if depth_only and from_source(profile):
             return (f"boxes under {small}x{small} px by atomics, from their source "
                     "triangles (setup.cl's raster_small_source)")
         return f"boxes under {small}x{small} px by atomics (raster_small.cl)"
@@ -257,8 +263,7 @@ class Rasterizer:
         """Clip, snap and cull the job's triangles into TriSetup records, sized by the
         frame before where ``enc.checks`` is a list and this pass has been seen."""
         cull = np.int32(CULL[job.cull])
-        if (job.small and job.depth_only and enc.profile.depth_only_shadows
-                and enc.profile.small_from_source):
+        if job.small and job.depth_only and from_source(enc.profile):
             job.setup_defines = {"SMALL_SIDE": job.small}
         counted = bool(job.ntris and enc.profile.device_counts and enc.checks is not None)
         key = caps = None
