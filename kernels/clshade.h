@@ -153,6 +153,10 @@ typedef struct {
 #define f_fmin(a, b) fmin(a, b)
 #define f_rint(x) rint(x)
 #endif
+/* min and max of ints as comparisons (the builtins are calls under pocl 3.0, as above: a
+ * triangle's setup with twelve of them stayed scalar) */
+inline int i_min(const int a, const int b) { return a < b ? a : b; }
+inline int i_max(const int a, const int b) { return a > b ? a : b; }
 /* |x| by its sign bit (as fabs) */
 inline float f_fabs(const float x) { return as_float(as_int(x) & 0x7fffffff); }
 

@@ -146,10 +146,10 @@ inline bool unclipped_record(const float4 c0, const float4 c1, const float4 c2, 
     const bool back = area > 0;
     if ((cull == CULL_BACK && back) || (cull == CULL_FRONT && !back))
         return false;
-    const int px0 = max(0, first_pixel(min(s0.x, min(s1.x, s2.x))));
-    const int px1 = min(width - 1, last_pixel(max(s0.x, max(s1.x, s2.x))));
-    const int py0 = max(0, first_pixel(min(s0.y, min(s1.y, s2.y))));
-    const int py1 = min(height - 1, last_pixel(max(s0.y, max(s1.y, s2.y))));
+    const int px0 = i_max(0, first_pixel(i_min(s0.x, i_min(s1.x, s2.x))));
+    const int px1 = i_min(width - 1, last_pixel(i_max(s0.x, i_max(s1.x, s2.x))));
+    const int py0 = i_max(0, first_pixel(i_min(s0.y, i_min(s1.y, s2.y))));
+    const int py1 = i_min(height - 1, last_pixel(i_max(s0.y, i_max(s1.y, s2.y))));
     if (px0 > px1 || py0 > py1)
         return false;
     if (rec) {
@@ -263,12 +263,12 @@ inline uint process_triangle(__global const float4 *clip, const uint4 tri, const
         if (!back) {  /* order the vertices so the area is positive */
             const int t = b; b = c; c = t;
         }
-        const int xmin = min(s[a].x, min(s[b].x, s[c].x));
-        const int xmax = max(s[a].x, max(s[b].x, s[c].x));
-        const int ymin = min(s[a].y, min(s[b].y, s[c].y));
-        const int ymax = max(s[a].y, max(s[b].y, s[c].y));
-        const int px0 = max(0, first_pixel(xmin)), px1 = min(width - 1, last_pixel(xmax));
-        const int py0 = max(0, first_pixel(ymin)), py1 = min(height - 1, last_pixel(ymax));
+        const int xmin = i_min(s[a].x, i_min(s[b].x, s[c].x));
+        const int xmax = i_max(s[a].x, i_max(s[b].x, s[c].x));
+        const int ymin = i_min(s[a].y, i_min(s[b].y, s[c].y));
+        const int ymax = i_max(s[a].y, i_max(s[b].y, s[c].y));
+        const int px0 = i_max(0, first_pixel(xmin)), px1 = i_min(width - 1, last_pixel(xmax));
+        const int py0 = i_max(0, first_pixel(ymin)), py1 = i_min(height - 1, last_pixel(ymax));
         if (px0 > px1 || py0 > py1)
             continue;
         if (out && first + produced < capacity) {

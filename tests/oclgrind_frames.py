@@ -103,6 +103,10 @@ def main() -> None:
         for key in g.rasterizer.capacity if room else ():
             g.rasterizer.capacity[key] = room
         g.render(scene(segments=20), shadow_filter="pcf:2", motion_blur=4)
+    # prefix sums in one launch each (scan_lookback: 64-bit atomics, blocks of 16 waiting on
+    # those before)
+    g.profile = dataclasses.replace(g.profile, scan_lookback=True)
+    g.render(scene(segments=20), shadow_filter="pcf:2", motion_blur=4)
     print("device:", r.device_entry.label)
     print("kernels:")
     for entry in sorted(r.gpu.built_entries() | g.gpu.built_entries()):

@@ -20,32 +20,69 @@ def r():
     return clshade.Renderer()
 
 
-@pytest.mark.parametrize("group", [4, 256])
-@pytest.mark.parametrize("n", [1, 5, 16, 17, 1023, 1024, 1025, 70_000])
-def test_device_scan_is_numpy_cumsum(r, group, n):
-    """Exclusive prefix sums over one, two and three levels of blocks (group 4: blocks of 16);
-    totals past 2^32 are exact (64-bit block sums)."""
-    rng = np.random.default_rng(n)
-    counts = rng.integers(0, 9, n).astype(np.uint32)
-    if n == 70_000:
-        counts[::7] = 0xFFFF_FFFF
-    profile = dataclasses.replace(r.profile, device_scan=True, scan_group=group)
+def _scan(r, counts, group, lookback):
+    n = len(counts)
+    profile = dataclasses.replace(r.profile, device_scan=True, scan_group=group,
+                                  scan_lookback=lookback)
     enc = Encoder(r.gpu, r.buffers, profile)
     enc.begin("scan")
     buf = r.buffers.upload("scan_test_in", counts)
     out, total = exclusive_scan(enc, buf, n, "scan_test_out")
-    got = r.buffers.read(out, np.uint32, n)
-    assert {e for _, _, e, _ in enc.log} <= {"scan_counts", "scan_sums", "add_offsets",
-                                              "add_sum_offsets"} and enc.log
-    want = np.zeros(n, np.uint64)
+    return r.buffers.read(out, np.uint32, n), total, {e for _, _, e, _ in enc.log}
+
+
+def _cumsum(counts):
+    want = np.zeros(len(counts), np.uint64)
     np.cumsum(counts[:-1].astype(np.uint64), out=want[1:])
-    assert np.array_equal(got, want.astype(np.uint32))  # offsets wrap as uint, as cumsum's
+    return want.astype(np.uint32)  # offsets wrap as uint, as cumsum's
+
+
+@pytest.mark.parametrize("lookback", [False, True], ids=["levels", "lookback"])
+@pytest.mark.parametrize("group", [4, 256])
+@pytest.mark.parametrize("n", [1, 5, 16, 17, 1023, 1024, 1025, 70_000])
+def test_device_scan_is_numpy_cumsum(r, group, n, lookback):
+    """Exclusive prefix sums over one, two and three levels of blocks (group 4: blocks of 16),
+    or in one launch with decoupled look-back (70 000 counts in blocks of 16: 4375 blocks,
+    each waiting on those before); totals past 2^32 are exact (64-bit block sums; 46 bits
+    of them in the look-back's words)."""
+    rng = np.random.default_rng(n)
+    counts = rng.integers(0, 9, n).astype(np.uint32)
+    if n == 70_000:
+        counts[::7] = 0xFFFF_FFFF
+    got, total, entries = _scan(r, counts, group, lookback)
+    if lookback:
+        assert entries in ({"scan_lookback"}, {"clear_lookback", "scan_lookback"})
+    else:
+        assert entries and entries <= {"scan_counts", "scan_sums", "add_offsets",
+                                       "add_sum_offsets"}
+    assert np.array_equal(got, _cumsum(counts))
     assert total == int(counts.astype(np.uint64).sum())
+
+
+def test_lookback_scans_in_a_row_need_no_clearing(r):
+    """The look-back's block words stay between scans, each scan's own by its epoch: scans
+    of growing, shrinking and growing sizes in a row, across the epoch's wrap (where the
+    words are cleared), each equal numpy's; the ticket is back at 0 after each."""
+    from clshade.raster.scan import LOOKBACK_EPOCHS
+
+    rng = np.random.default_rng(7)
+    state = r.buffers.state.setdefault("scan_lookback", {"epoch": 0, "status": None,
+                                                         "ticket": None})
+    for i, n in enumerate([3000, 50, 20_000, 999, 20_000, 4096, 1]):
+        if i == 3:
+            _scan(r, np.ones(10, np.uint32), 4, True)
+            state["epoch"] = LOOKBACK_EPOCHS - 1  # the next scan wraps
+        counts = rng.integers(0, 1000, n).astype(np.uint32)
+        got, total, _ = _scan(r, counts, 4, True)
+        assert np.array_equal(got, _cumsum(counts)), n
+        assert total == int(counts.astype(np.uint64).sum())
+        assert r.buffers.read(r.buffers["scan_ticket"], np.uint32, 1)[0] == 0
+    assert 1 <= state["epoch"] < 10
 
 
 @pytest.mark.parametrize("direct,huge", [(0, 64), (2, 4), (16, 1024)])
 def test_gpu_work_splits_render_the_same_bytes(r, direct, huge):
-    """Device scan (at huge 1024 in a GPU's blocks of 4096), binning one work-item a
+    """Device scan (at huge 1024 in a GPU's blocks of 4096, in one launch), binning one work-item a
     triangle up to ``direct`` tiles, the wider ones' tiles over 256 work-items (0: every
     triangle split) and those over ``huge`` tiles over every item of a launch, launches
     over triangles in work-groups of 64 (rounded up) and fine raster over one row per
@@ -59,7 +96,8 @@ def test_gpu_work_splits_render_the_same_bytes(r, direct, huge):
     g = clshade.Renderer()
     g.profile = dataclasses.replace(g.profile, device_scan=True, bin_split=256, raster_split=8,
                                     bin_direct_tiles=direct, bin_huge_tiles=huge,
-                                    item_group=64, scan_group=1024 if huge == 1024 else 256)
+                                    item_group=64, scan_group=1024 if huge == 1024 else 256,
+                                    scan_lookback=huge == 1024)
     gpu = g.render_frame(s, want_gbuffer=True, **kw)
     assert np.array_equal(cpu.image, gpu.image)
     assert np.array_equal(cpu.gbuffer.triangle, gpu.gbuffer.triangle)

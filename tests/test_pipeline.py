@@ -308,3 +308,24 @@ def test_counted_passes_queue_the_frame_without_read_backs(renderer, monkeypatch
     for p, w in zip(pending, want, strict=True):
         np.testing.assert_array_equal(p.result(), w)
         assert all(s.ms > 0 for s in p.stages if s.name != "vertex")
+
+
+def test_scenes_in_turn_render_as_each_alone(renderer):
+    """A frame's constants are views of one buffer, laid out again when the staged arrays
+    change: scenes with other lights, shadow maps and objects in turn on one renderer give
+    each scene's bytes from a fresh renderer (also after the buffer grows)."""
+    scene = clshade.load_scene(SCENE)
+    fewer = clshade.Scene(camera=scene.camera, lights=scene.lights[:1],
+                          objects=scene.objects[:2])
+    ball = clshade.sphere(0.05, 6, 3)
+    more = dataclasses.replace(  # 600 objects' transforms: past the first 64 KiB
+        scene, lights=[dataclasses.replace(lt, shadows=True) for lt in scene.lights] * 2,
+        objects=[clshade.Object(mesh=ball, translate=(0.1 * (i % 30) - 1.5, 0.2,
+                                                      0.1 * (i // 30) - 1.0))
+                 for i in range(600)])
+    kw = dict(width=64, height=36, supersample=1)
+    want = [clshade.Renderer().render(s, **kw) for s in (scene, fewer, more)]
+    r = clshade.Renderer()
+    for _ in range(2):
+        for s, img in zip((scene, fewer, more, fewer), want + want[1:2], strict=True):
+            assert np.array_equal(r.render(s, **kw), img)

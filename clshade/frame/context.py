@@ -84,6 +84,14 @@ class Encoder:
             p.ms = self.host_ms.get(p.name, 0.0) + sum(
                 (e.profile.end - e.profile.start) * 1e-6 for e in self.events.get(p.name, ()))
 
+    def time_passes_later(self, passes) -> None:
+        """time_passes() when the first of ``passes`` is asked its ms: reading some 80
+        profiling events costs a GPU frame's host a few tenths of a millisecond, which a
+        frame that nobody times should not wait for."""
+        passes = list(passes)
+        for p in passes:
+            p.time_later(lambda: self.time_passes(passes))
+
 
 class FrameContext(Encoder):
     """One frame being encoded: the still scene at the frame's time (``scene``), the scene
@@ -136,13 +144,15 @@ class FrameContext(Encoder):
             self.check(name)  # raises, saying which
         return self.pool.get(name, nbytes)
 
-    def stage(self, name: str, array: np.ndarray):
-        """Queue ``array`` for the buffer ``name`` (allocated now): all of a frame's
-        constants reach the device in one copy before its first kernel (an upload between
-        kernels would wait for them on a GPU driver)."""
+    def stage(self, name: str, array: np.ndarray) -> None:
+        """Queue ``array`` for the buffer ``name``: all of a frame's constants reach the
+        device in one copy before its first kernel (an upload between kernels waits for
+        them on a GPU driver, from ordinary or page-locked memory: measured on an H100).
+        The buffer is the pool's once flushed (a view of one buffer): ask for it by name
+        (``buf``) when encoding, never keep one from before the flush."""
         a = np.ascontiguousarray(array)
         self.staged.append((name, a))
-        return self.pool.get(name, a.nbytes)
+        self.pool.get(name, a.nbytes)  # (a buffer of the size until the flush places it)
 
     def once(self, key: str, make):
         """``make()``, computed once a frame (e.g. the shadow atlas's layout for every

@@ -169,7 +169,7 @@ class Executor:
             self.gpu.queue.finish()
         # (a frame queued ahead is not: the next frame may be on the queue already, and its
         # image's event follows every kernel of this frame on the in-order queue)
-        fc.time_passes(job.plan)
+        fc.time_passes_later(job.plan)
         extra = {k: read(fc) for k, read in self.readers.items() if k in outputs}
         self.stages = job.plan
         return Frame(job.image, lin, job.plan, gbuf, extra.get("shadow_maps", []), fc.log,

@@ -8,6 +8,7 @@ list.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 
@@ -28,11 +29,30 @@ class Pass:
     uploads: tuple[str, ...] = ()
     #: entry points it may launch besides ``entry`` (prefix sums, capped variants)
     variants: tuple[str, ...] = ()
-    ms: float = 0.0
     light: int = -1  # shadow passes: the light's index among the lights that emit
 
     def __post_init__(self) -> None:
         self.declared = frozenset(self.reads + self.writes + self.uploads)
+        self._ms = 0.0
+        self._timer: Callable[[], None] | None = None
+
+    @property
+    def ms(self) -> float:
+        """The pass's time in the frame that last ran it: its kernels' device time (read
+        from their profiling events when first asked, not on the frame's critical path)
+        plus its host time."""
+        if self._timer is not None:
+            self._timer()
+        return self._ms
+
+    @ms.setter
+    def ms(self, value: float) -> None:
+        self._timer = None
+        self._ms = float(value)
+
+    def time_later(self, timer: Callable[[], None]) -> None:
+        """Have ``timer()`` set ms (and the other passes' of its frame) when it is asked."""
+        self._timer = timer
 
     def prepare(self, fc) -> None:
         """Host work before the frame's first kernel: arrays staged for upload."""

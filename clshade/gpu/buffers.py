@@ -22,6 +22,13 @@ class BufferPool:
         #: buffers a frame outgrew, kept alive instead of freed (see DeviceProfile)
         self._outgrown: list | None = [] if keep_outgrown else None
         self.on_release: list[Callable] = []
+        #: flush()'s layout of the frame's constants and the sub-buffers it made for them
+        self._constants_key: tuple = ()
+        self._constants_views: dict = {}
+        self._constants_parent = None
+        self._retired: list = []  # outgrown constant buffers, kept while views may use them
+        #: what kernels keep between launches beside their buffers (e.g. scan epochs)
+        self.state: dict = {}
 
     def get(self, name: str, nbytes: int = 0):
         """The buffer ``name`` of at least ``nbytes`` bytes (16 at least)."""
@@ -70,22 +77,38 @@ class BufferPool:
         return out
 
     def flush(self, staged: list[tuple[str, np.ndarray]]) -> None:
-        """One host-to-device copy of every staged array, then device-side copies into their
-        buffers: a GPU driver spends 50-100 us on each copy from host memory, and a frame
-        has a dozen small ones.  Each buffer was allocated when its array was staged."""
-        offsets, total = [], 0
-        for _, a in staged:
-            offsets.append(total)
-            total += -(-a.nbytes // 256) * 256
+        """One host-to-device copy of every staged array (a GPU driver spends 50-100 us on
+        each copy from host memory, and a frame has a dozen small ones), into one buffer
+        whose sub-buffers are the staged names' buffers: made again only where the names or
+        sizes differ from the frame before, so a frame's constants cost one copy."""
+        align = max(256, self.gpu.mem_base_addr_align // 8)
+        layout, total = [], 0
+        for name, a in staged:
+            layout.append((name, total, max(a.nbytes, 16)))
+            total += -(-max(a.nbytes, 16) // align) * align
         if not total:
             return
-        host = np.empty(total, np.uint8)
-        for (_, a), off in zip(staged, offsets, strict=True):
+        host = np.zeros(total, np.uint8)
+        for (_, a), (_, off, _) in zip(staged, layout, strict=True):
             host[off:off + a.nbytes] = a.reshape(-1).view(np.uint8)
-        cl, q = self.gpu.cl, self.gpu.queue
-        src = self.get("frame_constants", total)
-        cl.enqueue_copy(q, src, host, is_blocking=False)
-        for (name, a), off in zip(staged, offsets, strict=True):
-            if a.nbytes:
-                cl.enqueue_copy(q, self._buffers[name], src, byte_count=a.nbytes,
-                                src_offset=off)
+        key = tuple(layout)
+        parent = self._constants_parent
+        if parent is None or parent.size < total:
+            if parent is not None:  # (never released: a view of it may be held somewhere)
+                self._retired.append((parent, self._constants_views))
+            cl = self.gpu.cl
+            size = 1 << max(16, (total - 1).bit_length())
+            try:
+                parent = cl.Buffer(self.gpu.ctx, cl.mem_flags.READ_WRITE, size)
+            except cl.Error as exc:
+                raise DeviceError(f"cannot allocate {size / 2**20:.0f} MiB for the frame's "
+                                  f"constants: {exc}") from None
+            self._constants_parent, self._constants_views, self._constants_key = parent, {}, ()
+        if key != self._constants_key:
+            # the staged names' buffers become views of the one buffer (the plain ones
+            # stage() made go when nothing holds them)
+            for name, off, nbytes in layout:
+                self._buffers[name] = self._constants_views[name] = parent.get_sub_region(
+                    off, nbytes)
+            self._constants_key = key
+        self.gpu.cl.enqueue_copy(self.gpu.queue, parent, host, is_blocking=False)

@@ -52,6 +52,9 @@ class DeviceProfile:
     scan_group          work-group size of the device prefix sums (scan.cl's SCAN_GROUP)
     device_scan         prefix sums of the rasteriser's counts on the device (a GPU) rather
                         than on the host (a CPU, where numpy's cumsum is as fast)
+    scan_lookback       with device_scan: each scan in one launch (decoupled look-back,
+                        scan.cl's scan_lookback; needs 64-bit atomics) rather than two to
+                        five launches of levels of blocks
     device_counts       rasteriser passes sized from the frame before (with room to spare)
                         instead of reading their counts back: the host queues a whole frame
                         without waiting; a frame that did not fit is rendered again
@@ -96,6 +99,7 @@ class DeviceProfile:
     raster_split: int = 1
     scan_group: int = 256
     device_scan: bool = False
+    scan_lookback: bool = False
     device_counts: bool = False
     async_readback: bool = False
     direct_shading: bool = True
@@ -152,6 +156,7 @@ class DeviceProfile:
             scan_group=256 if cpu else 1 << (min(1024, device.max_work_group_size)
                                              .bit_length() - 1),
             device_scan=not cpu,
+            scan_lookback=not cpu and atomics64 and not oclgrind,
             device_counts=not cpu,
             async_readback=not cpu,
             atlas_views=cpu,

@@ -33,8 +33,9 @@ def _stage_reprojection(fc) -> None:
     def make():
         a, e = _ends(fc)
         st = fc.settings
-        return fc.stage("reproject", reprojection(fc.scene.camera, a.camera, e.camera,
-                                                  st.width / st.height))
+        fc.stage("reproject", reprojection(fc.scene.camera, a.camera, e.camera,
+                                           st.width / st.height))
+        return True
     fc.once("reproject", make)
 
 

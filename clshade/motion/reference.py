@@ -42,7 +42,7 @@ def render_reference(executor, spec: FrameSpec, plan: list) -> Frame:
     acc, keep, launches = None, None, []
     for i, t in enumerate(times):
         outputs = {"linear"} | (spec.outputs - {"linear", "image"} if i == middle else set())
-        sub_plan = [dataclasses.replace(p, ms=0.0) for p in static]
+        sub_plan = [dataclasses.replace(p) for p in static]
         f = executor.render(FrameSpec(spec.source.at(t), spec.source, sub, mp, t,
                                       frozenset(outputs)), sub_plan)
         for p in sub_plan:

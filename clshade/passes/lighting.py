@@ -91,8 +91,9 @@ def shading_reads(defines: dict) -> tuple[str, ...]:
 def shading_args(fc) -> tuple:
     """(materials, lights, ambient, shadow faces, shadow atlas): the arguments every
     shading kernel takes, the constants staged once a frame (prepare_shading)."""
-    faces, atlas = fc.shared["shadow_buffers"]
-    return (fc.buf("materials"), fc.buf("lights"), float4(fc.scene.ambient), faces, atlas)
+    _, atlas = fc.shared["shadow_buffers"]  # (the faces by name: flushed, they are a view)
+    return (fc.buf("materials"), fc.buf("lights"), float4(fc.scene.ambient),
+            fc.buf("shadow_faces"), atlas)
 
 
 def prepare_shading(fc, atlas_layout) -> None:

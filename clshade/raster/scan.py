@@ -1,12 +1,17 @@
 """Exclusive prefix sums of the rasteriser's counts: on the host (numpy) or on the device
-(kernels/scan.cl, three levels of blocks at most for 2^32 items)."""
+(kernels/scan.cl: in one launch with decoupled look-back, or in levels of blocks, three at
+most for 2^32 items)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 #: kernels/scan.cl's entry points (what a pass that scans may launch)
-SCAN_ENTRIES = ("scan_counts", "scan_sums", "add_offsets", "add_sum_offsets")
+SCAN_ENTRIES = ("scan_counts", "scan_sums", "add_offsets", "add_sum_offsets", "scan_lookback",
+                "clear_lookback")
+
+#: scan_lookback's epochs, 1 .. 2^16 - 1 (its status words keep 16 bits of one)
+LOOKBACK_EPOCHS = (1 << 16) - 1
 
 
 def exclusive_scan(enc, counts, n: int, name: str):
@@ -35,6 +40,8 @@ def device_scan(enc, counts, n: int, name: str):
     pool = enc.pool
     out = pool.get(name, 4 * n)
     g = enc.profile.scan_group
+    if enc.profile.scan_lookback and n:
+        return out, lookback_scan(enc, counts, n, out, g)
     defines = {"SCAN_GROUP": g}
 
     def scan(src, m, dst, entry, add_entry, level):
@@ -53,3 +60,27 @@ def device_scan(enc, counts, n: int, name: str):
         return total
 
     return out, scan(counts, n, out, "scan_counts", "add_offsets", 0)
+
+
+def lookback_scan(enc, counts, n: int, out, g: int):
+    """scan.cl's scan_lookback over ``counts[0..n)`` into ``out``, in one launch; returns
+    the buffer whose first ulong is the total.  Its block words and ticket are zeroed
+    (clear_lookback) when first made or grown, and when the epoch wraps."""
+    pool = enc.pool
+    blocks = -(-n // (4 * g))
+    state = pool.state.setdefault("scan_lookback", {"epoch": 0, "status": None,
+                                                    "ticket": None})
+    status = pool.get("scan_status", 8 * blocks)
+    ticket = pool.get("scan_ticket", 4)
+    defines = {"SCAN_GROUP": g, "SCAN_LOOKBACK": 1}
+    state["epoch"] += 1
+    if (state["epoch"] > LOOKBACK_EPOCHS or status is not state["status"]
+            or ticket is not state["ticket"]):
+        words = status.size // 8
+        enc.launch("scan.cl", "clear_lookback", (words,), None, status, np.uint32(words),
+                   ticket, defines=defines)
+        state.update(epoch=1, status=status, ticket=ticket)
+    total = pool.get("scan_total", 8)
+    enc.launch("scan.cl", "scan_lookback", (g * blocks,), (g,), counts, np.uint32(n), out,
+               status, ticket, np.uint32(state["epoch"]), total, defines=defines)
+    return total

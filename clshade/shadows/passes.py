@@ -78,7 +78,7 @@ class AtlasLayout:
 
     info: dict
     faces: list
-    buffers: tuple  # the 'shadow_faces' and 'shadow_atlas' buffers
+    buffers: tuple  # (None: 'shadow_faces' is asked for by name once flushed), 'shadow_atlas'
 
 
 def atlas_layout(fc) -> AtlasLayout:
@@ -107,7 +107,7 @@ def _layout(fc) -> AtlasLayout:
             faces.append((s, f, off))
             off += f.width * f.height
     texels = sum(f.width * f.height for fl in face_lists for f in fl)
-    faces_buf = fc.stage("shadow_faces", rec)
+    fc.stage("shadow_faces", rec)
     if texels * 4 > fc.memory_budget:
         raise DeviceError(f"shadow maps need {texels * 4 / 2**20:.0f} MiB, more than this "
                           f"device's budget of {fc.memory_budget / 2**20:.0f} MiB")
@@ -115,7 +115,7 @@ def _layout(fc) -> AtlasLayout:
     for j, (_, f, _) in enumerate(faces):
         fc.stage(f"sm_xforms{j}", object_xforms(scene, f.view, normals=False))
         fc.stage(f"sm_projection{j}", structs.mat4(f.proj))
-    return AtlasLayout(info, faces, (faces_buf, atlas))
+    return AtlasLayout(info, faces, (None, atlas))
 
 
 def shading_layout(fc):
