@@ -22,11 +22,13 @@ class BufferPool:
         #: buffers a frame outgrew, kept alive instead of freed (see DeviceProfile)
         self._outgrown: list | None = [] if keep_outgrown else None
         self.on_release: list[Callable] = []
-        #: flush()'s layout of the frame's constants and the sub-buffers it made for them
+        #: flush()'s layout of the frame's constants and the sub-buffers it made for them,
+        #: by (offset, size)
         self._constants_key: tuple = ()
         self._constants_views: dict = {}
         self._constants_parent = None
         self._retired: list = []  # outgrown constant buffers, kept while views may use them
+        self._view_ids: set = set()
         #: what kernels keep between launches beside their buffers (e.g. scan epochs)
         self.state: dict = {}
 
@@ -42,7 +44,9 @@ class BufferPool:
             raise DeviceError(f"buffer '{name}' needs {nbytes / 2**20:.0f} MiB, more than the "
                               f"device's largest allocation ({limit:.0f} MiB); "
                               "render smaller or with less supersampling")
-        if buf is not None:
+        if buf is not None and id(buf) in self._view_ids:
+            pass  # a view of the frame's constants, kept for later frames: flush() places it
+        elif buf is not None:
             for hook in self.on_release:
                 hook(buf)
             if self._outgrown is None:
@@ -83,9 +87,10 @@ class BufferPool:
         sizes differ from the frame before, so a frame's constants cost one copy."""
         align = max(256, self.gpu.mem_base_addr_align // 8)
         layout, total = [], 0
-        for name, a in staged:
-            layout.append((name, total, max(a.nbytes, 16)))
-            total += -(-max(a.nbytes, 16) // align) * align
+        for name, a in staged:  # (sizes rounded up to powers of two: fewer distinct views)
+            nbytes = 1 << (max(a.nbytes, 16) - 1).bit_length()
+            layout.append((name, total, nbytes))
+            total += -(-nbytes // align) * align
         if not total:
             return
         host = np.zeros(total, np.uint8)
@@ -106,9 +111,14 @@ class BufferPool:
             self._constants_parent, self._constants_views, self._constants_key = parent, {}, ()
         if key != self._constants_key:
             # the staged names' buffers become views of the one buffer (the plain ones
-            # stage() made go when nothing holds them)
+            # stage() made go when nothing holds them); views are made once per place and
+            # size and never released (NVIDIA's driver crashed releasing sub-buffers)
             for name, off, nbytes in layout:
-                self._buffers[name] = self._constants_views[name] = parent.get_sub_region(
-                    off, nbytes)
+                view = self._constants_views.get((off, nbytes))
+                if view is None:
+                    view = self._constants_views[off, nbytes] = parent.get_sub_region(
+                        off, nbytes)
+                    self._view_ids.add(id(view))  # (alive for good: the id stays its own)
+                self._buffers[name] = view
             self._constants_key = key
         self.gpu.cl.enqueue_copy(self.gpu.queue, parent, host, is_blocking=False)
