@@ -3,6 +3,7 @@ one copy that brings a frame's constants to the device."""
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Callable
 
 import numpy as np
@@ -29,6 +30,11 @@ class BufferPool:
         self._constants_parent = None
         self._retired: list = []  # outgrown constant buffers, kept while views may use them
         self._view_ids: set = set()
+        #: every view and constant buffer, released in that order when the pool goes, before
+        #: the context can (NVIDIA's driver crashed releasing sub-buffers in the garbage
+        #: collector's order)
+        self._owned: list = []
+        weakref.finalize(self, _release_all, self._owned)
         #: what kernels keep between launches beside their buffers (e.g. scan epochs)
         self.state: dict = {}
 
@@ -109,6 +115,7 @@ class BufferPool:
                 raise DeviceError(f"cannot allocate {size / 2**20:.0f} MiB for the frame's "
                                   f"constants: {exc}") from None
             self._constants_parent, self._constants_views, self._constants_key = parent, {}, ()
+            self._owned.append(parent)
         if key != self._constants_key:
             # the staged names' buffers become views of the one buffer (the plain ones
             # stage() made go when nothing holds them); views are made once per place and
@@ -119,6 +126,16 @@ class BufferPool:
                     view = self._constants_views[off, nbytes] = parent.get_sub_region(
                         off, nbytes)
                     self._view_ids.add(id(view))  # (alive for good: the id stays its own)
+                    self._owned.insert(0, view)
                 self._buffers[name] = view
             self._constants_key = key
         self.gpu.cl.enqueue_copy(self.gpu.queue, parent, host, is_blocking=False)
+
+
+def _release_all(buffers: list) -> None:
+    """Release ``buffers`` in their order (views, then the buffers they view)."""
+    for b in buffers:
+        try:
+            b.release()
+        except Exception:  # noqa: BLE001  (released already, or the platform is gone)
+            pass
