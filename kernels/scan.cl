@@ -17,8 +17,9 @@
  *                                     block waits only on blocks that are running), publishing
  *                                     its total in status[block] and then, looking back over
  *                                     the blocks before it, its inclusive prefix; total[0] =
- *                                     the sum of all n counts.  Needs cl_khr_int64_base_atomics
- *                                     (SCAN_LOOKBACK 1).  The last block resets ticket[0] to 0.
+ *                                     the sum of all n counts.  Built where the device has
+ *                                     cl_khr_int64_base_atomics.  The last block resets
+ *                                     ticket[0] to 0.
  *                                     A status word is (value << 18 | epoch << 2 | flag), flag 1
  *                                     the block's own total, 2 its inclusive prefix: a word of
  *                                     another epoch (an earlier scan's) counts as not yet
@@ -39,8 +40,7 @@
  *   status  ulong[blocks]  scan_lookback's block words (zero before first use)
  *   ticket  uint[1]        scan_lookback's next block index (zero before first use)
  *   total   ulong[1]       out: the sum of all n counts
- * Defines: SCAN_GROUP (default 256; a power of two); SCAN_LOOKBACK (default 0: 1 builds
- * scan_lookback).
+ * Defines: SCAN_GROUP (default 256; a power of two).
  */
 #include "clshade.h"
 
@@ -48,12 +48,12 @@
 #define SCAN_GROUP 256
 #endif
 #define SCAN_BLOCK (4 * SCAN_GROUP)
-#ifndef SCAN_LOOKBACK
-#define SCAN_LOOKBACK 0
-#endif
 
-#if SCAN_LOOKBACK
+#ifdef cl_khr_int64_base_atomics
 #pragma OPENCL EXTENSION cl_khr_int64_base_atomics : enable
+#define SCAN_LOOKBACK 1
+#else
+#define SCAN_LOOKBACK 0
 #endif
 
 /* Exclusive scan of one value per work-item across the work-group (Hillis-Steele in local
@@ -138,7 +138,7 @@ __kernel void clear_lookback(__global ulong *status, const uint blocks, __global
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP, 1, 1)))
 void scan_lookback(__global const uint *in, const uint n, __global uint *out,
                    volatile __global ulong *status, volatile __global uint *ticket,
-                   const uint epoch, __global ulong *total_out)
+                   const uint epoch, __global ulong *total)
 {
     __local ulong tmp[SCAN_GROUP];
     __local uint block;
@@ -159,13 +159,13 @@ void scan_lookback(__global const uint *in, const uint n, __global uint *out,
         v[k] = base + k < n ? (ulong)in[base + k] : 0ul;
         s += v[k];
     }
-    ulong total;
-    ulong p = group_exclusive_scan(s, tmp, &total);
+    ulong sum;
+    ulong p = group_exclusive_scan(s, tmp, &sum);
     if (get_local_id(0) == 0) {
         const ulong tag = (ulong)epoch << 2;
         ulong prefix = 0ul;
         if (b > 0) {
-            atom_xchg(&status[b], (total << LOOKBACK_SHIFT) | tag | LOOKBACK_OWN);
+            atom_xchg(&status[b], (sum << LOOKBACK_SHIFT) | tag | LOOKBACK_OWN);
             for (uint j = b - 1;;) {
                 const ulong w = atom_add(&status[j], 0ul);  /* an atomic read */
                 if ((w & LOOKBACK_TAG_MASK) == (tag | LOOKBACK_PREFIX)) {
@@ -179,9 +179,9 @@ void scan_lookback(__global const uint *in, const uint n, __global uint *out,
                 /* else not yet published: read it again */
             }
         }
-        atom_xchg(&status[b], ((prefix + total) << LOOKBACK_SHIFT) | tag | LOOKBACK_PREFIX);
+        atom_xchg(&status[b], ((prefix + sum) << LOOKBACK_SHIFT) | tag | LOOKBACK_PREFIX);
         if (b == blocks - 1)
-            total_out[0] = prefix + total;
+            total[0] = prefix + sum;
         before = prefix;
     }
     barrier(CLK_LOCAL_MEM_FENCE);

@@ -113,7 +113,7 @@ class Executor:
         for p in plan:
             fc.enter(p)
             p.prepare(fc)
-        self.pool.flush(fc.staged)
+        self.pool.flush(fc.staged, views=profile.constant_views)
         fc.checks = [] if profile.device_counts else None
         if fc.checks is not None:  # two totals a rasteriser pass
             self.pool.get("count_stats", 16 * max(fc.raster_passes, 1))

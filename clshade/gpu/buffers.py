@@ -86,11 +86,13 @@ class BufferPool:
             self.gpu.cl.enqueue_copy(self.gpu.queue, out, buf)
         return out
 
-    def flush(self, staged: list[tuple[str, np.ndarray]]) -> None:
+    def flush(self, staged: list[tuple[str, np.ndarray]], views: bool = True) -> None:
         """One host-to-device copy of every staged array (a GPU driver spends 50-100 us on
         each copy from host memory, and a frame has a dozen small ones), into one buffer
         whose sub-buffers are the staged names' buffers: made again only where the names or
-        sizes differ from the frame before, so a frame's constants cost one copy."""
+        sizes differ from the frame before, so a frame's constants cost one copy.  Without
+        ``views`` (Oclgrind, whose uninitialised-value check does not follow a write into a
+        buffer to its sub-buffers), device-side copies from the one buffer instead."""
         align = max(256, self.gpu.mem_base_addr_align // 8)
         layout, total = [], 0
         for name, a in staged:  # (sizes rounded up to powers of two: fewer distinct views)
@@ -102,6 +104,15 @@ class BufferPool:
         host = np.zeros(total, np.uint8)
         for (_, a), (_, off, _) in zip(staged, layout, strict=True):
             host[off:off + a.nbytes] = a.reshape(-1).view(np.uint8)
+        if not views:
+            cl, q = self.gpu.cl, self.gpu.queue
+            src = self.get("frame_constants_copied", total)
+            cl.enqueue_copy(q, src, host, is_blocking=False)
+            for (name, a), (_, off, _) in zip(staged, layout, strict=True):
+                if a.nbytes:
+                    cl.enqueue_copy(q, self._buffers[name], src, byte_count=a.nbytes,
+                                    src_offset=off)
+            return
         key = tuple(layout)
         parent = self._constants_parent
         if parent is None or parent.size < total:

@@ -69,6 +69,10 @@ class DeviceProfile:
     keep_outgrown       keep buffers a frame outgrew instead of freeing them (Oclgrind, whose
                         uninitialised-value check carries a freed buffer's state into the
                         next buffer that takes its place)
+    constant_views      a frame's staged constants live in sub-buffers of one buffer, reached
+                        by one copy; without (Oclgrind, whose uninitialised-value check does
+                        not follow a copy into a buffer to its sub-buffers), device-side
+                        copies from it into their own buffers
     small_triangles     the small-triangle size class: triangles whose covered box is under
                         this many pixels a side skip binning and are drawn one work-item
                         each with 64-bit atomics (raster_small.cl); 0: every triangle binned
@@ -106,6 +110,7 @@ class DeviceProfile:
     depth_only_shadows: bool = True
     atlas_views: bool = False
     keep_outgrown: bool = False
+    constant_views: bool = True
     small_triangles: int = 0
     small_min_density: float = 0.0
     small_from_source: bool = False
@@ -161,6 +166,7 @@ class DeviceProfile:
             async_readback=not cpu,
             atlas_views=cpu,
             keep_outgrown=oclgrind,
+            constant_views=not oclgrind,
             # bench/results/cpu-pocl-2core-sweep.json: from about 0.2 triangles a sample the
             # small path was faster on the 2-core CPU; on the H200 from about 0.02 (at
             # 0.005 the keys' clear and merge cost more than the bins they save)

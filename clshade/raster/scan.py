@@ -72,7 +72,7 @@ def lookback_scan(enc, counts, n: int, out, g: int):
                                                     "ticket": None})
     status = pool.get("scan_status", 8 * blocks)
     ticket = pool.get("scan_ticket", 4)
-    defines = {"SCAN_GROUP": g, "SCAN_LOOKBACK": 1}
+    defines = {"SCAN_GROUP": g}
     state["epoch"] += 1
     if (state["epoch"] > LOOKBACK_EPOCHS or status is not state["status"]
             or ticket is not state["ticket"]):
