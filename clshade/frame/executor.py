@@ -58,6 +58,17 @@ class Submitted:
         return all(e.command_execution_status == status.COMPLETE for e in events)
 
 
+#: the most rasteriser passes a frame runs: the view and six faces for each light
+MAX_RASTER_PASSES = 1 + 6 * 32
+
+
+def early_head(plan: list) -> int:
+    """How many of ``plan``'s first passes are the view's rasteriser (the vertex pass
+    through its fine raster), queued before the rest is prepared; 0 where none."""
+    names = [p.name for p in plan]
+    return names.index("raster") + 1 if names[:1] == ["vertex"] and "raster" in names else 0
+
+
 def frame_bytes(w: int, h: int, ss: int, motion: bool) -> int:
     """Device memory a frame's buffers take: per sample the visibility depth and id, the
     G-buffer's depth, normal, position, object, triangle and colour (and velocity and the
@@ -109,17 +120,29 @@ class Executor:
         fc.image_target = lambda nbytes: self._target(nbytes, wait, profile)
         fc.plan, fc.components = plan, self.components
         fc.memory_budget = self._budget()
-        # everything the frame uploads goes first, before any kernel, in one copy
-        for p in plan:
-            fc.enter(p)
-            p.prepare(fc)
-        self.pool.flush(fc.staged, views=profile.constant_views)
         fc.checks = [] if profile.device_counts else None
-        if fc.checks is not None:  # two totals a rasteriser pass
-            self.pool.get("count_stats", 16 * max(fc.raster_passes, 1))
-        for p in plan:
-            fc.enter(p)
-            p.encode(fc)
+        if fc.checks is not None:  # two totals a rasteriser pass, room for the most a frame has
+            self.pool.get("count_stats", 16 * MAX_RASTER_PASSES)
+        # what a frame's passes upload goes before their kernels, in one copy; with
+        # early_head, the view's rasteriser passes go first with their own copy, and the
+        # device starts on them while the host prepares the rest
+        head = early_head(plan) if profile.early_head else 0
+        groups = (plan[:head], plan[head:]) if head else (plan,)
+        end = 0
+        for k, group in enumerate(groups):
+            fc.staged = []
+            for p in group:
+                fc.enter(p)
+                p.prepare(fc)
+            end = self.pool.flush(fc.staged, views=profile.constant_views, base=end)
+            for p in group:
+                fc.enter(p)
+                p.encode(fc)
+            if k + 1 < len(groups):
+                self.gpu.queue.flush()  # under way while the host prepares the rest
+        if fc.checks is not None and fc.raster_passes > MAX_RASTER_PASSES:
+            raise AssertionError(f"{fc.raster_passes} rasteriser passes, more than "
+                                 f"MAX_RASTER_PASSES ({MAX_RASTER_PASSES})")
         return self._queue_read(spec, plan, fc, wait, out, profile)
 
     def _target(self, nbytes: int, wait: bool, profile):

@@ -86,33 +86,36 @@ class BufferPool:
             self.gpu.cl.enqueue_copy(self.gpu.queue, out, buf)
         return out
 
-    def flush(self, staged: list[tuple[str, np.ndarray]], views: bool = True) -> None:
+    def flush(self, staged: list[tuple[str, np.ndarray]], views: bool = True,
+              base: int = 0) -> int:
         """One host-to-device copy of every staged array (a GPU driver spends 50-100 us on
         each copy from host memory, and a frame has a dozen small ones), into one buffer
         whose sub-buffers are the staged names' buffers: made again only where the names or
         sizes differ from the frame before, so a frame's constants cost one copy.  Without
         ``views`` (Oclgrind, whose uninitialised-value check does not follow a write into a
-        buffer to its sub-buffers), device-side copies from the one buffer instead."""
+        buffer to its sub-buffers), device-side copies from the one buffer instead.  ``base``:
+        where in the one buffer these arrays start (a second flush of the frame, past the
+        first's); returns where they end."""
         align = max(256, self.gpu.mem_base_addr_align // 8)
-        layout, total = [], 0
+        layout, total = [], base
         for name, a in staged:  # (sizes rounded up to powers of two: fewer distinct views)
             nbytes = 1 << (max(a.nbytes, 16) - 1).bit_length()
             layout.append((name, total, nbytes))
             total += -(-nbytes // align) * align
-        if not total:
-            return
-        host = np.zeros(total, np.uint8)
+        if total == base:
+            return total
+        host = np.zeros(total - base, np.uint8)
         for (_, a), (_, off, _) in zip(staged, layout, strict=True):
-            host[off:off + a.nbytes] = a.reshape(-1).view(np.uint8)
+            host[off - base:off - base + a.nbytes] = a.reshape(-1).view(np.uint8)
         if not views:
             cl, q = self.gpu.cl, self.gpu.queue
-            src = self.get("frame_constants_copied", total)
+            src = self.get(f"frame_constants_copied{base}", total - base)
             cl.enqueue_copy(q, src, host, is_blocking=False)
             for (name, a), (_, off, _) in zip(staged, layout, strict=True):
                 if a.nbytes:
                     cl.enqueue_copy(q, self._buffers[name], src, byte_count=a.nbytes,
-                                    src_offset=off)
-            return
+                                    src_offset=off - base)
+            return total
         key = tuple(layout)
         parent = self._constants_parent
         if parent is None or parent.size < total:
@@ -140,7 +143,9 @@ class BufferPool:
                     self._owned.insert(0, view)
                 self._buffers[name] = view
             self._constants_key = key
-        self.gpu.cl.enqueue_copy(self.gpu.queue, parent, host, is_blocking=False)
+        self.gpu.cl.enqueue_copy(self.gpu.queue, parent, host, dst_offset=base,
+                                 is_blocking=False)
+        return total
 
 
 def _release_all(buffers: list) -> None:

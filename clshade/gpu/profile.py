@@ -73,6 +73,9 @@ class DeviceProfile:
                         by one copy; without (Oclgrind, whose uninitialised-value check does
                         not follow a copy into a buffer to its sub-buffers), device-side
                         copies from it into their own buffers
+    early_head          the view's rasteriser passes are queued, with their own upload, before
+                        the rest of the frame is prepared: the device starts while the host
+                        works (an upload between kernels waits for them on NVIDIA's driver)
     small_triangles     the small-triangle size class: triangles whose covered box is under
                         this many pixels a side skip binning and are drawn one work-item
                         each with 64-bit atomics (raster_small.cl); 0: every triangle binned
@@ -111,6 +114,7 @@ class DeviceProfile:
     atlas_views: bool = False
     keep_outgrown: bool = False
     constant_views: bool = True
+    early_head: bool = False
     small_triangles: int = 0
     small_min_density: float = 0.0
     small_from_source: bool = False
