@@ -178,3 +178,34 @@ def test_work_groups_over_what_a_kernel_takes_are_capped(r):
     g.profile = dataclasses.replace(g.profile, item_group=1 << 20)
     assert np.array_equal(g.render(s, **kw), want)
     assert 1 <= g.gpu.group_limit("setup.cl", "count_triangles") <= g.gpu.max_work_group_size
+
+
+@pytest.mark.parametrize("case", ["velocity", "velocity-ss2", "direct", "camera"])
+def test_image_read_in_bands_is_the_same_bytes(r, case):
+    """A GPU's frames end in bands of rows (read_bands), each band's read queued on the read
+    queue once its last kernel is done: the blur's reconstruction and the resolve, the
+    camera blur, or direct shading, per band (the packing once), give the one-band image,
+    waited for or queued ahead three at a time into page-locked arrays."""
+    demo = clshade.load_scene(ROOT / "scenes" / "demo.toml")
+    scene, kw = {
+        "velocity": (clshade.load_scene(ROOT / "scenes" / "motion.toml"), dict(motion_blur=8)),
+        "velocity-ss2": (clshade.load_scene(ROOT / "scenes" / "motion.toml"),
+                         dict(motion_blur=8, supersample=2)),
+        "direct": (demo, dict(supersample=1)),
+        "camera": (dataclasses.replace(demo, camera=dataclasses.replace(
+            demo.camera, motion=clshade.Motion(velocity=(1.0, 0.0, 0.0)))),
+            dict(motion_blur=8, motion_blur_method="camera")),
+    }[case]
+    kw.update(width=203, height=117)
+    want = r.render(scene, **kw)
+    g = clshade.Renderer()
+    g.profile = dataclasses.replace(g.profile, read_bands=3, async_readback=True)
+    f = g.render_frame(scene, want_linear=False, **kw)
+    banded = {"velocity": "reconstruct", "velocity-ss2": "reconstruct",
+              "direct": "shade_visible", "camera": "camera_blur"}[case]
+    entries = [e for _, _, e, _ in f.launches]
+    assert entries.count(banded) == 3 and entries.count("pack_samples") <= 1
+    assert np.array_equal(f.image, want) and want.std() > 5
+    pending = [g.render_async(scene, out=g.host_array(want.shape), **kw) for _ in range(3)]
+    for p in pending:
+        assert np.array_equal(p.result(), want)

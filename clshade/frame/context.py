@@ -34,13 +34,16 @@ class Encoder:
         self.host_ms.setdefault(name, 0.0)
 
     def launch(self, file: str, entry: str, global_size, local_size, *args,
-               defines: dict | None = None, inserts: dict | None = None, wait_for=None):
-        """Queue kernel ``entry`` of kernels/``file``; its event is the current pass's."""
+               defines: dict | None = None, inserts: dict | None = None, wait_for=None,
+               offset=None):
+        """Queue kernel ``entry`` of kernels/``file`` (from global id ``offset``, where
+        given); its event is the current pass's."""
         k = self.gpu.kernel(file, entry, defines, inserts)
-        if wait_for is None:  # (a launch is on the host's critical path: no keyword to pass)
+        if wait_for is None and offset is None:  # (on the host's critical path: no keywords)
             ev = k(self.gpu.queue, global_size, local_size, *args)
         else:
-            ev = k(self.gpu.queue, global_size, local_size, *args, wait_for=wait_for)
+            ev = k(self.gpu.queue, global_size, local_size, *args, wait_for=wait_for,
+                   global_offset=offset)
         self._events.append(ev)
         self.log.append((self.current, file, entry, defines))
         return ev
@@ -122,11 +125,31 @@ class FrameContext(Encoder):
         self.image_target = None
         self.memory_budget = 0  # bytes the frame's buffers may take (the executor sets it)
         self.textures: list = []  # the scene's distinct textures as uploaded (Geometry)
+        #: (index, first row, end row) of the output rows being encoded, or None: all of
+        #: them (the executor encodes a frame's banded tail a band at a time)
+        self.band: tuple[int, int, int] | None = None
+        #: the image's bands as the pass writing it left them: (first row, end row, buffer,
+        #: event), in order (empty: one image, fc.image)
+        self.image_bands: list = []
         self._pass = None
 
     def enter(self, p) -> None:
         self._pass = p
         self.begin(p.name)
+
+    def rows(self, per_row: int, scale: int = 1):
+        """(global offset, global size) of a launch of one item per element of the current
+        band's rows, ``per_row`` elements a row, ``scale`` rows of them an output row (the
+        supersampling, for per-sample kernels); the whole grid without a band."""
+        h = self.settings.height
+        y0, y1 = (0, h) if self.band is None else self.band[1:]
+        return (y0 * scale * per_row,), ((y1 - y0) * scale * per_row,)
+
+    def set_image(self, buf, event) -> None:
+        """The pass writing the 8-bit image wrote (the current band of) it with ``event``."""
+        self.image = (buf, event)
+        if self.band is not None:
+            self.image_bands.append((self.band[1], self.band[2], buf, event))
 
     def check(self, name: str) -> None:
         """Fail unless the current pass declared the frame resource ``name``."""

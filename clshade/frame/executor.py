@@ -41,13 +41,13 @@ class Submitted:
     image: np.ndarray
     image_event: object
     totals: tuple | None
-    read_event: object = None  # the image's copy (also once waited for)
+    read_event: object = None  # the image's copy, or its bands' copies (also once waited for)
 
     def readback_ms(self) -> float:
         """How long the image's copy to the host took on the device's clock (0 unknown)."""
-        ev = self.read_event
+        evs = self.read_event if isinstance(self.read_event, list) else [self.read_event]
         try:
-            return (ev.profile.end - ev.profile.start) * 1e-6 if ev is not None else 0.0
+            return sum((e.profile.end - e.profile.start) * 1e-6 for e in evs if e is not None)
         except Exception:  # noqa: BLE001  (a queue without profiling)
             return 0.0
 
@@ -67,6 +67,21 @@ def early_head(plan: list) -> int:
     through its fine raster), queued before the rest is prepared; 0 where none."""
     names = [p.name for p in plan]
     return names.index("raster") + 1 if names[:1] == ["vertex"] and "raster" in names else 0
+
+
+def banded_tail(group: list, spec, profile) -> int:
+    """Where the passes start that ``group`` ends with and that are encoded a band of rows
+    at a time (Pass.banded, the last writing the 8-bit image): the image's read then
+    overlaps the rendering of its later bands (DeviceProfile.read_bands).  len(group)
+    where there are none, or the frame reads more than the image."""
+    if (profile.read_bands < 2 or spec.outputs - {"shadow_maps"} != {"image"}
+            or spec.settings.height < profile.read_bands or not group
+            or "out_u8" not in group[-1].writes):
+        return len(group)
+    start = len(group)
+    while start > 0 and group[start - 1].banded:
+        start -= 1
+    return start
 
 
 def frame_bytes(w: int, h: int, ss: int, motion: bool) -> int:
@@ -117,7 +132,9 @@ class Executor:
         fc = FrameContext(self.gpu, self.pool, profile, spec, self.rasterizer,
                           self.geometry.upload(spec.scene))
         fc.textures = self.geometry.textures
-        fc.image_target = lambda nbytes: self._target(nbytes, wait, profile)
+        target = []  # (one buffer for all of a frame's bands)
+        fc.image_target = lambda nbytes: target[0] if target else target.append(
+            self._target(nbytes, wait, profile)) or target[0]
         fc.plan, fc.components = plan, self.components
         fc.memory_budget = self._budget()
         fc.checks = [] if profile.device_counts else None
@@ -135,9 +152,19 @@ class Executor:
                 fc.enter(p)
                 p.prepare(fc)
             end = self.pool.flush(fc.staged, views=profile.constant_views, base=end)
-            for p in group:
+            tail = banded_tail(group, spec, profile) if k + 1 == len(groups) else len(group)
+            for p in group[:tail]:
                 fc.enter(p)
                 p.encode(fc)
+            rows = st.height
+            bands = profile.read_bands if tail < len(group) else 1
+            for b in range(bands if tail < len(group) else 0):
+                # the image's read of a band starts while the next band renders
+                fc.band = (b, rows * b // bands, rows * (b + 1) // bands)
+                for p in group[tail:]:
+                    fc.enter(p)
+                    p.encode(fc)
+            fc.band = None
             if k + 1 < len(groups):
                 self.gpu.queue.flush()  # under way while the host prepares the rest
         if fc.checks is not None and fc.raster_passes > MAX_RASTER_PASSES:
@@ -161,6 +188,8 @@ class Executor:
         img = out if out is not None else np.empty((st.height, st.width, 3), np.uint8)
         totals = self.rasterizer.read_totals(self.gpu, self.pool, fc.checks)
         buf, last = fc.image
+        if fc.image_bands:
+            return self._read_bands(spec, plan, fc, wait, img, totals, profile)
         if wait:
             ev = cl.enqueue_copy(self.gpu.queue, img, buf)
             return Submitted(spec, plan, fc, img, None, totals, ev)
@@ -174,6 +203,26 @@ class Executor:
             ev = cl.enqueue_copy(q, img, buf, is_blocking=False)
         q.flush()  # under way now, not when the next frame waits
         return Submitted(spec, plan, fc, img, ev, totals, ev)
+
+    def _read_bands(self, spec, plan, fc, wait, img, totals, profile) -> Submitted:
+        """The image's bands read as each is written, on the read queue (in order there:
+        its last copy done, all are)."""
+        cl, w = self.gpu.cl, spec.settings.width
+        self.gpu.queue.flush()
+        q = self.gpu.read_queue if profile.async_readback else self.gpu.queue
+        flat, copies = img.reshape(-1), []
+        for y0, y1, buf, ev in fc.image_bands:
+            a, b = 3 * w * y0, 3 * w * y1
+            copies.append(cl.enqueue_copy(q, flat[a:b], buf, src_offset=a, is_blocking=False,
+                                          wait_for=[ev]))
+        q.flush()
+        last = copies[-1]
+        if wait:
+            last.wait()
+            return Submitted(spec, plan, fc, img, None, totals, copies)
+        if profile.async_readback:
+            self._read_events[self._read_slot] = last
+        return Submitted(spec, plan, fc, img, last, totals, copies)
 
     def complete(self, job: Submitted) -> Frame:
         """Wait for a submitted frame and read what it was asked for.  Where a counted pass

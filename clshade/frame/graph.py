@@ -31,6 +31,10 @@ class Pass:
     variants: tuple[str, ...] = ()
     light: int = -1  # shadow passes: the light's index among the lights that emit
 
+    #: whether the pass can be encoded for a band of output rows at a time (fc.band): its
+    #: kernels compute each row from inputs the passes before it completed
+    banded = False
+
     def __post_init__(self) -> None:
         self.declared = frozenset(self.reads + self.writes + self.uploads)
         self._ms = 0.0

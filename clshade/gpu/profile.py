@@ -76,6 +76,9 @@ class DeviceProfile:
     early_head          the view's rasteriser passes are queued, with their own upload, before
                         the rest of the frame is prepared: the device starts while the host
                         works (an upload between kernels waits for them on NVIDIA's driver)
+    read_bands          the frame's last passes (the blur and resolve, or direct shading)
+                        are queued in this many bands of rows, each band's read of the image
+                        starting as soon as it is written (1: one image, one read)
     small_triangles     the small-triangle size class: triangles whose covered box is under
                         this many pixels a side skip binning and are drawn one work-item
                         each with 64-bit atomics (raster_small.cl); 0: every triangle binned
@@ -115,6 +118,7 @@ class DeviceProfile:
     keep_outgrown: bool = False
     constant_views: bool = True
     early_head: bool = False
+    read_bands: int = 1
     small_triangles: int = 0
     small_min_density: float = 0.0
     small_from_source: bool = False
@@ -134,6 +138,7 @@ class DeviceProfile:
         if isinstance(self.setup_slots, bool) or not isinstance(self.setup_slots, int) \
                 or self.setup_slots < 0:
             raise ValueError(f"setup_slots must be a whole number >= 0, got {self.setup_slots!r}")
+        _positive("read_bands", self.read_bands)
         for name in ("bin_direct_tiles", "bin_huge_tiles", "item_group"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
@@ -171,6 +176,7 @@ class DeviceProfile:
             atlas_views=cpu,
             keep_outgrown=oclgrind,
             constant_views=not oclgrind,
+            read_bands=1 if cpu else 4,
             # bench/results/cpu-pocl-2core-sweep.json: from about 0.2 triangles a sample the
             # small path was faster on the 2-core CPU; on the H200 from about 0.02 (at
             # 0.005 the keys' clear and merge cost more than the bins they save)

@@ -81,32 +81,41 @@ class TilesPass(Pass):
 
 @dataclass(eq=False)
 class ReconstructPass(Pass):
+    banded = True  # (the packing, which every band reads around its rows, with the first)
+
     def encode(self, fc) -> None:
         st, w, h, n, pool = fc.settings, fc.w, fc.h, fc.n, fc.pool
         tile = blur_tile(w, h)
         tx = -(-w // tile)
         out = fc.buf("blurred", 16 * n)
         packed, speed = pool.get("packed", 16 * n), pool.get("speed", 4 * n)
-        fc.launch("motion.cl", "pack_samples", (n,), fc.local(n), fc.buf("color"),
-                  fc.buf("gb_obj"), fc.buf("gb_pos"), fc.buf("gb_vel"),
-                  float4(st.background), np.float32(2.0 * fc.scene.camera.far),
-                  np.int32(tile), packed, speed)
-        fc.launch("motion.cl", "reconstruct", (n,), fc.local(n), packed, speed,
+        if fc.band is None or fc.band[0] == 0:
+            fc.launch("motion.cl", "pack_samples", (n,), fc.local(n), fc.buf("color"),
+                      fc.buf("gb_obj"), fc.buf("gb_pos"), fc.buf("gb_vel"),
+                      float4(st.background), np.float32(2.0 * fc.scene.camera.far),
+                      np.int32(tile), packed, speed)
+        offset, size = fc.rows(w, fc.ss)
+        fc.launch("motion.cl", "reconstruct", size, fc.local(size[0]), packed, speed,
                   fc.buf("neighbor_max"), np.int32(w), np.int32(h), np.int32(tile),
-                  np.int32(tx), np.int32(st.motion_blur), out)
+                  np.int32(tx), np.int32(st.motion_blur), out,
+                  offset=offset if fc.band else None)
 
 
 @dataclass(eq=False)
 class CameraBlurPass(Pass):
+    banded = True
+
     def prepare(self, fc) -> None:
         _stage_reprojection(fc)
 
     def encode(self, fc) -> None:
         st, w, h, n = fc.settings, fc.w, fc.h, fc.n
-        fc.launch("motion.cl", "camera_blur", (n,), fc.local(n), fc.buf("color"),
+        offset, size = fc.rows(w, fc.ss)
+        fc.launch("motion.cl", "camera_blur", size, fc.local(size[0]), fc.buf("color"),
                   fc.buf("gb_obj"), fc.buf("gb_depth"), float4(st.background),
                   fc.buf("reproject"), np.int32(w), np.int32(h), np.int32(st.motion_blur),
-                  np.float32(2 * blur_tile(w, h)), fc.buf("blurred", 16 * n))
+                  np.float32(2 * blur_tile(w, h)), fc.buf("blurred", 16 * n),
+                  offset=offset if fc.band else None)
 
 
 def _span(mp) -> str:

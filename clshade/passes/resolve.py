@@ -13,6 +13,8 @@ from .common import float4
 
 @dataclass(eq=False)
 class ResolvePass(Pass):
+    banded = True
+
     def encode(self, fc) -> None:
         st = fc.settings
         no = st.width * st.height
@@ -21,11 +23,12 @@ class ResolvePass(Pass):
         out_f = fc.buf("out_f", 12 * no)
         out, after = fc.image_target(3 * no)
         fc.check("out_u8")  # the image (image_target picks its buffer)
-        ev = fc.launch("resolve.cl", "resolve", (no,), fc.local(no), final, fc.buf("gb_obj"),
-                       float4(st.background), np.int32(1 if blurred else 0),
+        offset, size = fc.rows(st.width)
+        ev = fc.launch("resolve.cl", "resolve", size, fc.local(size[0]), final,
+                       fc.buf("gb_obj"), float4(st.background), np.int32(1 if blurred else 0),
                        np.int32(fc.ss), np.int32(1 if st.srgb else 0), np.int32(st.width),
-                       out_f, out, wait_for=after)
-        fc.image = (out, ev)
+                       out_f, out, wait_for=after, offset=offset if fc.band else None)
+        fc.set_image(out, ev)
 
 
 def resolve_pass(settings, blurred: bool) -> ResolvePass:

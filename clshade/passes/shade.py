@@ -25,16 +25,20 @@ class ShadePass(ShadingPass):
 
 @dataclass(eq=False)
 class ShadeVisiblePass(ShadingPass):
+    banded = True
+
     def encode(self, fc) -> None:
         st, n = fc.settings, fc.n
         out, after = fc.image_target(3 * n)
         fc.check("out_u8")  # the image (image_target picks its buffer)
-        ev = fc.launch("shade.cl", "shade_visible", (n,), fc.local(n), fc.buf("vis_id"),
+        offset, size = fc.rows(fc.w)  # (supersampling 1: a sample a pixel)
+        ev = fc.launch("shade.cl", "shade_visible", size, fc.local(size[0]), fc.buf("vis_id"),
                        fc.buf("setup"), fc.buf("tris"), fc.buf("eye_pos"), fc.buf("eye_nrm"),
                        *shading_args(fc), float4(st.background), np.int32(1 if st.srgb else 0),
                        np.int32(fc.w), out, wait_for=after, defines=self.defines,
-                       inserts=shader_inserts(st, "pixel_shader"))
-        fc.image = (out, ev)
+                       inserts=shader_inserts(st, "pixel_shader"),
+                       offset=offset if fc.band else None)
+        fc.set_image(out, ev)
 
 
 def shade_pass(defines: dict, text: str, atlas_layout, maps: bool = False) -> ShadePass:
