@@ -134,6 +134,18 @@ class Renderer:
         """The last frame's passes, in the order they ran, with their times."""
         return self._executor.stages
 
+    @property
+    def pass_times(self) -> bool:
+        """Whether passes are timed on the device (the default): each pass's ms is then its
+        kernels' device time plus its host time.  Off, the queues do not profile (each
+        launch is cheaper for the host: about 5 us on an H100's driver) and ms is the host
+        time alone."""
+        return self.gpu.profiling
+
+    @pass_times.setter
+    def pass_times(self, on: bool) -> None:
+        self.gpu.profiling = on
+
     def host_array(self, shape, dtype=np.uint8) -> np.ndarray:
         """A numpy array in host memory the device can copy into directly (page-locked on
         GPU drivers), e.g. for render(out=...) over many frames."""

@@ -209,3 +209,34 @@ def test_image_read_in_bands_is_the_same_bytes(r, case):
     pending = [g.render_async(scene, out=g.host_array(want.shape), **kw) for _ in range(3)]
     for p in pending:
         assert np.array_equal(p.result(), want)
+
+
+def test_early_head_and_untimed_queues_render_the_same_bytes(r):
+    """The passes that need no shadow map queued first with their own upload (early_head:
+    vertex, rasteriser, G-buffer, velocities; then shadow maps, shading, blur), and queues
+    without profiling (Renderer.pass_times off: each pass's ms its host time alone), give
+    the same image; timing comes back when switched on again."""
+    from clshade.frame.executor import early_groups
+
+    s = clshade.load_scene(ROOT / "scenes" / "motion.toml")
+    s = dataclasses.replace(s, lights=[dataclasses.replace(lt, shadows=True) for lt in s.lights])
+    kw = dict(width=160, height=90, shadow_filter="pcf:2", motion_blur=8)
+    want = r.render(s, **kw)
+    early, late = early_groups(r.plan(s, **kw))
+    assert [p.name for p in early] == ["vertex", "setup", "bin", "raster", "gbuffer",
+                                       "velocity", "tiles"]
+    assert [p.name for p in late][:2] == ["shadow[0]", "shadow[1]"]
+    g = clshade.Renderer()
+    g.profile = dataclasses.replace(g.profile, early_head=True, read_bands=2,
+                                    async_readback=True)
+    f = g.render_frame(s, want_linear=False, **kw)
+    entries = [e for _, _, e, _ in f.launches]
+    assert entries.index("build_gbuffer") < entries.index("build_velocity") < min(
+        i for i, e in enumerate(entries) if e == "transform_vertices" and i > 0)
+    assert np.array_equal(f.image, want)
+    g.pass_times = False
+    assert np.array_equal(g.render(s, **kw), want)
+    assert all(p.ms < 5.0 for p in g.stages)  # (host time: the CPU's kernels take longer)
+    g.pass_times = True
+    assert np.array_equal(g.render(s, **kw), want)
+    assert sum(p.ms for p in g.stages) > 0

@@ -81,19 +81,22 @@ class Encoder:
         finally:
             self.host_ms[self.current] += (time.perf_counter() - t0) * 1e3
 
-    def time_passes(self, passes) -> None:
-        """Set each pass's ms: its kernels' device time (profiling events) plus host time."""
+    def time_passes(self, passes, profiled: bool | None = None) -> None:
+        """Set each pass's ms: its kernels' device time (profiling events) plus host time
+        (the host time alone where the queues did not profile: Renderer.pass_times off)."""
+        profiled = self.gpu.profiling if profiled is None else profiled
         for p in passes:
-            p.ms = self.host_ms.get(p.name, 0.0) + sum(
+            p.ms = self.host_ms.get(p.name, 0.0) + (sum(
                 (e.profile.end - e.profile.start) * 1e-6 for e in self.events.get(p.name, ()))
+                if profiled else 0.0)
 
     def time_passes_later(self, passes) -> None:
         """time_passes() when the first of ``passes`` is asked its ms: reading some 80
         profiling events costs a GPU frame's host a few tenths of a millisecond, which a
         frame that nobody times should not wait for."""
-        passes = list(passes)
+        passes, profiled = list(passes), self.gpu.profiling
         for p in passes:
-            p.time_later(lambda: self.time_passes(passes))
+            p.time_later(lambda: self.time_passes(passes, profiled))
 
 
 class FrameContext(Encoder):

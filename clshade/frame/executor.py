@@ -62,11 +62,21 @@ class Submitted:
 MAX_RASTER_PASSES = 1 + 6 * 32
 
 
-def early_head(plan: list) -> int:
-    """How many of ``plan``'s first passes are the view's rasteriser (the vertex pass
-    through its fine raster), queued before the rest is prepared; 0 where none."""
-    names = [p.name for p in plan]
-    return names.index("raster") + 1 if names[:1] == ["vertex"] and "raster" in names else 0
+def early_groups(plan: list) -> tuple[list, list]:
+    """``plan`` split for DeviceProfile.early_head: the passes that neither are shadow
+    passes nor read (through the passes between) what one writes, nor write what one
+    before them reads or writes, in order (the view's rasteriser, G-buffer, velocities),
+    then the rest in order ([] where no pass is left over)."""
+    early, late, late_reads, late_writes = [], [], set(), set()
+    for p in plan:
+        if (p.light >= 0 or late_writes.intersection(p.reads)
+                or (late_reads | late_writes).intersection(p.writes)):
+            late.append(p)
+            late_reads.update(p.reads)
+            late_writes.update(p.writes)
+        else:
+            early.append(p)
+    return (early, late) if early and late else (plan, [])
 
 
 def banded_tail(group: list, spec, profile) -> int:
@@ -141,10 +151,9 @@ class Executor:
         if fc.checks is not None:  # two totals a rasteriser pass, room for the most a frame has
             self.pool.get("count_stats", 16 * MAX_RASTER_PASSES)
         # what a frame's passes upload goes before their kernels, in one copy; with
-        # early_head, the view's rasteriser passes go first with their own copy, and the
-        # device starts on them while the host prepares the rest
-        head = early_head(plan) if profile.early_head else 0
-        groups = (plan[:head], plan[head:]) if head else (plan,)
+        # early_head, the passes that need no shadow map go first with their own copy, and
+        # the device starts on them while the host prepares the rest
+        groups = [g for g in (early_groups(plan) if profile.early_head else (plan,)) if g]
         end = 0
         for k, group in enumerate(groups):
             fc.staged = []

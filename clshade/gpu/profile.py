@@ -73,9 +73,9 @@ class DeviceProfile:
                         by one copy; without (Oclgrind, whose uninitialised-value check does
                         not follow a copy into a buffer to its sub-buffers), device-side
                         copies from it into their own buffers
-    early_head          the view's rasteriser passes are queued, with their own upload, before
-                        the rest of the frame is prepared: the device starts while the host
-                        works (an upload between kernels waits for them on NVIDIA's driver)
+    early_head          the passes that need no shadow map (the view's rasteriser, G-buffer
+                        and velocities) are queued, with their own upload, before the rest of
+                        the frame is prepared: the device starts while the host works
     read_bands          the frame's last passes (the blur and resolve, or direct shading)
                         are queued in this many bands of rows, each band's read of the image
                         starting as soon as it is written (1: one image, one read)
@@ -176,7 +176,7 @@ class DeviceProfile:
             atlas_views=cpu,
             keep_outgrown=oclgrind,
             constant_views=not oclgrind,
-            read_bands=1 if cpu else 4,
+            read_bands=1 if cpu else 8,
             # bench/results/cpu-pocl-2core-sweep.json: from about 0.2 triangles a sample the
             # small path was faster on the 2-core CPU; on the H200 from about 0.02 (at
             # 0.005 the keys' clear and merge cost more than the bins they save)
