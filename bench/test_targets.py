@@ -4,7 +4,8 @@ lights, at 640x360 and 3840x2160 (the GPU target: under 5 ms), 8-bit image read 
 new numpy array each frame ("new"), or into one page-locked array from Renderer.host_array()
 reused frame after frame ("host_array", what a program rendering a sequence would do).
 test_full_frame_1m is the same frame with the ball tessellated into 1.05 M triangles (the
-GPU target: a 3840x2160 frame alone, read back, under 5 ms)."""
+GPU target: a 3840x2160 frame alone, read back, under 5 ms), also with the renderer's pass
+times off ("untimed": queues without profiling, Renderer.pass_times)."""
 
 import dataclasses
 from pathlib import Path
@@ -41,13 +42,20 @@ def full_scene_1m(full_scene):
 
 def _frame_alone(benchmark, renderer, scene, size, into):
     """The full frame's settings at ``size``, one frame at a time, read into a new array
-    each frame or into one host_array()."""
+    each frame or into one host_array() ("untimed": and with pass times off, then one
+    timed frame for the stage times)."""
     kw = dict(width=size[0], height=size[1], supersample=1, shadow_filter="pcf:8",
               motion_blur=16)
-    if into == "host_array":
+    if into in ("host_array", "untimed"):
         kw["out"] = renderer.host_array((size[1], size[0], 3))
-    renderer.render(scene, **kw)
-    benchmark(renderer.render, scene, **kw)
+    renderer.pass_times = into != "untimed"
+    try:
+        renderer.render(scene, **kw)
+        benchmark(renderer.render, scene, **kw)
+    finally:
+        renderer.pass_times = True
+    if into == "untimed":
+        renderer.render(scene, **kw)
 
 
 @pytest.mark.parametrize("into", ["new", "host_array"])
@@ -87,7 +95,7 @@ def test_full_frame_pipelined(benchmark, renderer, full_scene, size):
                                     s.name: round(s.ms, 3) for s in renderer.stages})
 
 
-@pytest.mark.parametrize("into", ["new", "host_array"])
+@pytest.mark.parametrize("into", ["new", "host_array", "untimed"])
 @pytest.mark.parametrize("size", [(640, 360)] if acc.QUICK else [(640, 360), (3840, 2160)],
                          ids=lambda s: f"{s[0]}x{s[1]}")
 def test_full_frame_1m(benchmark, renderer, full_scene_1m, size, into):

@@ -176,6 +176,7 @@ class DeviceProfile:
             atlas_views=cpu,
             keep_outgrown=oclgrind,
             constant_views=not oclgrind,
+            early_head=not cpu,
             read_bands=1 if cpu else 8,
             # bench/results/cpu-pocl-2core-sweep.json: from about 0.2 triangles a sample the
             # small path was faster on the 2-core CPU; on the H200 from about 0.02 (at
