@@ -199,7 +199,8 @@ def test_image_read_in_bands_is_the_same_bytes(r, case):
     kw.update(width=203, height=117)
     want = r.render(scene, **kw)
     g = clshade.Renderer()
-    g.profile = dataclasses.replace(g.profile, read_bands=3, async_readback=True)
+    g.profile = dataclasses.replace(g.profile, read_bands=3, read_band_pixels=5000,
+                                    async_readback=True)
     f = g.render_frame(scene, want_linear=False, **kw)
     banded = {"velocity": "reconstruct", "velocity-ss2": "reconstruct",
               "direct": "shade_visible", "camera": "camera_blur"}[case]
@@ -228,7 +229,7 @@ def test_early_head_and_untimed_queues_render_the_same_bytes(r):
     assert [p.name for p in late][:2] == ["shadow[0]", "shadow[1]"]
     g = clshade.Renderer()
     g.profile = dataclasses.replace(g.profile, early_head=True, read_bands=2,
-                                    async_readback=True)
+                                    read_band_pixels=5000, async_readback=True)
     f = g.render_frame(s, want_linear=False, **kw)
     entries = [e for _, _, e, _ in f.launches]
     assert entries.index("build_gbuffer") < entries.index("build_velocity") < min(

@@ -85,7 +85,8 @@ def banded_tail(group: list, spec, profile) -> int:
     overlaps the rendering of its later bands (DeviceProfile.read_bands).  len(group)
     where there are none, or the frame reads more than the image."""
     if (profile.read_bands < 2 or spec.outputs - {"shadow_maps"} != {"image"}
-            or spec.settings.height < profile.read_bands or not group
+            or spec.settings.width * spec.settings.height < 2 * profile.read_band_pixels
+            or not group
             or "out_u8" not in group[-1].writes):
         return len(group)
     start = len(group)
@@ -166,7 +167,8 @@ class Executor:
                 fc.enter(p)
                 p.encode(fc)
             rows = st.height
-            bands = profile.read_bands if tail < len(group) else 1
+            bands = max(1, min(profile.read_bands, rows,
+                               st.width * rows // profile.read_band_pixels))
             for b in range(bands if tail < len(group) else 0):
                 # the image's read of a band starts while the next band renders
                 fc.band = (b, rows * b // bands, rows * (b + 1) // bands)

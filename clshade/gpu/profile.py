@@ -77,8 +77,11 @@ class DeviceProfile:
                         and velocities) are queued, with their own upload, before the rest of
                         the frame is prepared: the device starts while the host works
     read_bands          the frame's last passes (the blur and resolve, or direct shading)
-                        are queued in this many bands of rows, each band's read of the image
-                        starting as soon as it is written (1: one image, one read)
+                        are queued in up to this many bands of rows, each band's read of the
+                        image starting as soon as it is written (1: one image, one read)
+    read_band_pixels    the fewest pixels a band has (a band's launches cost the host more
+                        than a small image's read saves): 3840x2160 in 8 bands, 1920x1080 in
+                        2, 640x360 in one
     small_triangles     the small-triangle size class: triangles whose covered box is under
                         this many pixels a side skip binning and are drawn one work-item
                         each with 64-bit atomics (raster_small.cl); 0: every triangle binned
@@ -119,6 +122,7 @@ class DeviceProfile:
     constant_views: bool = True
     early_head: bool = False
     read_bands: int = 1
+    read_band_pixels: int = 1_000_000
     small_triangles: int = 0
     small_min_density: float = 0.0
     small_from_source: bool = False
@@ -139,6 +143,7 @@ class DeviceProfile:
                 or self.setup_slots < 0:
             raise ValueError(f"setup_slots must be a whole number >= 0, got {self.setup_slots!r}")
         _positive("read_bands", self.read_bands)
+        _positive("read_band_pixels", self.read_band_pixels)
         for name in ("bin_direct_tiles", "bin_huge_tiles", "item_group"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
