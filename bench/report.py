@@ -436,6 +436,9 @@ def headlines(data) -> list[tuple[str, str]]:
                 text += f", {_ms(new)} ms into a new array"
             if st:
                 text += f"; its kernels {_ms(sum(st.values()))} ms of device time"
+            untimed = _med(rows, f"test_full_frame_1m[{size}-untimed]")
+            if untimed:
+                text += f"; **{_ms(untimed)} ms** with pass times off (`pass_times = False`)"
             tris = big["extra_info"].get("triangles")
             out.append((f"the full frame with {_tris(tris) if tris else '1 M'} triangles, "
                         f"{size.replace('x', '×')}", text))

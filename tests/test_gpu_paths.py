@@ -185,7 +185,8 @@ def test_image_read_in_bands_is_the_same_bytes(r, case):
     """A GPU's frames end in bands of rows (read_bands), each band's read queued on the read
     queue once its last kernel is done: the blur's reconstruction and the resolve, the
     camera blur, or direct shading, per band (the packing once), give the one-band image,
-    waited for or queued ahead three at a time into page-locked arrays."""
+    waited for or queued ahead three at a time into page-locked arrays; into ordinary
+    memory the image is one band, one read."""
     demo = clshade.load_scene(ROOT / "scenes" / "demo.toml")
     scene, kw = {
         "velocity": (clshade.load_scene(ROOT / "scenes" / "motion.toml"), dict(motion_blur=8)),
@@ -201,12 +202,17 @@ def test_image_read_in_bands_is_the_same_bytes(r, case):
     g = clshade.Renderer()
     g.profile = dataclasses.replace(g.profile, read_bands=3, read_band_pixels=5000,
                                     async_readback=True)
-    f = g.render_frame(scene, want_linear=False, **kw)
     banded = {"velocity": "reconstruct", "velocity-ss2": "reconstruct",
               "direct": "shade_visible", "camera": "camera_blur"}[case]
+    f = g.render_frame(scene, want_linear=False, out=g.host_array(want.shape), **kw)
     entries = [e for _, _, e, _ in f.launches]
     assert entries.count(banded) == 3 and entries.count("pack_samples") <= 1
     assert np.array_equal(f.image, want) and want.std() > 5
+    # into ordinary memory (a new array, or one of the caller's): one band, one read
+    for out in (None, np.empty_like(want)):
+        f = g.render_frame(scene, want_linear=False, out=out, **kw)
+        assert [e for _, _, e, _ in f.launches].count(banded) == 1
+        assert np.array_equal(f.image, want)
     pending = [g.render_async(scene, out=g.host_array(want.shape), **kw) for _ in range(3)]
     for p in pending:
         assert np.array_equal(p.result(), want)

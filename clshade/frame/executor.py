@@ -83,7 +83,9 @@ def banded_tail(group: list, spec, profile) -> int:
     """Where the passes start that ``group`` ends with and that are encoded a band of rows
     at a time (Pass.banded, the last writing the 8-bit image): the image's read then
     overlaps the rendering of its later bands (DeviceProfile.read_bands).  len(group)
-    where there are none, or the frame reads more than the image."""
+    where there are none, or the frame reads more than the image.  (The executor bands
+    only reads into page-locked arrays, host_array()'s: into ordinary memory a driver
+    stages each copy through its own.)"""
     if (profile.read_bands < 2 or spec.outputs - {"shadow_maps"} != {"image"}
             or spec.settings.width * spec.settings.height < 2 * profile.read_band_pixels
             or not group
@@ -162,7 +164,9 @@ class Executor:
                 fc.enter(p)
                 p.prepare(fc)
             end = self.pool.flush(fc.staged, views=profile.constant_views, base=end)
-            tail = banded_tail(group, spec, profile) if k + 1 == len(groups) else len(group)
+            tail = (banded_tail(group, spec, profile)
+                    if k + 1 == len(groups) and out is not None and self.gpu.page_locked(out)
+                    else len(group))
             for p in group[:tail]:
                 fc.enter(p)
                 p.encode(fc)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 
 from ..errors import DeviceError
@@ -38,6 +40,7 @@ class GpuContext:
         self._group_limits: dict = {}  # id(kernel): its largest power-of-two work-group
         self._read_queue = None
         self._profiling = True
+        self._pinned: list = []  # (weak reference, address, bytes) of host_array()s
 
     @property
     def profiling(self) -> bool:
@@ -108,4 +111,12 @@ class GpuContext:
                         max(nbytes, 1))
         arr, _ = cl.enqueue_map_buffer(self.queue, buf, cl.map_flags.READ | cl.map_flags.WRITE,
                                        0, shape, dtype, is_blocking=True)
+        self._pinned = [(ref, a, n) for ref, a, n in self._pinned if ref() is not None]
+        self._pinned.append((weakref.ref(arr), arr.__array_interface__["data"][0], nbytes))
         return arr
+
+    def page_locked(self, a: np.ndarray) -> bool:
+        """Whether ``a`` lies in an array host_array() made (and that is still alive)."""
+        at = a.__array_interface__["data"][0]
+        return any(ref() is not None and start <= at and at + a.nbytes <= start + n
+                   for ref, start, n in self._pinned)

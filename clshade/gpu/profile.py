@@ -76,8 +76,9 @@ class DeviceProfile:
     early_head          the passes that need no shadow map (the view's rasteriser, G-buffer
                         and velocities) are queued, with their own upload, before the rest of
                         the frame is prepared: the device starts while the host works
-    read_bands          the frame's last passes (the blur and resolve, or direct shading)
-                        are queued in up to this many bands of rows, each band's read of the
+    read_bands          where the image goes to a page-locked array (host_array()), the
+                        frame's last passes (the blur and resolve, or direct shading) are
+                        queued in up to this many bands of rows, each band's read of the
                         image starting as soon as it is written (1: one image, one read)
     read_band_pixels    the fewest pixels a band has (a band's launches cost the host more
                         than a small image's read saves): 3840x2160 in 8 bands, 1920x1080 in
