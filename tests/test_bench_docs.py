@@ -36,13 +36,16 @@ def test_a_changed_result_makes_its_page_stale(tmp_path, monkeypatch):
     report = _report()
     src = ROOT / "bench" / "results" / "gpu-h100-targets.json"
     data = json.loads(src.read_text())
+    doubled = None
     for b in data["benchmarks"]:
         if b["name"] == "test_full_frame_pipelined[3840x2160]":
             b["stats"]["median"] *= 2
+            doubled = report._ms(b["stats"]["median"] * 1e3)
     (tmp_path / src.name).write_text(json.dumps(data))
     monkeypatch.setattr(report, "RESULTS", tmp_path)
     lines = [ln for ln in report.readme_block().splitlines() if "queued ahead" in ln]
-    assert lines and re.search(r"\*\*7\.4\d ms\*\* a frame", lines[0]), lines
+    assert doubled and lines and f"**{doubled} ms** a frame" in lines[0], lines
+    assert report.readme_block() != _report().readme_block()
 
 
 def test_the_docs_tell_no_history():
