@@ -391,6 +391,13 @@ def headlines(data) -> list[tuple[str, str]]:
                             f"{size.replace('x', '×')}",
                             f"pyrender {_ms(d['pyrender'])} ms; clshade ({path}) {_ms(best)} ms: "
                             f"**{d['pyrender'] / best:.1f}×**"))
+    for b in data["benchmarks"]:
+        e = b.get("extra_info", {})
+        if e.get("target") == "peak memory":
+            out.append((f"{_tris(e['triangles'])} triangles (64 tessellated spheres), one "
+                        f"shadowed spot, {e['size'].replace('x', '×')}, in a process of its own",
+                        f"peak resident memory **{e['peak_rss_mib'] / 1024:.2f} GiB** (of "
+                        f"{e['limit_mib'] / 1024:.0f} GiB); a frame {_ms(e['frame_ms'])} ms"))
     floors = {b["extra_info"]["floor"]["pass"]: b["extra_info"]["floor"]
               for b in data["benchmarks"] if "floor" in b.get("extra_info", {})}
     if "shade" in floors and "copy" in floors:
