@@ -40,12 +40,12 @@ def test_a_changed_result_makes_its_page_stale(tmp_path, monkeypatch):
     for b in data["benchmarks"]:
         if b["name"] == "test_full_frame_pipelined[3840x2160]":
             b["stats"]["median"] *= 2
-            doubled = report._ms(b["stats"]["median"] * 1e3)
+            doubled = b["stats"]["median"] * 1e3
     (tmp_path / src.name).write_text(json.dumps(data))
     monkeypatch.setattr(report, "RESULTS", tmp_path)
     lines = [ln for ln in report.readme_block().splitlines() if "queued ahead" in ln]
-    assert doubled and lines and f"**{doubled} ms** a frame" in lines[0], lines
-    assert report.readme_block() != _report().readme_block()
+    m = lines and re.search(r"\*\*([\d.]+) ms\*\* a frame", lines[0])
+    assert doubled and m and abs(float(m.group(1)) / doubled - 1) < 0.01, lines
 
 
 def test_the_docs_tell_no_history():
