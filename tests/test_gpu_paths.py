@@ -247,3 +247,29 @@ def test_early_head_and_untimed_queues_render_the_same_bytes(r):
     g.pass_times = True
     assert np.array_equal(g.render(s, **kw), want)
     assert sum(p.ms for p in g.stages) > 0
+
+
+@pytest.mark.parametrize("name", ["demo", "shadows", "motion", "wave", "toon"])
+def test_a_gpus_whole_profile_renders_every_bundled_scene_the_same(r, name):
+    """Every bundled scene with all of a GPU's paths at once (prefix sums on the device in
+    one launch each, frames sized from the frame before, binning split and by box size, the
+    small-triangle class with shadow maps from their sources, shadow maps copied into the
+    atlas, the shadow-free passes queued first, the image read in bands into a page-locked
+    array, the second read queue, queues without profiling) gives the CPU's bytes, frame
+    after frame."""
+    from clshade.paths import scene_dir
+
+    s = clshade.load_scene(scene_dir() / f"{name}.toml")
+    kw = dict(width=160, height=96)
+    want = r.render(s, **kw)
+    g = clshade.Renderer()
+    g.profile = dataclasses.replace(
+        g.profile, device_scan=True, scan_lookback=True, device_counts=True, bin_split=256,
+        raster_split=8, item_group=64, scan_group=256, small_triangles=16,
+        small_min_density=0.0, small_from_source=True, atlas_views=False, early_head=True,
+        read_bands=4, read_band_pixels=2000, async_readback=True, setup_slots=0)
+    g.pass_times = False
+    out = g.host_array(want.shape)
+    for _ in range(3):  # (the first frame sizes its passes by reading back, the rest not)
+        assert np.array_equal(g.render(s, out=out, **kw), want)
+    assert want.std() > 5
