@@ -49,14 +49,6 @@ def pytest_benchmark_update_commit_info(config, commit_info):
                            time=os.environ.get("CLSHADE_COMMIT_TIME", commit_info.get("time")))
 
 
-if os.environ.get("CLSHADE_BENCH_GC_FREEZE"):  # (a diagnostic: the collector off the heap
-    import gc                                    # pytest and the peers' modules built)
-
-    def pytest_collection_finish(session):
-        gc.collect()
-        gc.freeze()
-
-
 @pytest.fixture(scope="session")
 def renderer():
     import clshade

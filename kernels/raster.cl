@@ -256,22 +256,21 @@ __kernel void bin_write_capped(__global const TriSetup *tris, const uint ntris,
     do {                                                                                   \
         const uint rows_ = get_global_size(0);                                             \
         const int k_ = get_global_id(1), split_ = get_global_size(1);                       \
-        for (uint w_ = get_global_id(0); w_ < (n_wide); w_ += rows_) {                      \
-            const uint i = (wide)[w_];                                                      \
-            const int4 bb = tris[i].bbox;                                                   \
-            if (k_ >= tiles_in(bb))                                                         \
-                continue;                                                                  \
-            const TriSetup t = tris[i];                                                    \
-            FOR_TILES(bb, k_, split_, BODY);                                               \
-        }                                                                                  \
+        for (uint w_ = get_global_id(0); w_ < (n_wide); w_ += rows_)                        \
+            WIDE_RECORD((wide)[w_], k_, split_, BODY);                                      \
         const int g_ = (int)get_global_id(0) * split_ + k_, items_ = (int)rows_ * split_;   \
-        for (uint h_ = 0; h_ < (n_huge); ++h_) {                                            \
-            const uint i = (wide)[(ntris) + h_];                                            \
-            const int4 bb = tris[i].bbox;                                                   \
-            if (g_ >= tiles_in(bb))                                                         \
-                continue;                                                                  \
+        for (uint h_ = 0; h_ < (n_huge); ++h_)                                              \
+            WIDE_RECORD((wide)[(ntris) + h_], g_, items_, BODY);                            \
+    } while (0)
+
+/* Record i's tiles first, first + stride, ... (none where first is past them). */
+#define WIDE_RECORD(index, first, stride, BODY)                                            \
+    do {                                                                                   \
+        const uint i = (index);                                                            \
+        const int4 bb = tris[i].bbox;                                                      \
+        if ((first) < tiles_in(bb)) {                                                      \
             const TriSetup t = tris[i];                                                    \
-            FOR_TILES(bb, g_, items_, BODY);                                               \
+            FOR_TILES(bb, first, stride, BODY);                                            \
         }                                                                                  \
     } while (0)
 

@@ -73,22 +73,31 @@ inline ulong group_exclusive_scan(const ulong v, __local ulong *tmp, ulong *tota
     return tmp[l] - v;
 }
 
-#define SCAN_BODY(IN_T, OUT_T)                                                                \
-    __local ulong tmp[SCAN_GROUP];                                                            \
-    const uint base = get_group_id(0) * SCAN_BLOCK + 4 * get_local_id(0);                     \
+/* This work-item's four counts of block ``block``: v[0..4), their sum s; base, the first's
+ * index. */
+#define SCAN_LOAD(block)                                                                      \
+    const uint base = (block) * SCAN_BLOCK + 4 * get_local_id(0);                             \
     ulong v[4];                                                                               \
     ulong s = 0ul;                                                                            \
     for (int k = 0; k < 4; ++k) {                                                             \
         v[k] = base + k < n ? (ulong)in[base + k] : 0ul;                                      \
         s += v[k];                                                                            \
-    }                                                                                         \
-    ulong total;                                                                              \
-    ulong p = group_exclusive_scan(s, tmp, &total);                                           \
+    }
+
+/* Their exclusive prefix sums to out, from p, this item's prefix. */
+#define SCAN_STORE(OUT_T)                                                                     \
     for (int k = 0; k < 4; ++k) {                                                             \
         if (base + k < n)                                                                     \
             out[base + k] = (OUT_T)p;                                                         \
         p += v[k];                                                                            \
-    }                                                                                         \
+    }
+
+#define SCAN_BODY(OUT_T)                                                                      \
+    __local ulong tmp[SCAN_GROUP];                                                            \
+    SCAN_LOAD(get_group_id(0))                                                                \
+    ulong total;                                                                              \
+    ulong p = group_exclusive_scan(s, tmp, &total);                                           \
+    SCAN_STORE(OUT_T)                                                                         \
     if (get_local_id(0) == 0)                                                                 \
         sums[get_group_id(0)] = total;
 
@@ -96,14 +105,14 @@ __kernel __attribute__((reqd_work_group_size(SCAN_GROUP, 1, 1)))
 void scan_counts(__global const uint *in, const uint n, __global uint *out,
                  __global ulong *sums)
 {
-    SCAN_BODY(uint, uint)
+    SCAN_BODY(uint)
 }
 
 __kernel __attribute__((reqd_work_group_size(SCAN_GROUP, 1, 1)))
 void scan_sums(__global const ulong *in, const uint n, __global ulong *out,
                __global ulong *sums)
 {
-    SCAN_BODY(ulong, ulong)
+    SCAN_BODY(ulong)
 }
 
 __kernel void add_offsets(__global uint *out, const uint n, __global const ulong *offsets)
@@ -152,13 +161,7 @@ void scan_lookback(__global const uint *in, const uint n, __global uint *out,
     }
     barrier(CLK_LOCAL_MEM_FENCE);
     const uint b = block;
-    const uint base = b * SCAN_BLOCK + 4 * get_local_id(0);
-    ulong v[4];
-    ulong s = 0ul;
-    for (int k = 0; k < 4; ++k) {
-        v[k] = base + k < n ? (ulong)in[base + k] : 0ul;
-        s += v[k];
-    }
+    SCAN_LOAD(b)
     ulong sum;
     ulong p = group_exclusive_scan(s, tmp, &sum);
     if (get_local_id(0) == 0) {
@@ -186,10 +189,6 @@ void scan_lookback(__global const uint *in, const uint n, __global uint *out,
     }
     barrier(CLK_LOCAL_MEM_FENCE);
     p += before;
-    for (int k = 0; k < 4; ++k) {
-        if (base + k < n)
-            out[base + k] = (uint)p;
-        p += v[k];
-    }
+    SCAN_STORE(uint)
 }
 #endif
