@@ -49,11 +49,26 @@ def pytest_benchmark_update_commit_info(config, commit_info):
                            time=os.environ.get("CLSHADE_COMMIT_TIME", commit_info.get("time")))
 
 
+def bench_profile(renderer) -> None:
+    """CLSHADE_BENCH_PROFILE ("field=value field=value", DeviceProfile fields as Python
+    literals) overrides the device profile's defaults for a run, to A/B one knob."""
+    import ast
+    import dataclasses
+
+    text = os.environ.get("CLSHADE_BENCH_PROFILE", "").strip()
+    if text:
+        fields = dict(kv.split("=", 1) for kv in text.split())
+        renderer.profile = dataclasses.replace(
+            renderer.profile, **{k: ast.literal_eval(v) for k, v in fields.items()})
+
+
 @pytest.fixture(scope="session")
 def renderer():
     import clshade
 
-    return clshade.Renderer()
+    r = clshade.Renderer()
+    bench_profile(r)
+    return r
 
 
 def pytest_benchmark_update_json(config, benchmarks, output_json):
@@ -61,6 +76,6 @@ def pytest_benchmark_update_json(config, benchmarks, output_json):
 
     env = [f"{k}={os.environ[k]}" for k in ("CLSHADE_DEVICE", "CLSHADE_PYRENDER_PYTHON",
                                             "CLSHADE_SWEEP_MAX", "CLSHADE_SWEEP_SIZES",
-                                            "CLSHADE_SEQ_FRAMES")
+                                            "CLSHADE_SEQ_FRAMES", "CLSHADE_BENCH_PROFILE")
            if os.environ.get(k)]  # what the run depends on besides its arguments
     output_json["command"] = " ".join([*env, "pytest", *sys.argv[1:]])
