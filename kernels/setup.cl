@@ -114,14 +114,13 @@ inline int clip_plane(ClipVert *in, const int n, ClipVert *out, const int k)
 }
 /* end excerpt */
 
-inline long floor_div(const long a, const long b)
-{
-    return (a >= 0) ? a / b : -((-a + b - 1) / b);
-}
-
-/* pixel i's centre is at i*256 + 128: the covered pixel range of snapped box [lo, hi] */
-inline int first_pixel(const int lo) { return (int)-floor_div(-(long)(lo - SUBPIXEL_HALF), SUBPIXEL_ONE); }
-inline int last_pixel(const int hi) { return (int)floor_div((long)(hi - SUBPIXEL_HALF), SUBPIXEL_ONE); }
+/* pixel i's centre is at i*256 + 128: the covered pixel range of snapped box [lo, hi], by
+ * arithmetic shifts, which floor (snapped coordinates inside the guard band are far from
+ * int's limits).  Snapping rounds to nearest even by f_rint, which is convert_int_rte's
+ * rounding but an instruction rather than a call on a CPU (clshade.h): these two and the
+ * shifts made setup 1.6x faster on PoCL. */
+inline int first_pixel(const int lo) { return -((SUBPIXEL_HALF - lo) >> SUBPIXEL_BITS); }
+inline int last_pixel(const int hi) { return (hi - SUBPIXEL_HALF) >> SUBPIXEL_BITS; }
 
 /* The record of a triangle that needs no clipping (the common case) into *rec (where rec
  * is not null); false where it makes none.  The general path below with its one fan
@@ -133,12 +132,12 @@ inline bool unclipped_record(const float4 c0, const float4 c1, const float4 c2, 
     const float sxs = (float)(width * SUBPIXEL_ONE);
     const float sys = (float)(height * SUBPIXEL_ONE);
     const float r0 = 1.0f / c0.w, r1 = 1.0f / c1.w, r2 = 1.0f / c2.w;
-    const int2 s0 = (int2)(convert_int_rte((c0.x * r0 * 0.5f + 0.5f) * sxs),
-                           convert_int_rte((0.5f - c0.y * r0 * 0.5f) * sys));
-    const int2 s1 = (int2)(convert_int_rte((c1.x * r1 * 0.5f + 0.5f) * sxs),
-                           convert_int_rte((0.5f - c1.y * r1 * 0.5f) * sys));
-    const int2 s2 = (int2)(convert_int_rte((c2.x * r2 * 0.5f + 0.5f) * sxs),
-                           convert_int_rte((0.5f - c2.y * r2 * 0.5f) * sys));
+    const int2 s0 = (int2)((int)f_rint((c0.x * r0 * 0.5f + 0.5f) * sxs),
+                           (int)f_rint((0.5f - c0.y * r0 * 0.5f) * sys));
+    const int2 s1 = (int2)((int)f_rint((c1.x * r1 * 0.5f + 0.5f) * sxs),
+                           (int)f_rint((0.5f - c1.y * r1 * 0.5f) * sys));
+    const int2 s2 = (int2)((int)f_rint((c2.x * r2 * 0.5f + 0.5f) * sxs),
+                           (int)f_rint((0.5f - c2.y * r2 * 0.5f) * sys));
     const long area = (long)(s1.x - s0.x) * (long)(s2.y - s0.y)
                       - (long)(s1.y - s0.y) * (long)(s2.x - s0.x);
     if (area == 0)
@@ -243,8 +242,8 @@ inline uint process_triangle(__global const float4 *clip, const uint4 tri, const
         const float4 c = pa[i].c;
         const float rw = 1.0f / c.w;
         const float nx = c.x * rw, ny = c.y * rw;
-        s[i] = (int2)(convert_int_rte((nx * 0.5f + 0.5f) * sxs),
-                      convert_int_rte((0.5f - ny * 0.5f) * sys));
+        s[i] = (int2)((int)f_rint((nx * 0.5f + 0.5f) * sxs),
+                      (int)f_rint((0.5f - ny * 0.5f) * sys));
         zn[i] = c.z * rw;
         iw[i] = rw;
     }
