@@ -14,9 +14,9 @@
  * index.  The result is the same bytes whatever order the list is in.
  *
  * Kernels
- *   bin_count(tris, ntris, tiles_x, tile_counts, ntiles, wide_tiles, huge_tiles, wide)
+ *   bin_count(tris, sides, ntris, tiles_x, tile_counts, ntiles, wide_tiles, huge_tiles, wide)
  *                                                       atomic count per tile
- *   bin_write(tris, ntris, tiles_x, tile_cursor, tile_tris, wide_tiles)
+ *   bin_write(tris, sides, ntris, tiles_x, tile_cursor, tile_tris, wide_tiles)
  *     one work-item per record, walking the tiles of its box.  A record whose box spans more
  *     than wide_tiles tiles is not walked there: bin_count lists it in wide -- in the huge
  *     list (wide[ntris ..]) if it spans more than huge_tiles, else in the wide list
@@ -34,7 +34,8 @@
  *     spread over all rows x split items, one record after another, so 10^5 tiles take a
  *     few steps each (a lone work-item walking 10^5 tiles takes 100 ms on a GPU).
  *     bin_write_wide writes only the entries that fit tile_tris[0..capacity).
- *   bin_write_capped(tris, ntris, tiles_x, tile_cursor, tile_tris, wide_tiles, capacity)
+ *   bin_write_capped(tris, sides, ntris, tiles_x, tile_cursor, tile_tris, wide_tiles,
+ *                    capacity)
  *     bin_write writing only the entries that fit tile_tris[0..capacity): for a host that
  *     sizes the lists from an earlier frame instead of reading the total back
  *   check_bins(tile_counts, ntiles, capacity, total, stats, slot)
@@ -61,6 +62,8 @@
  *     indices, object), uvs float2 per vertex.
  * Buffers
  *   tris          TriSetup[ntris]    setup.cl
+ *   sides         uchar[ntris]       setup.cl: each record's longer box side (0: empty), which
+ *                                    the bin kernels test before reading the record
  *   tile_counts   uint[tiles + 2]    number of triangles binned into each tile; the wide
  *                                    lists' lengths
  *   tile_cursor   uint[tiles]        starts as the exclusive scan of tile_counts
@@ -73,7 +76,8 @@
  * Defines: TILE_SIZE (4, 8 or 16; default 8, clshade.h); DEPTH_ONLY (1: fine_raster keeps the
  * depth alone and leaves vis_id unwritten, for shadow maps: equal depths are one value, so no
  * tie-break is needed); SMALL_SIDE (> 0: the bin kernels leave out records whose box is under
- * that many pixels a side, which raster_small.cl draws; default 0, every record binned).
+ * that many pixels a side (sides[] at most SMALL_SIDE), which raster_small.cl draws;
+ * default 0, every non-empty record binned).
  */
 #include "edges.h"
 #include "texture.h"
@@ -86,8 +90,10 @@
 #ifndef SMALL_SIDE
 #define SMALL_SIDE 0
 #endif
-#define IS_SMALL(bb) (SMALL_SIDE > 0 && (bb).z - (bb).x < SMALL_SIDE \
-                      && (bb).w - (bb).y < SMALL_SIDE)
+/* Whether the record whose sides[] entry is `side` stays out of the bin lists: empty (0), or
+ * small, under SMALL_SIDE pixels a side (setup.cl's box_side: its longer side).  A byte a
+ * record, so the bin kernels skip those records without reading them. */
+#define NOT_BINNED(side) ((side) == 0 || (SMALL_SIDE > 0 && (side) <= SMALL_SIDE))
 
 #define TVEC_(type, n) type##n
 #define TVEC(type, n) TVEC_(type, n)
@@ -188,17 +194,16 @@ inline void list_wide(volatile __global uint *counters, volatile __global uint *
         wide[atomic_inc(&counters[0])] = i;
 }
 
-__kernel void bin_count(__global const TriSetup *tris, const uint ntris, const int tiles_x,
+__kernel void bin_count(__global const TriSetup *tris, __global const uchar *sides,
+                        const uint ntris, const int tiles_x,
                         volatile __global uint *tile_counts, const uint ntiles,
                         const uint wide_tiles, const uint huge_tiles,
                         volatile __global uint *wide)
 {
     const uint i = get_global_id(0);
-    if (i >= ntris)
+    if (i >= ntris || NOT_BINNED(sides[i]))
         return;
-    const int4 bb = tris[i].bbox;  /* the range alone says whether the record has tiles */
-    if (bb.z < bb.x || bb.w < bb.y || IS_SMALL(bb))
-        return;
+    const int4 bb = tris[i].bbox;
     if (IS_WIDE(bb, wide_tiles)) {
         list_wide(tile_counts + ntiles, wide, i, bb, ntris, huge_tiles);
         return;
@@ -210,15 +215,16 @@ __kernel void bin_count(__global const TriSetup *tris, const uint ntris, const i
     });
 }
 
-__kernel void bin_write(__global const TriSetup *tris, const uint ntris, const int tiles_x,
+__kernel void bin_write(__global const TriSetup *tris, __global const uchar *sides,
+                        const uint ntris, const int tiles_x,
                         volatile __global uint *tile_cursor, __global uint *tile_tris,
                         const uint wide_tiles)
 {
     const uint i = get_global_id(0);
-    if (i >= ntris)
+    if (i >= ntris || NOT_BINNED(sides[i]))
         return;
     const int4 bb = tris[i].bbox;
-    if (bb.z < bb.x || bb.w < bb.y || IS_SMALL(bb) || IS_WIDE(bb, wide_tiles))
+    if (IS_WIDE(bb, wide_tiles))
         return;
     const TriSetup t = tris[i];
     FOR_TILES(bb, 0, 1, {
@@ -227,16 +233,16 @@ __kernel void bin_write(__global const TriSetup *tris, const uint ntris, const i
     });
 }
 
-__kernel void bin_write_capped(__global const TriSetup *tris, const uint ntris,
-                               const int tiles_x, volatile __global uint *tile_cursor,
-                               __global uint *tile_tris, const uint wide_tiles,
-                               const uint capacity)
+__kernel void bin_write_capped(__global const TriSetup *tris, __global const uchar *sides,
+                               const uint ntris, const int tiles_x,
+                               volatile __global uint *tile_cursor, __global uint *tile_tris,
+                               const uint wide_tiles, const uint capacity)
 {
     const uint i = get_global_id(0);
-    if (i >= ntris)
+    if (i >= ntris || NOT_BINNED(sides[i]))
         return;
     const int4 bb = tris[i].bbox;
-    if (bb.z < bb.x || bb.w < bb.y || IS_SMALL(bb) || IS_WIDE(bb, wide_tiles))
+    if (IS_WIDE(bb, wide_tiles))
         return;
     const TriSetup t = tris[i];
     FOR_TILES(bb, 0, 1, {

@@ -22,15 +22,18 @@
  *
  * Kernels
  *   clear_keys(keys, n)                       keys[0..n) = ~0 (no sample)
- *   raster_small(tris, ntris, width, keys)    one work-item per record; records that are not
+ *   raster_small(tris, sides, ntris, width, keys)
+ *                                             one work-item per record; records that are not
  *                                             small (or are empty) do nothing
- *   raster_small_depth(tris, ntris, width, depth)
+ *   raster_small_depth(tris, sides, ntris, width, depth)
  *                                             the same into the fine raster's depth (as int
  *                                             bits), for depth-only passes
  *   merge_small(keys, n, vis_depth, vis_id)   per sample, the nearer of the key and the fine
  *                                             raster's (depth, id)
  * Buffers
  *   tris       TriSetup[ntris]   setup.cl
+ *   sides      uchar[ntris]      setup.cl: each record's longer box side (0: empty); a
+ *                                record is small where it is 1 .. SMALL_SIDE
  *   keys       ulong[W H]        the small triangles' keys, row-major, W = width
  *   depth      int[W H]          in/out: raster_small_depth's view of vis_depth
  *   vis_depth  float[W H]        in/out: the fine raster's depth (-1 where none)
@@ -59,37 +62,33 @@ __kernel void clear_keys(__global ulong *keys, const uint n)
         keys[i] = NO_KEY;
 }
 
-/* the box of record id if it is small (else bw < 0: empty, or binned by raster.cl) */
-inline int4 small_box(__global const TriSetup *tris, const uint id)
+/* whether record id is small (its box under SMALL_SIDE a side; not empty, not binned by
+ * raster.cl), from its sides[] byte alone */
+inline bool is_small(__global const uchar *sides, const uint id)
 {
-    const int4 bb = tris[id].bbox;
-    const int bw = bb.z - bb.x, bh = bb.w - bb.y;
-    return (bw < 0 || bh < 0 || bw >= SMALL_SIDE || bh >= SMALL_SIDE) ? (int4)(0, 0, -1, -1)
-                                                                       : bb;
+    const uint side = sides[id];
+    return side > 0 && side <= SMALL_SIDE;
 }
 
-__kernel void raster_small(__global const TriSetup *tris, const uint ntris, const int width,
-                           volatile __global ulong *keys)
+__kernel void raster_small(__global const TriSetup *tris, __global const uchar *sides,
+                           const uint ntris, const int width, volatile __global ulong *keys)
 {
     const uint id = get_global_id(0);
-    if (id >= ntris)
+    if (id >= ntris || !is_small(sides, id))
         return;
-    const int4 bb = small_box(tris, id);
-    if (bb.z < bb.x)
-        return;
-    walk_small_keys(tris[id], bb, id, width, keys);
+    const TriSetup t = tris[id];
+    walk_small_keys(t, t.bbox, id, width, keys);
 }
 
-__kernel void raster_small_depth(__global const TriSetup *tris, const uint ntris,
-                                 const int width, volatile __global int *depth)
+__kernel void raster_small_depth(__global const TriSetup *tris, __global const uchar *sides,
+                                 const uint ntris, const int width,
+                                 volatile __global int *depth)
 {
     const uint id = get_global_id(0);
-    if (id >= ntris)
+    if (id >= ntris || !is_small(sides, id))
         return;
-    const int4 bb = small_box(tris, id);
-    if (bb.z < bb.x)
-        return;
-    walk_small_depth(tris[id], bb, width, depth);
+    const TriSetup t = tris[id];
+    walk_small_depth(t, t.bbox, width, depth);
 }
 
 __kernel void merge_small(__global const ulong *keys, const uint n, __global float *vis_depth,

@@ -15,16 +15,16 @@
  *
  * Kernels
  *   count_triangles(clip, tris, ntris, width, height, cull, counts)
- *   setup_triangles(clip, tris, ntris, width, height, cull, offsets, out)
+ *   setup_triangles(clip, tris, ntris, width, height, cull, offsets, out, sides)
  *   count_slots(clip, tris, ntris, width, height, cull, counts)
- *   setup_slots(clip, tris, ntris, width, height, cull, offsets, out)
+ *   setup_slots(clip, tris, ntris, width, height, cull, offsets, out, sides)
  *     count_triangles and setup_triangles with a slot reserved for every unclipped triangle,
  *     whether or not it makes a record (an empty box where it does not): the count is then
  *     the clip test alone (a quarter of count_triangles' time on a CPU) and the records
  *     keep their order, with holes the binning and rasterising skip.  One record slot a
  *     source triangle: for a host whose memory holds that many.
- *   setup_triangles_capped(clip, tris, ntris, width, height, cull, offsets, out, capacity,
- *                          total, stats, slot)
+ *   setup_triangles_capped(clip, tris, ntris, width, height, cull, offsets, out, sides,
+ *                          capacity, total, stats, slot)
  *     the same after a device-side scan (scan.cl) whose total is total[0], for a host that
  *     sizes out from an earlier frame instead of reading the count back (it reads the total
  *     with the image, and renders again with more room if the records did not fit): writes
@@ -44,6 +44,9 @@
  *   counts   uint[T]       out: number of TriSetup records triangle t produces (0..6)
  *   offsets  uint[T]       exclusive scan of counts
  *   out      TriSetup[]    out: records (clshade.h)
+ *   sides    uchar[]       out: per record, its covered box's longer side in pixels (at most
+ *                          255; 0: empty), for the bin kernels and raster_small.cl to tell a
+ *                          record's size class without reading it
  *   total    ulong[1]      the number of records (the scan's total; device memory)
  *   stats    ulong[]       out: stats[slot] = total[0]
  *   cull     int           0: none, 1: back faces, 2: front faces (front = counter-clockwise
@@ -169,6 +172,19 @@ inline bool unclipped_record(const float4 c0, const float4 c1, const float4 c2, 
     return true;
 }
 
+/* sides[] of a record with covered box bb: its longer side in pixels, at most 255 */
+inline uchar box_side(const int4 bb)
+{
+    return (uchar)i_min(255, i_max(bb.z - bb.x, bb.w - bb.y) + 1);
+}
+
+/* an empty record: a box with no pixel and side 0 */
+inline void empty_record(__global TriSetup *out, __global uchar *sides, const uint at)
+{
+    out[at].bbox = (int4)(0, 0, -1, -1);
+    sides[at] = 0;
+}
+
 /* a record's box under SMALL_SIDE pixels a side (raster.cl's IS_SMALL) */
 inline bool small_record_box(const int px0, const int py0, const int px1, const int py1)
 {
@@ -181,15 +197,18 @@ inline bool small_record_box(const int px0, const int py0, const int px1, const 
  * draws it from its source triangle. */
 inline uint process_unclipped(const float4 c0, const float4 c1, const float4 c2, const uint src,
                               const int width, const int height, const int cull,
-                              __global TriSetup *out, const uint first, const uint capacity)
+                              __global TriSetup *out, __global uchar *sides, const uint first,
+                              const uint capacity)
 {
     TriSetup r;
     if (!unclipped_record(c0, c1, c2, src, width, height, cull, &r))
         return 0;
     if (small_record_box(r.bbox.x, r.bbox.y, r.bbox.z, r.bbox.w))
         return 0;
-    if (out && first < capacity)
+    if (out && first < capacity) {
         out[first] = r;
+        sides[first] = box_side(r.bbox);
+    }
     return 1;
 }
 
@@ -205,14 +224,16 @@ inline bool unclipped(const float4 c)
  * so their counts always agree. */
 inline uint process_triangle(__global const float4 *clip, const uint4 tri, const uint src,
                              const int width, const int height, const int cull,
-                             __global TriSetup *out, const uint first, const uint capacity)
+                             __global TriSetup *out, __global uchar *sides, const uint first,
+                             const uint capacity)
 {
     const float4 c0 = clip[tri.x], c1 = clip[tri.y], c2 = clip[tri.z];
     /* wholly beyond the far plane (z_ndc < 0 at every vertex) */
     if (c0.z < 0.0f && c1.z < 0.0f && c2.z < 0.0f)
         return 0;
     if (unclipped(c0) && unclipped(c1) && unclipped(c2))
-        return process_unclipped(c0, c1, c2, src, width, height, cull, out, first, capacity);
+        return process_unclipped(c0, c1, c2, src, width, height, cull, out, sides, first,
+                                 capacity);
 
     ClipVert pa[MAX_POLY], pb[MAX_POLY];
     pa[0].c = c0; pa[0].b = (float4)(1.0f, 0.0f, 0.0f, 0.0f);
@@ -281,6 +302,7 @@ inline uint process_triangle(__global const float4 *clip, const uint4 tri, const
             r.bary1 = pa[b].b;
             r.bary2 = pa[c].b;
             out[first + produced] = r;
+            sides[first + produced] = box_side(r.bbox);
         }
         ++produced;
     }
@@ -294,18 +316,19 @@ __kernel void count_triangles(__global const float4 *clip, __global const uint4 
     const uint t = get_global_id(0);
     if (t >= ntris)
         return;
-    counts[t] = process_triangle(clip, tris[t], t, width, height, cull, 0, 0, 0u);
+    counts[t] = process_triangle(clip, tris[t], t, width, height, cull, 0, 0, 0, 0u);
 }
 
 __kernel void setup_triangles(__global const float4 *clip, __global const uint4 *tris,
                               const uint ntris, const int width, const int height,
                               const int cull, __global const uint *offsets,
-                              __global TriSetup *out)
+                              __global TriSetup *out, __global uchar *sides)
 {
     const uint t = get_global_id(0);
     if (t >= ntris)
         return;
-    process_triangle(clip, tris[t], t, width, height, cull, out, offsets[t], 0xFFFFFFFFu);
+    process_triangle(clip, tris[t], t, width, height, cull, out, sides, offsets[t],
+                     0xFFFFFFFFu);
 }
 
 __kernel void count_slots(__global const float4 *clip, __global const uint4 *tris,
@@ -319,12 +342,13 @@ __kernel void count_slots(__global const float4 *clip, __global const uint4 *tri
     if (unclipped(clip[tri.x]) && unclipped(clip[tri.y]) && unclipped(clip[tri.z]))
         counts[t] = 1u;  /* reserved: setup_slots writes a record or an empty box */
     else
-        counts[t] = process_triangle(clip, tri, t, width, height, cull, 0, 0, 0u);
+        counts[t] = process_triangle(clip, tri, t, width, height, cull, 0, 0, 0, 0u);
 }
 
 __kernel void setup_slots(__global const float4 *clip, __global const uint4 *tris,
                           const uint ntris, const int width, const int height, const int cull,
-                          __global const uint *offsets, __global TriSetup *out)
+                          __global const uint *offsets, __global TriSetup *out,
+                          __global uchar *sides)
 {
     const uint t = get_global_id(0);
     if (t >= ntris)
@@ -335,18 +359,19 @@ __kernel void setup_slots(__global const float4 *clip, __global const uint4 *tri
     if (unclipped(c0) && unclipped(c1) && unclipped(c2)) {
         /* as process_triangle: wholly beyond the far plane makes nothing */
         const bool far = c0.z < 0.0f && c1.z < 0.0f && c2.z < 0.0f;
-        if (far || !process_unclipped(c0, c1, c2, t, width, height, cull, out, first,
+        if (far || !process_unclipped(c0, c1, c2, t, width, height, cull, out, sides, first,
                                       0xFFFFFFFFu))
-            out[first].bbox = (int4)(0, 0, -1, -1);  /* the reserved slot, empty */
+            empty_record(out, sides, first);  /* the reserved slot, empty */
     } else {
-        process_triangle(clip, tri, t, width, height, cull, out, first, 0xFFFFFFFFu);
+        process_triangle(clip, tri, t, width, height, cull, out, sides, first, 0xFFFFFFFFu);
     }
 }
 
 __kernel void setup_triangles_capped(__global const float4 *clip, __global const uint4 *tris,
                                      const uint ntris, const int width, const int height,
                                      const int cull, __global const uint *offsets,
-                                     __global TriSetup *out, const uint capacity,
+                                     __global TriSetup *out, __global uchar *sides,
+                                     const uint capacity,
                                      __global const ulong *total, __global ulong *stats,
                                      const uint slot)
 {
@@ -355,9 +380,10 @@ __kernel void setup_triangles_capped(__global const float4 *clip, __global const
     if (t == 0)
         stats[slot] = n;
     if (t < capacity && t >= n)
-        out[t].bbox = (int4)(0, 0, -1, -1);  /* no tiles: binning returns at once */
+        empty_record(out, sides, t);  /* no tiles: binning returns at once */
     if (t < ntris)
-        process_triangle(clip, tris[t], t, width, height, cull, out, offsets[t], capacity);
+        process_triangle(clip, tris[t], t, width, height, cull, out, sides, offsets[t],
+                         capacity);
 }
 
 /* the walk's depths as raster_small.cl and the fine raster compute them (OpenCL C's

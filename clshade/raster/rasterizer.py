@@ -160,6 +160,7 @@ class RasterJob:
     # filled in as the stages run
     sizing: object = None
     setup: object = None
+    sides: object = None  # a byte a record: its box's longer side (setup.cl; 0: empty)
     lists: tuple = ()  # tile offsets, tile counts, tile triangle lists
     vis_id: object = None
 
@@ -185,10 +186,12 @@ class ReadBack:
                              defines=job.setup_defines)
             _, self.nsetup = exclusive_scan(enc, counts, nt, "tri_offsets")
         job.setup = pool.get(job.buffer("setup"), structs.TRI_SETUP.itemsize * self.nsetup)
+        job.sides = pool.get(job.buffer("sides"), max(self.nsetup, 4))
         if self.nsetup:
             enc.launch_items("setup.cl", setup, nt, job.clip, job.tris,
                              np.uint32(nt), np.int32(job.width), np.int32(job.height), cull,
-                             pool["tri_offsets"], job.setup, defines=job.setup_defines)
+                             pool["tri_offsets"], job.setup, job.sides,
+                             defines=job.setup_defines)
 
     @property
     def records(self) -> int:
@@ -223,10 +226,12 @@ class FromFrameBefore:
                          defines=job.setup_defines)
         offsets, total = device_scan(enc, counts, nt, "tri_offsets")
         job.setup = pool.get(job.buffer("setup"), structs.TRI_SETUP.itemsize * cap_s)
+        job.sides = pool.get(job.buffer("sides"), max(cap_s, 4))
         # over the room too: the records past the triangles' get empty boxes
         enc.launch_items("setup.cl", "setup_triangles_capped", max(nt, cap_s), job.clip,
                          job.tris, np.uint32(nt), np.int32(job.width), np.int32(job.height), cull,
-                         offsets, job.setup, np.uint32(cap_s), total, pool["count_stats"],
+                         offsets, job.setup, job.sides, np.uint32(cap_s), total,
+                         pool["count_stats"],
                          np.uint32(self.slot), defines=job.setup_defines)
 
     @property
@@ -301,7 +306,7 @@ class Rasterizer:
             wide = pool.get(job.buffer("bin_wide"), 4 * 2 * n if split > 1 else 4)
             wide_grid = (min(n, WIDE_ROWS), split)
             nt = np.uint32(ntiles)
-            enc.launch_items("raster.cl", "bin_count", n, job.setup, np.uint32(n),
+            enc.launch_items("raster.cl", "bin_count", n, job.setup, job.sides, np.uint32(n),
                              np.int32(tiles_x), tile_counts, nt, wide_tiles, huge_tiles, wide,
                              defines=rdef)
             if split > 1:
@@ -312,7 +317,7 @@ class Rasterizer:
             cursor = pool.get("tile_cursor", 4 * ntiles)
             enc.copy(cursor, offsets, 4 * ntiles)
             tile_tris = pool.get("tile_tris", 4 * entries)
-            enc.launch_items("raster.cl", write, n, job.setup, np.uint32(n),
+            enc.launch_items("raster.cl", write, n, job.setup, job.sides, np.uint32(n),
                              np.int32(tiles_x), cursor, tile_tris, wide_tiles, *extra,
                              defines=rdef)
             if split > 1:
@@ -358,7 +363,8 @@ class Rasterizer:
         if depth_only:  # the small records (clipped triangles), then the small triangles
             if records:
                 enc.launch_items("raster_small.cl", "raster_small_depth", records, job.setup,
-                                 np.uint32(records), np.int32(job.width), depth, defines=sdef)
+                                 job.sides, np.uint32(records), np.int32(job.width), depth,
+                                 defines=sdef)
             if job.setup_defines:  # (DeviceProfile.small_from_source)
                 enc.launch_items("setup.cl", "raster_small_source", job.ntris, job.clip,
                                  job.tris, np.uint32(job.ntris), np.int32(job.width),
@@ -368,7 +374,7 @@ class Rasterizer:
         keys = enc.pool.get(job.buffer("small_keys"), 8 * n)
         enc.launch("raster_small.cl", "clear_keys", (n,), None, keys, np.uint32(n),
                    defines=sdef)
-        enc.launch_items("raster_small.cl", "raster_small", records, job.setup,
+        enc.launch_items("raster_small.cl", "raster_small", records, job.setup, job.sides,
                          np.uint32(records), np.int32(job.width), keys, defines=sdef)
         enc.launch("raster_small.cl", "merge_small", (n,), None, keys, np.uint32(n), depth,
                    job.vis_id, defines=sdef)
