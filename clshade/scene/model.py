@@ -167,6 +167,10 @@ class Camera:
         if self.far <= self.near:
             raise SceneError(f"must be greater than near ({self.near:g}), got {self.far:g}",
                              "far")
+        self._check_pose()
+
+    def _check_pose(self) -> None:
+        """That the camera looks somewhere, and not along its up vector."""
         d = np.subtract(self.target, self.position)
         n = np.linalg.norm(d)
         if n < 1e-12 * max(1.0, float(np.abs(self.position).max())):
@@ -190,8 +194,14 @@ class Camera:
         vel = np.asarray(m.velocity) * t
         pos = m.value("position", t, self.position) + vel
         tgt = m.value("target", t, self.target) + vel
-        return Camera(position=tuple(pos), target=tuple(tgt), up=self.up, fov=self.fov,
-                      near=self.near, far=self.far)
+        # the new pose is checked as a new Camera's would be; the other fields are this
+        # one's, checked already (a frame asks for three poses of a moving camera)
+        moved = object.__new__(Camera)
+        moved.__dict__.update({k: self.__dict__[k] for k in _CAMERA_FIELDS})
+        moved.__dict__.update(position=v.vec(tuple(pos), "position"),
+                              target=v.vec(tuple(tgt), "target"), motion=None)
+        moved._check_pose()
+        return moved
 
     def projection(self, aspect: float) -> np.ndarray:
         return mu.perspective(self.fov, aspect, self.near, self.far)
@@ -506,3 +516,4 @@ class Scene:
 
 
 _SCENE_FIELDS = tuple(f.name for f in fields(Scene))
+_CAMERA_FIELDS = tuple(f.name for f in fields(Camera))
