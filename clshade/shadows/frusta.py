@@ -96,15 +96,20 @@ def light_faces(scene, light, size: tuple[int, int], reach: float, aspect: float
     return [_directional_face(scene, light, size, everything, aspect)]
 
 
+#: the corners of normalised device coordinates' view volume (z from 0 to 1), homogeneous
+_NDC_CORNERS = np.array([[x, y, z, 1.0] for x in (-1, 1) for y in (-1, 1) for z in (0.0, 1.0)])
+
+
 def _directional_face(scene, light, size, everything, aspect) -> ShadowFace:
     d = np.asarray(light.direction, float)
     centre = everything.mean(0)
     radius = float(np.linalg.norm(everything[1] - everything[0])) / 2 + 1e-3
     origin = centre - d * radius * 2.0
     view = mu.look_at(origin, centre, _up_for(d))
+    rot, shift = view[:3, :3].T, view[:3, 3]
 
-    def to_light(p):
-        return (view[:3, :3] @ np.asarray(p, float).T).T + view[:3, 3]
+    def to_light(p):  # points (..., 3) into the light's view
+        return np.asarray(p, float) @ rot + shift
 
     # what the camera sees: its frustum, cut off where the scene ends
     cam = scene.camera
@@ -112,8 +117,7 @@ def _directional_face(scene, light, size, everything, aspect) -> ShadowFace:
     far = min(cam.far, float(np.linalg.norm(_corners(everything) - cam_pos, axis=1).max()))
     inv = np.linalg.inv(mu.perspective(cam.fov, aspect, cam.near, max(far, cam.near * 1.01))
                         @ cam.view())
-    ndc = np.array([[x, y, z, 1.0] for x in (-1, 1) for y in (-1, 1) for z in (0.0, 1.0)])
-    fr = (inv @ ndc.T).T
+    fr = _NDC_CORNERS @ inv.T
     frustum = to_light(fr[:, :3] / fr[:, 3:])
     receivers = scene_bounds([o for o in scene.objects if o.receive_shadows])
     if receivers is None:
@@ -125,11 +129,13 @@ def _directional_face(scene, light, size, everything, aspect) -> ShadowFace:
         lo, hi = rl.min(0), rl.max(0)
     # what can cast into that box: every caster overlapping it in x, y, whatever its depth
     z_near = hi[2]
-    for o in scene.objects:
-        if o.cast_shadows and o.mesh.triangle_count:
-            c = to_light(_corners(o.world_bounds()))
-            if (c.min(0)[:2] <= hi[:2]).all() and (c.max(0)[:2] >= lo[:2]).all():
-                z_near = max(z_near, c[:, 2].max())
+    casters = [o.world_bounds() for o in scene.objects if o.cast_shadows and o.mesh.triangle_count]
+    if casters:
+        c = to_light(np.stack(casters)[:, _CORNER_SIDES, (0, 1, 2)])  # (casters, 8, 3)
+        cmin, cmax = c.min(1), c.max(1)
+        over = (cmin[:, :2] <= hi[:2]).all(1) & (cmax[:, :2] >= lo[:2]).all(1)
+        if over.any():
+            z_near = max(z_near, cmax[over, 2].max())
     pad = 1e-3 * max(float((hi - lo).max()), 1e-3)
     lo, hi = lo - pad, hi + pad
     near, farz = -(z_near + pad), -lo[2]
