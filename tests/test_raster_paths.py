@@ -161,7 +161,8 @@ def test_the_cpu_takes_the_small_path_where_a_pass_is_dense(tiles):
     takes the small path; sparser ones bin everything."""
     from clshade.raster.rasterizer import small_class
 
-    p = dataclasses.replace(tiles.profile, small_triangles=16, small_min_density=0.2)
+    p = dataclasses.replace(tiles.profile, small_triangles=16, small_min_density=0.2,
+                            small_from_source=False)
     assert small_class(p, 20_000, 100_000) == 16
     assert small_class(p, 19_999, 100_000) == 0
     assert small_class(p, 20_000, 100_000, masked=True) == 0
