@@ -1,6 +1,6 @@
 /* clshade.h — the structs and constants every clshade kernel exchanges.
  *
- * Kernel ABI version 3 (CHANGELOG.md).  Every struct is built from 16-byte vectors only, so
+ * Kernel ABI version 4 (CHANGELOG.md).  Every struct is built from 16-byte vectors only, so
  * its size and member offsets are the same on every OpenCL device and in the numpy
  * structured dtypes that mirror it (clshade/gpu/structs.py; tests/test_structs.py checks both
  * against the device).
@@ -17,7 +17,7 @@
 #ifndef CLSHADE_H
 #define CLSHADE_H
 
-#define CLSHADE_ABI_VERSION 3
+#define CLSHADE_ABI_VERSION 4
 
 #ifndef CLSHADE_LIBRARY_MATH
 #define CLSHADE_LIBRARY_MATH 0

@@ -9,7 +9,7 @@ import numpy as np
 
 from ..codes import LEVEL_POW2_X, LEVEL_POW2_Y, LIGHT_KIND, MAPS_ALPHA_MASK, WRAP
 
-ABI_VERSION = 3
+ABI_VERSION = 4
 
 _v4 = (np.float32, 4)
 LIGHT = np.dtype([("position", *_v4), ("direction", *_v4), ("ambient", *_v4),
