@@ -155,7 +155,7 @@ def table(data, curves, peers) -> str:
     """The accuracy-against-time tables of one run (and its peers' rows)."""
     lines = curve_tables(curves)
     if peers:
-        lines += ["**peers, the same scene (demo.toml, spot light shadowed)**", "",
+        lines += ["**peers: another renderer on the same scene, in the same run**", "",
                   "| row | ms (median) | |", "|---|---|---|"]
         for name, info, ms in peers:
             what = info.get("gl_renderer", info.get("shadows", ""))
@@ -391,6 +391,14 @@ def headlines(data) -> list[tuple[str, str]]:
                             f"{size.replace('x', '×')}",
                             f"pyrender {_ms(d['pyrender'])} ms; clshade ({path}) {_ms(best)} ms: "
                             f"**{d['pyrender'] / best:.1f}×**"))
+    for b in data["benchmarks"]:
+        e = b.get("extra_info", {})
+        if "alternating" in e and "times" in e:
+            alt, t = e["alternating"], e["times"]
+            py, cl = t["pyrender"]["median_ms"], t["clshade"]["median_ms"]
+            out.append((f"the same, {_tris(alt['triangles'])} triangles, "
+                        f"{alt['size'].replace('x', '×')}, the two timed in turn, round by round",
+                        f"pyrender {_ms(py)} ms; clshade {_ms(cl)} ms: **{py / cl:.1f}×**"))
     for b in data["benchmarks"]:
         e = b.get("extra_info", {})
         if e.get("target") == "peak memory":

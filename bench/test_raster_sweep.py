@@ -121,6 +121,52 @@ def test_sweep_pyrender(benchmark, scenes, count, size, shadow):
         peer="pyrender", gl_renderer=peer.gl_renderer)
 
 
+#: the counts timed alternating with pyrender: 1 M (the CPU target's scene), or the quick run's
+ALTERNATING = [c for c in COUNTS if c == 1_000_000] or COUNTS[:1]
+
+
+@pytest.mark.parametrize("count", ALTERNATING, ids=_ids(ALTERNATING))
+def test_sweep_alternating(benchmark, renderer, scenes, count):
+    """The target's ratio on a noisy machine: at the first size, with the shadowed spot,
+    pyrender's frame and clshade's (the device's own path) timed in turn, round after round,
+    so both see the same moments of the machine; each round's pair is one benchmark round,
+    the two renderers' own times in extra_info."""
+    import statistics
+    import time
+
+    python = _peer_python()
+    if python is None:
+        pytest.skip("no pyrender environment (bench/peers/README.md)")
+    size = SIZES[0]
+    path = scenes[(count, size, True)]
+    scene = clshade.load_scene(path)
+    out = {"pyrender": [], "clshade": []}
+    peer = Peer(python, size[0], size[1], path, "spot")
+
+    def pair():
+        t0 = time.perf_counter()
+        peer.frame()
+        t1 = time.perf_counter()
+        renderer.render(scene)
+        out["pyrender"].append(t1 - t0)
+        out["clshade"].append(time.perf_counter() - t1)
+
+    try:
+        peer.frame()
+        renderer.render(scene)
+        benchmark.pedantic(pair, rounds=3 if acc.QUICK else 15, iterations=1)
+    finally:
+        peer.close()
+    stats = {k: {"min_ms": round(min(v) * 1e3, 3),
+                 "median_ms": round(statistics.median(v) * 1e3, 3)} for k, v in out.items()}
+    tris = sum(o.mesh.triangle_count for o in scene.objects)
+    benchmark.extra_info.update(
+        peer="pyrender vs clshade, alternating", gl_renderer=peer.gl_renderer,
+        alternating={"triangles": tris, "size": f"{size[0]}x{size[1]}", "shadow": "spot"},
+        times=stats,
+        ratio_median=round(stats["pyrender"]["median_ms"] / stats["clshade"]["median_ms"], 2))
+
+
 def test_sweep_scene_holds_the_count():
     for count in COUNTS:
         s = segments_for(count)
