@@ -415,6 +415,13 @@ def headlines(data) -> list[tuple[str, str]]:
                     "copying the same buffers)",
                     f"shade {_ms(sh['pass_ms'])} ms; copy {_ms(cp['pass_ms'])} ms: "
                     f"**{sh['pass_ms'] / cp['pass_ms']:.0f}×** the floor"))
+    if "shadow" in floors and "shadow copy" in floors:
+        sh, cp = floors["shadow"], floors["shadow copy"]
+        out.append((f"the depth-only shadow pass of {_tris(sh['triangles'])} triangles, "
+                    f"{sh['size'].replace('x', '×')}, against its memory floor (a kernel "
+                    "reading its triangles and writing the map)",
+                    f"shadow pass {_ms(sh['pass_ms'])} ms; copy {_ms(cp['pass_ms'])} ms: "
+                    f"**{sh['pass_ms'] / cp['pass_ms']:.0f}×** the floor"))
     plain = _med(rows, "test_texture_cost[untextured]")
     tex = _med(rows, "test_texture_cost[textured]")
     if plain and tex:

@@ -1,4 +1,5 @@
-"""How far the per-pixel passes are from their memory floor, on the device they run on:
+"""How far the per-pixel passes and a shadow pass are from their memory floor, on the device
+they run on:
 
     pytest bench/test_floor.py --benchmark-json=bench/results/NAME.json
 
@@ -6,6 +7,10 @@ The floor of a pass is a kernel that reads the same buffers and writes the same 
 does nothing else (a copy). test_floor_copy times it; test_floor_shade times the frame whose
 'shade' pass (the demo scene at 1920x1080 through the G-buffer, PCF 4x4) it is the floor of,
 with the shade pass's own time in extra_info, so the report gives the pass over its floor.
+test_floor_shadow_pass times the 2048^2 depth-only shadow pass of the sweep's 1 M-triangle
+scene (bench/test_raster_sweep.py; its vertices, setup, binning and raster), and
+test_floor_shadow_copy its floor: a kernel that reads the pass's triangles and a vertex
+of each and writes every texel of the map.
 """
 
 import dataclasses
@@ -17,6 +22,20 @@ import pytest
 import clshade
 
 SIZE = (640, 360) if acc.QUICK else (1920, 1080)
+
+SHADOW_COUNT = 10_000 if acc.QUICK else 1_000_000
+SHADOW_MAP = 2048
+
+SHADOW_COPY = r"""
+__kernel void floor_shadow(__global const uint4 *tris, __global const float4 *clip,
+                           const uint ntris, __global float *map, const uint texels)
+{
+    const uint i = get_global_id(0);
+    const float z = i < ntris ? clip[tris[i].x].z : 0.0f;
+    if (i < texels)
+        map[i] = z;
+}
+"""
 
 COPY = r"""
 __kernel void floor_shade(__global const float4 *gb_normal, __global const float4 *gb_pos,
@@ -76,4 +95,61 @@ def test_floor_copy(benchmark, renderer):
     benchmark(run)
     benchmark.extra_info.update(floor={"pass": "copy", "of": "shade's buffers",
                                        "size": f"{SIZE[0]}x{SIZE[1]}",
+                                       "pass_ms": float(np.median(times))})
+
+
+@pytest.fixture(scope="module")
+def shadow_scene(tmp_path_factory):
+    from test_raster_sweep import sweep_toml
+
+    p = tmp_path_factory.mktemp("floor") / "shadow.toml"
+    p.write_text(sweep_toml(SHADOW_COUNT, (640, 360), True))
+    return clshade.load_scene(p)
+
+
+def test_floor_shadow_pass(benchmark, renderer, shadow_scene):
+    renderer.render(shadow_scene)
+    shadow = []
+
+    def frame():
+        renderer.render(shadow_scene)
+        shadow.append(next(p.ms for p in renderer.stages if p.name == "shadow[0]"))
+
+    benchmark(frame)
+    tris = sum(o.mesh.triangle_count for o in shadow_scene.objects)
+    benchmark.extra_info.update(floor={"pass": "shadow", "of": "the depth-only shadow pass",
+                                       "size": f"{SHADOW_MAP}x{SHADOW_MAP}", "triangles": tris,
+                                       "pass_ms": float(np.median(shadow))})
+
+
+def test_floor_shadow_copy(benchmark, renderer, shadow_scene):
+    import pyopencl as cl
+
+    tris = sum(o.mesh.triangle_count for o in shadow_scene.objects)
+    verts = sum(len(o.mesh.positions) for o in shadow_scene.objects)
+    texels = SHADOW_MAP * SHADOW_MAP
+    prg = cl.Program(renderer.ctx, SHADOW_COPY).build()
+    mf = cl.mem_flags
+    idx, first = np.zeros((tris, 4), np.uint32), [0, 0]  # the scene's own triangles
+    for o in shadow_scene.objects:
+        n = o.mesh.triangle_count
+        idx[first[0]:first[0] + n, :3] = o.mesh.faces + first[1]
+        first[0] += n
+        first[1] += len(o.mesh.positions)
+    tri_buf = cl.Buffer(renderer.ctx, mf.READ_ONLY | mf.COPY_HOST_PTR, hostbuf=idx)
+    clip = cl.Buffer(renderer.ctx, mf.READ_ONLY | mf.COPY_HOST_PTR,
+                     hostbuf=np.zeros((verts, 4), np.float32))
+    out = cl.Buffer(renderer.ctx, mf.READ_WRITE, 4 * texels)
+    times = []
+
+    def run():
+        ev = prg.floor_shadow(renderer.queue, (max(tris, texels),), None, tri_buf, clip,
+                              np.uint32(tris), out, np.uint32(texels))
+        ev.wait()
+        times.append((ev.profile.end - ev.profile.start) * 1e-6)
+
+    run()
+    benchmark(run)
+    benchmark.extra_info.update(floor={"pass": "shadow copy", "of": "the shadow pass's buffers",
+                                       "size": f"{SHADOW_MAP}x{SHADOW_MAP}", "triangles": tris,
                                        "pass_ms": float(np.median(times))})
