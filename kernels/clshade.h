@@ -153,6 +153,14 @@ typedef struct {
 #define f_fmin(a, b) fmin(a, b)
 #define f_rint(x) rint(x)
 #endif
+/* An inline function the compiler must inline: PoCL kept setup's record builder a call that
+ * returned its 128-byte record through the stack, where reading it back stalled (the
+ * stores were narrower than the loads). */
+#if defined(__clang__)
+#define CLSHADE_ALWAYS_INLINE __attribute__((always_inline)) inline
+#else
+#define CLSHADE_ALWAYS_INLINE inline
+#endif
 /* min and max of ints as comparisons (the builtins are calls under pocl 3.0, as above: a
  * triangle's setup with twelve of them stayed scalar) */
 inline int i_min(const int a, const int b) { return a < b ? a : b; }

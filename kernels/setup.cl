@@ -129,8 +129,9 @@ inline int last_pixel(const int hi) { return (hi - SUBPIXEL_HALF) >> SUBPIXEL_BI
  * is not null); false where it makes none.  The general path below with its one fan
  * triangle, without the polygon arrays a work-item would keep in memory.  The same
  * arithmetic in the same order, so the records are the same bits. */
-inline bool unclipped_record(const float4 c0, const float4 c1, const float4 c2, const uint src,
-                             const int width, const int height, const int cull, TriSetup *rec)
+CLSHADE_ALWAYS_INLINE bool unclipped_record(const float4 c0, const float4 c1, const float4 c2,
+                                            const uint src, const int width, const int height,
+                                            const int cull, TriSetup *rec)
 {
     const float sxs = (float)(width * SUBPIXEL_ONE);
     const float sys = (float)(height * SUBPIXEL_ONE);
