@@ -2,8 +2,8 @@
 
 It holds the parts that outlive a frame, each in its own module: the device context and its
 kernels (gpu.context), the device-derived knobs (gpu.profile), the named buffers
-(gpu.buffers), the meshes on the device (frame.geometry), the Rasterizer and the shadow
-atlas's views; builds each frame's plan (pipeline.build_plan) and hands it to the executor
+(gpu.buffers), the meshes on the device (frame.geometry) and the Rasterizer; builds each
+frame's plan (pipeline.build_plan) and hands it to the executor
 (frame.executor).  Buffers are kept between frames and grown only when a frame needs more.
 """
 
@@ -31,7 +31,6 @@ from .pipeline import build_plan
 from .raster.rasterizer import Rasterizer, RasterJob, small_class
 from .scene.model import RenderSettings, Scene
 from .shadows.maps import ShadowMap, read_shadow_maps
-from .shadows.passes import AtlasViews
 
 __all__ = ["Frame", "GBuffer", "PendingFrame", "Renderer", "ShadowMap"]
 
@@ -104,8 +103,6 @@ class Renderer:
         self._executor = Executor(self.gpu, self.buffers, self.geometry, self.rasterizer,
                                   lambda: self.profile, lambda: self.memory_budget,
                                   readers={"shadow_maps": read_shadow_maps})
-        self.atlas_views = AtlasViews(self.gpu, self.buffers)
-        self._executor.components["atlas_views"] = self.atlas_views
 
     # ------------------------------------------------------------------ the device
 
@@ -283,11 +280,6 @@ class Renderer:
             out[hit] = src[ids[hit]]
         return out.reshape(height, width), depth.reshape(height, width)
 
-    def __del__(self) -> None:
-        try:
-            self.atlas_views.drop()  # before the atlas itself (see AtlasViews)
-        except Exception:  # noqa: BLE001  (interpreter shutdown: nothing left to release)
-            pass
 
 
 def _knob(name: str) -> property:

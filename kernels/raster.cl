@@ -45,16 +45,19 @@
  *     renders the frame again with more room)
  *   clear_counts(counts, n)                             counts[0..n) = 0 (one per item)
  *   place_map(vis_depth, atlas, offset, n)              atlas[offset + i] = vis_depth[i],
- *     i < n: a shadow map's depth into its place in the atlas (shadow.h).  A kernel, not
+ *     i < n: a shadow map's depth into its place in the atlas (shadow.h), for a map
+ *     rendered into a buffer of its own (DeviceProfile.atlas_views off; the fine raster
+ *     otherwise writes the map in place, from depth_base).  A kernel, not
  *     clEnqueueCopyBuffer, so that Oclgrind's uninitialised-value check follows the copy.
  *   fine_raster(tris, tile_offsets, tile_counts, tile_tris, tiles_x, width, height,
- *               vis_depth, vis_id)
+ *               vis_depth, depth_base, vis_id)
  *     2-D: (tiles, split), split a divisor of TILE_SIZE.  Work-item (t, k) keeps the nearest
  *     triangle of rows k, k + split, ... of tile t: one work-item per tile on a CPU (each row
  *     a TILE_SIZE-wide vector), one per row on a GPU (a 1024^2 shadow map has only 16384
  *     tiles of 8x8, too few work-items to fill one).
  *   fine_raster_masked(tris, tile_offsets, tile_counts, tile_tris, tiles_x, width, height,
- *                      src_tris, uvs, object_maps, tex, levels, texels, vis_depth, vis_id)
+ *                      src_tris, uvs, object_maps, tex, levels, texels, vis_depth,
+ *                      depth_base, vis_id)
  *     fine_raster with alpha masks: a triangle whose object's ObjectMaps has MAPS_ALPHA_MASK
  *     covers only the samples where its base-colour texture's alpha, bilinear in level 0 at
  *     the sample's perspective-correct (u, v), is at least the cutoff (texture.h), in the
@@ -70,7 +73,9 @@
  *   tile_offsets  uint[tiles]        exclusive scan of tile_counts
  *   tile_tris     uint[sum]          TriSetup indices, grouped by tile
  *   wide          uint[2 ntris]      the wide list, then the huge list
- *   vis_depth     float[height*width]  out: z_ndc of the visible surface, -1 where none
+ *   vis_depth     float[]            out: z_ndc of the visible surface, -1 where none, the
+ *                                    height x width samples from vis_depth[depth_base] on (a
+ *                                    shadow map's place in the atlas; 0 for the view's)
  *   vis_id        uint[height*width]   out: TriSetup index, NO_TRIANGLE where none
  * Tiles are numbered row-major, tiles_x = ceil(width / TILE_SIZE).
  * Defines: TILE_SIZE (4, 8 or 16; default 8, clshade.h); DEPTH_ONLY (1: fine_raster keeps the
@@ -445,8 +450,10 @@ inline void fine_tile(__global const TriSetup *tris, __global const uint *tile_o
 __kernel void fine_raster(__global const TriSetup *tris, __global const uint *tile_offsets,
                           __global const uint *tile_counts, __global const uint *tile_tris,
                           const int tiles_x, const int width, const int height,
-                          __global float *vis_depth, __global uint *vis_id)
+                          __global float *vis_depth, const uint depth_base,
+                          __global uint *vis_id)
 {
+    vis_depth += depth_base;
     fine_tile(tris, tile_offsets, tile_counts, tile_tris, tiles_x, width, height, vis_depth,
               vis_id, 0, 0, 0, 0, 0, 0, 0);
 }
@@ -460,8 +467,9 @@ __kernel void fine_raster_masked(__global const TriSetup *tris,
                                  __global const ObjectMaps *object_maps,
                                  __global const int4 *tex, __global const int4 *levels,
                                  __global const float4 *texels, __global float *vis_depth,
-                                 __global uint *vis_id)
+                                 const uint depth_base, __global uint *vis_id)
 {
+    vis_depth += depth_base;
     fine_tile(tris, tile_offsets, tile_counts, tile_tris, tiles_x, width, height, vis_depth,
               vis_id, 1, src_tris, uvs, object_maps, tex, levels, texels);
 }

@@ -25,7 +25,7 @@
  *   raster_small(tris, sides, ntris, width, keys)
  *                                             one work-item per record; records that are not
  *                                             small (or are empty) do nothing
- *   raster_small_depth(tris, sides, ntris, width, depth)
+ *   raster_small_depth(tris, sides, ntris, width, depth, depth_base)
  *                                             the same into the fine raster's depth (as int
  *                                             bits), for depth-only passes
  *   merge_small(keys, n, vis_depth, vis_id)   per sample, the nearer of the key and the fine
@@ -35,7 +35,9 @@
  *   sides      uchar[ntris]      setup.cl: each record's longer box side (0: empty); a
  *                                record is small where it is 1 .. SMALL_SIDE
  *   keys       ulong[W H]        the small triangles' keys, row-major, W = width
- *   depth      int[W H]          in/out: raster_small_depth's view of vis_depth
+ *   depth      int[]             in/out: raster_small_depth's view of vis_depth, the map's
+ *                                W x H samples from depth[depth_base] on (a shadow map's place
+ *                                in the atlas; 0 for a pass's own buffer)
  *   vis_depth  float[W H]        in/out: the fine raster's depth (-1 where none)
  *   vis_id     uint[W H]         in/out: the fine raster's records (NO_TRIANGLE where none)
  * Defines: SMALL_SIDE (the size class: boxes under it a side, in pixels; default 16),
@@ -82,8 +84,9 @@ __kernel void raster_small(__global const TriSetup *tris, __global const uchar *
 
 __kernel void raster_small_depth(__global const TriSetup *tris, __global const uchar *sides,
                                  const uint ntris, const int width,
-                                 volatile __global int *depth)
+                                 volatile __global int *depth, const uint depth_base)
 {
+    depth += depth_base;
     const uint id = get_global_id(0);
     if (id >= ntris || !is_small(sides, id))
         return;

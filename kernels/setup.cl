@@ -31,7 +31,7 @@
  *     only the records that fit out[0..capacity), gives out[total[0]..capacity) an empty
  *     bounding box (so binning launched over all capacity records skips the unused ones)
  *     and stats[slot] = total[0].  Global size: at least max(ntris, capacity).
- *   raster_small_source(clip, tris, ntris, width, height, cull, depth)
+ *   raster_small_source(clip, tris, ntris, width, height, cull, depth, depth_base)
  *     with SMALL_SIDE > 0, for depth-only passes (shadow maps): the kernels above then make
  *     no record for an unclipped triangle whose box is under SMALL_SIDE pixels a side; this
  *     one draws those from their source triangles, after the fine raster, into its depth
@@ -51,7 +51,8 @@
  *   stats    ulong[]       out: stats[slot] = total[0]
  *   cull     int           0: none, 1: back faces, 2: front faces (front = counter-clockwise
  *                          in normalised device coordinates, as OpenGL's default)
- *   depth    int[H W]      in/out: the fine raster's depth, as int bits (raster_small.cl)
+ *   depth    int[]         in/out: the fine raster's depth, as int bits (raster_small.cl),
+ *                          H x W samples from depth[depth_base] on
  * Defines: GUARD_BAND (default 4.0f, in units of w); SMALL_SIDE (default 0: every triangle
  * gets its records).
  */
@@ -394,8 +395,10 @@ __kernel void setup_triangles_capped(__global const float4 *clip, __global const
 
 __kernel void raster_small_source(__global const float4 *clip, __global const uint4 *tris,
                                   const uint ntris, const int width, const int height,
-                                  const int cull, volatile __global int *depth)
+                                  const int cull, volatile __global int *depth,
+                                  const uint depth_base)
 {
+    depth += depth_base;
     const uint t = get_global_id(0);
     if (t >= ntris)
         return;

@@ -146,23 +146,23 @@ def test_shadow_maps_without_triangle_ids_are_the_same_depths(r):
 
 
 def test_shadow_maps_render_in_place_in_the_atlas(r):
-    """A map whose place in the atlas is aligned for a sub-buffer is rasterised there; one
-    that is not (the second 300x300 map: 360000 bytes in) is rendered, then copied by
-    place_map, as every map is with the views off: the same maps and image, also while the
-    atlas grows and shrinks between frames."""
-    if not r.profile.atlas_views:
-        pytest.skip("maps are rendered in place on CPU devices only (see DeviceProfile)")
+    """Shadow maps are rasterised straight into their places in the atlas (from each map's
+    first texel, DeviceProfile.atlas_views), or with the knob off rendered into a buffer of
+    their own and copied by place_map: the same maps and image, for maps whose places are
+    aligned and not (the second 300x300 map starts 360000 bytes in), also while the atlas
+    grows and shrinks between frames."""
     s = clshade.load_scene(ROOT / "scenes" / "demo.toml")
-    copy = clshade.Renderer()
+    inplace, copy = clshade.Renderer(), clshade.Renderer()
+    inplace.profile = dataclasses.replace(inplace.profile, atlas_views=True)
     copy.profile = dataclasses.replace(copy.profile, atlas_views=False)
     for size in (256, 300, 1024, 256):
         kw = dict(width=160, height=90, supersample=1, shadow_filter="pcf:2",
                   shadow_map_size=size)
-        a = r.render_frame(s, want_shadow_maps=True, **kw)
-        n = size * size
-        assert (0, n) in r.atlas_views  # the first map went in place
-        assert ((n, n) in r.atlas_views) == (size != 300)  # the second where aligned
+        a = inplace.render_frame(s, want_shadow_maps=True, **kw)
         b = copy.render_frame(s, want_shadow_maps=True, **kw)
+        assert len(a.shadow_maps) == 2
+        assert not any(e == "place_map" for _, _, e, _ in a.launches)
+        assert sum(e == "place_map" for _, _, e, _ in b.launches) == len(b.shadow_maps)
         for ma, mb in zip(a.shadow_maps, b.shadow_maps, strict=True):
             assert np.array_equal(ma.depth, mb.depth) and (ma.depth >= 0).mean() > 0.2
         assert np.array_equal(a.image, b.image)
@@ -253,7 +253,7 @@ def test_early_head_and_untimed_queues_render_the_same_bytes(r):
 def test_a_gpus_whole_profile_renders_every_bundled_scene_the_same(r, name):
     """Every bundled scene with all of a GPU's paths at once (prefix sums on the device in
     one launch each, frames sized from the frame before, binning split and by box size, the
-    small-triangle class with shadow maps from their sources, shadow maps copied into the
+    small-triangle class with shadow maps from their sources, written in place in the
     atlas, the shadow-free passes queued first, the image read in bands into a page-locked
     array, the second read queue, queues without profiling) gives the CPU's bytes, frame
     after frame."""
@@ -266,7 +266,7 @@ def test_a_gpus_whole_profile_renders_every_bundled_scene_the_same(r, name):
     g.profile = dataclasses.replace(
         g.profile, device_scan=True, scan_lookback=True, device_counts=True, bin_split=256,
         raster_split=8, item_group=64, scan_group=256, small_triangles=16,
-        small_min_density=0.0, small_from_source=True, atlas_views=False, early_head=True,
+        small_min_density=0.0, small_from_source=True, early_head=True,
         read_bands=4, read_band_pixels=2000, async_readback=True, setup_slots=0)
     g.pass_times = False
     out = g.host_array(want.shape)

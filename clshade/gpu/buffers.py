@@ -4,7 +4,6 @@ one copy that brings a frame's constants to the device."""
 from __future__ import annotations
 
 import weakref
-from collections.abc import Callable
 
 import numpy as np
 
@@ -14,15 +13,13 @@ from ..errors import DeviceError
 class BufferPool:
     """Device buffers by name.  ``get(name, nbytes)`` returns the buffer, grown (a new one)
     when it is smaller than asked, so a renderer renders any number of frames without its
-    memory growing.  ``on_release`` callbacks run before a buffer is replaced (views into it
-    go first)."""
+    memory growing."""
 
     def __init__(self, gpu, keep_outgrown: bool = False) -> None:
         self.gpu = gpu
         self._buffers: dict = {}
         #: buffers a frame outgrew, kept alive instead of freed (see DeviceProfile)
         self._outgrown: list | None = [] if keep_outgrown else None
-        self.on_release: list[Callable] = []
         #: flush()'s layout of the frame's constants and the sub-buffers it made for them,
         #: by (offset, size)
         self._constants_key: tuple = ()
@@ -53,8 +50,6 @@ class BufferPool:
         if buf is not None and id(buf) in self._view_ids:
             pass  # a view of the frame's constants, kept for later frames: flush() places it
         elif buf is not None:
-            for hook in self.on_release:
-                hook(buf)
             if self._outgrown is None:
                 buf.release()
             else:

@@ -63,9 +63,10 @@ class DeviceProfile:
     direct_shading      light pixels straight from the visibility buffer (shade_visible)
                         where nothing reads the G-buffer or the float image
     depth_only_shadows  shadow maps rasterised without triangle ids
-    atlas_views         shadow passes write into sub-buffers of the atlas (a CPU, where the
-                        copy they save costs 0.3 ms a 1024^2 map; NVIDIA's driver crashed
-                        releasing such sub-buffers, so GPUs copy with place_map)
+    atlas_views         shadow passes write their maps in place in the atlas, from each
+                        map's first texel (raster.cl's depth_base); off: each into a buffer
+                        of its own, then copied into the atlas by place_map (a launch and a
+                        copy a map more)
     keep_outgrown       keep buffers a frame outgrew instead of freeing them (Oclgrind, whose
                         uninitialised-value check carries a freed buffer's state into the
                         next buffer that takes its place)
@@ -118,7 +119,7 @@ class DeviceProfile:
     async_readback: bool = False
     direct_shading: bool = True
     depth_only_shadows: bool = True
-    atlas_views: bool = False
+    atlas_views: bool = True
     keep_outgrown: bool = False
     constant_views: bool = True
     early_head: bool = False
@@ -179,7 +180,6 @@ class DeviceProfile:
             scan_lookback=not cpu and atomics64 and not oclgrind,
             device_counts=not cpu,
             async_readback=not cpu,
-            atlas_views=cpu,
             keep_outgrown=oclgrind,
             constant_views=not oclgrind,
             early_head=not cpu,

@@ -147,6 +147,9 @@ class RasterJob:
     tile: int
     depth_only: bool = False
     depth_out: object = None
+    #: the index in ``depth_out`` of the pass's first sample (a shadow map's place in the
+    #: atlas, which the pass writes in place)
+    depth_base: int = 0
     #: alpha masks: (uvs, object_maps, tex, tex_levels, texels), the buffers the masked
     #: fine raster reads with the job's triangles; None: no object is masked
     alpha: tuple | None = None
@@ -347,8 +350,8 @@ class Rasterizer:
         masks = () if job.alpha is None else (job.tris, *job.alpha)
         enc.launch("raster.cl", "fine_raster_masked" if masks else "fine_raster",
                    (ntiles, split), (lsize[0], 1) if lsize else None, job.setup, *job.lists,
-                   np.int32(tiles_x), np.int32(w), np.int32(h), *masks, depth, job.vis_id,
-                   defines=rdef)
+                   np.int32(tiles_x), np.int32(w), np.int32(h), *masks, depth,
+                   np.uint32(job.depth_base), job.vis_id, defines=rdef)
         if job.small and (job.sizing.records or job.setup_defines):
             self._small(enc, job, depth, bool(rdef and rdef.get("DEPTH_ONLY")))
         return job.vis_id
@@ -364,12 +367,12 @@ class Rasterizer:
             if records:
                 enc.launch_items("raster_small.cl", "raster_small_depth", records, job.setup,
                                  job.sides, np.uint32(records), np.int32(job.width), depth,
-                                 defines=sdef)
+                                 np.uint32(job.depth_base), defines=sdef)
             if job.setup_defines:  # (DeviceProfile.small_from_source)
                 enc.launch_items("setup.cl", "raster_small_source", job.ntris, job.clip,
                                  job.tris, np.uint32(job.ntris), np.int32(job.width),
                                  np.int32(job.height), np.int32(CULL[job.cull]), depth,
-                                 defines=job.setup_defines)
+                                 np.uint32(job.depth_base), defines=job.setup_defines)
             return
         keys = enc.pool.get(job.buffer("small_keys"), 8 * n)
         enc.launch("raster_small.cl", "clear_keys", (n,), None, keys, np.uint32(n),

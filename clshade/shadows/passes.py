@@ -47,7 +47,7 @@ class ShadowPass(Pass):
         atlas = fc.buf("shadow_atlas")
         sm_pos, sm_nrm, sm_clip = (pool.get(f"sm_{k}", 16 * nv)
                                    for k in ("eye_pos", "eye_nrm", "clip"))
-        views = fc.components.get("atlas_views")
+        in_place = fc.profile.atlas_views
         alpha = mask_buffers(fc)  # (one scan of the materials for all the light's faces)
         ntris = fc.ncasters if nv else 0
         for j, (s, f, off) in enumerate(layout.faces):
@@ -60,13 +60,13 @@ class ShadowPass(Pass):
                                 fc.t_now, defines=vertex_defines(fc.settings) or None,
                                 inserts=shader_inserts(fc.settings, "vertex_shader"))
             npix = f.width * f.height
-            view = views.get(fc, atlas, off, npix) if views is not None else None
             job = RasterJob(sm_clip, fc.buf("caster_tris"), "caster_tris", ntris, f.width,
                             f.height, "none", fc.profile.shadow_tile_size, depth_only=True,
-                            depth_out=view, alpha=alpha,
+                            depth_out=atlas if in_place else None,
+                            depth_base=off if in_place else 0, alpha=alpha,
                             small=small_class(fc.profile, ntris, npix, alpha is not None))
             fc.rasterizer.draw(fc, job)
-            if view is None:  # not a view of the atlas: rendered, then copied there
+            if not in_place:  # rendered into a map of its own, then copied there
                 fc.launch("raster.cl", "place_map", (npix,), None, pool["sm_vis_depth"], atlas,
                           np.uint32(off), np.uint32(npix))
 
@@ -122,46 +122,6 @@ def shading_layout(fc):
     """For the shading passes: the lights' face ranges and the shadow buffers."""
     layout = atlas_layout(fc)
     return layout.info, layout.buffers
-
-
-class AtlasViews:
-    """Sub-buffers of the shadow atlas, one per map, so a shadow pass's fine raster writes
-    its depth in place (no copy), where the profile asks for them and the map's offset is
-    aligned as the device needs (CL_DEVICE_MEM_BASE_ADDR_ALIGN).  Released before the
-    atlas they view (NVIDIA's driver crashed releasing a sub-buffer after its buffer)."""
-
-    def __init__(self, gpu, pool) -> None:
-        self.gpu = gpu
-        self._atlas = None
-        self._views: dict = {}
-        pool.on_release.append(self._released)
-
-    def get(self, fc, atlas, off: int, npix: int):
-        if not fc.profile.atlas_views or (4 * off * 8) % self.gpu.mem_base_addr_align:
-            return None
-        if self._atlas is not atlas:  # a new atlas: the old views go
-            self.drop()
-            self._atlas = atlas
-        view = self._views.get((off, npix))
-        if view is None:
-            view = self._views[(off, npix)] = atlas.get_sub_region(4 * off, 4 * npix)
-        return view
-
-    def _released(self, buf) -> None:
-        if buf is self._atlas:
-            self.drop()
-
-    def drop(self) -> None:
-        for view in self._views.values():
-            view.release()
-        self._views, self._atlas = {}, None
-
-    def __len__(self) -> int:
-        return len(self._views)
-
-    def __contains__(self, key) -> bool:
-        """Whether the view (first texel, texels) exists."""
-        return key in self._views
 
 
 def shadow_passes(scene, settings, profile=None) -> list[ShadowPass]:
