@@ -37,6 +37,22 @@ def _cumsum(counts):
     return want.astype(np.uint32)  # offsets wrap as uint, as cumsum's
 
 
+def test_the_hosts_scan_gives_the_devices_bytes(r):
+    """The rasteriser's prefix sums on the host (numpy after a read-back, DeviceProfile
+    .device_scan off, as under Oclgrind) and on the device: the same frames, on a scene
+    with clipped triangles (the ground plane) and small ones."""
+    s = clshade.load_scene(ROOT / "scenes" / "demo.toml")
+    kw = dict(width=160, height=90, supersample=1, shadow_filter="pcf:2")
+    host = clshade.Renderer()
+    host.profile = dataclasses.replace(host.profile, device_scan=False)
+    dev = clshade.Renderer()
+    dev.profile = dataclasses.replace(dev.profile, device_scan=True)
+    a, b = host.render_frame(s, **kw), dev.render_frame(s, **kw)
+    assert not any(e.startswith("scan") for _, _, e, _ in a.launches)
+    assert any(e.startswith("scan") for _, _, e, _ in b.launches)
+    assert np.array_equal(a.image, b.image) and a.image.std() > 5
+
+
 @pytest.mark.parametrize("lookback", [False, True], ids=["levels", "lookback"])
 @pytest.mark.parametrize("group", [4, 256])
 @pytest.mark.parametrize("n", [1, 5, 16, 17, 1023, 1024, 1025, 70_000])

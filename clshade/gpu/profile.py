@@ -50,8 +50,10 @@ class DeviceProfile:
                         local size: a GPU driver must then take a divisor of n)
     raster_split        fine-raster work-items per tile (1 on a CPU, one a row on a GPU)
     scan_group          work-group size of the device prefix sums (scan.cl's SCAN_GROUP)
-    device_scan         prefix sums of the rasteriser's counts on the device (a GPU) rather
-                        than on the host (a CPU, where numpy's cumsum is as fast)
+    device_scan         prefix sums of the rasteriser's counts on the device rather than on
+                        the host (numpy's cumsum after a read-back: Oclgrind, whose
+                        simulation of the scan kernels costs more than they save; on the
+                        2-core CPU the device's scan made frames 6-10 % faster)
     scan_lookback       with device_scan: each scan in one launch (decoupled look-back,
                         scan.cl's scan_lookback; needs 64-bit atomics) rather than two to
                         five launches of levels of blocks
@@ -176,7 +178,7 @@ class DeviceProfile:
             # 16 M triangles scans in three launches rather than five
             scan_group=256 if cpu else 1 << (min(1024, device.max_work_group_size)
                                              .bit_length() - 1),
-            device_scan=not cpu,
+            device_scan=not oclgrind,
             scan_lookback=not cpu and atomics64 and not oclgrind,
             device_counts=not cpu,
             async_readback=not cpu,
