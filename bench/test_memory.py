@@ -13,7 +13,6 @@ import sys
 from pathlib import Path
 
 import accuracy as acc
-import pytest
 from test_raster_sweep import sweep_toml
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -281,7 +281,6 @@ class Renderer:
         return out.reshape(height, width), depth.reshape(height, width)
 
 
-
 def _knob(name: str) -> property:
     def get(self):
         return getattr(self.profile, name)

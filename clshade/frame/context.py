@@ -122,7 +122,6 @@ class FrameContext(Encoder):
         self.image = None  # (buffer, event): the 8-bit image and the kernel that wrote it
         self.plan: list = []
         self.raster_passes = 0  # rasteriser passes the frame runs (for their totals)
-        self.components = {}  # the renderer's long-lived parts passes use (atlas views)
         #: image_target(nbytes) -> (buffer, events to wait for): where the pass writing the
         #: 8-bit image writes it (the executor sets it: one buffer, or two in turn)
         self.image_target = None

@@ -115,7 +115,6 @@ class Executor:
         self.gpu, self.pool, self.geometry, self.rasterizer = gpu, pool, geometry, rasterizer
         self._profile, self._budget = profile, memory_budget  # callables: current values
         self.readers = readers or {}
-        self.components: dict = {}
         self.stages: list = []
         self._read_slot = 0
         self._read_events: list = [None, None]  # each output slot's copy still in flight
@@ -148,7 +147,7 @@ class Executor:
         target = []  # (one buffer for all of a frame's bands)
         fc.image_target = lambda nbytes: target[0] if target else target.append(
             self._target(nbytes, wait, profile)) or target[0]
-        fc.plan, fc.components = plan, self.components
+        fc.plan = plan
         fc.memory_budget = self._budget()
         fc.checks = [] if profile.device_counts else None
         if fc.checks is not None:  # two totals a rasteriser pass, room for the most a frame has
