@@ -408,20 +408,18 @@ def headlines(data) -> list[tuple[str, str]]:
                         f"{e['limit_mib'] / 1024:.0f} GiB); a frame {_ms(e['frame_ms'])} ms"))
     floors = {b["extra_info"]["floor"]["pass"]: b["extra_info"]["floor"]
               for b in data["benchmarks"] if "floor" in b.get("extra_info", {})}
-    if "shade" in floors and "copy" in floors:
-        sh, cp = floors["shade"], floors["copy"]
-        out.append((f"the shade pass ({sh['of']}, the demo's two shadowed lights), "
-                    f"{sh['size'].replace('x', '×')}, against its memory floor (a kernel "
-                    "copying the same buffers)",
-                    f"shade {_ms(sh['pass_ms'])} ms; copy {_ms(cp['pass_ms'])} ms: "
-                    f"**{sh['pass_ms'] / cp['pass_ms']:.0f}×** the floor"))
-    if "shadow" in floors and "shadow copy" in floors:
-        sh, cp = floors["shadow"], floors["shadow copy"]
-        out.append((f"the depth-only shadow pass of {_tris(sh['triangles'])} triangles, "
-                    f"{sh['size'].replace('x', '×')}, against its memory floor (a kernel "
-                    "reading its triangles and writing the map)",
-                    f"shadow pass {_ms(sh['pass_ms'])} ms; copy {_ms(cp['pass_ms'])} ms: "
-                    f"**{sh['pass_ms'] / cp['pass_ms']:.0f}×** the floor"))
+    for name, copy, label, what, copying in (
+            ("shade", "copy", "shade", lambda f: f"the shade pass ({f['of']}, the demo's two "
+             "shadowed lights)", "copying the same buffers"),
+            ("shadow", "shadow copy", "shadow pass", lambda f: "the depth-only shadow pass of "
+             f"{_tris(f['triangles'])} triangles", "reading its triangles and writing the map")):
+        if name in floors and copy in floors:
+            sh, cp = floors[name], floors[copy]
+            out.append((f"{what(sh)}, {sh['size'].replace('x', '×')}, against its memory floor "
+                        f"(a kernel {copying})",
+                        f"{label} {_ms(sh['pass_ms'])} ms; "
+                        f"copy {_ms(cp['pass_ms'])} ms: "
+                        f"**{sh['pass_ms'] / cp['pass_ms']:.0f}×** the floor"))
     plain = _med(rows, "test_texture_cost[untextured]")
     tex = _med(rows, "test_texture_cost[textured]")
     if plain and tex:
