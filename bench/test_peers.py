@@ -88,6 +88,26 @@ def test_clshade_same_scene(benchmark, renderer, spot_shadowed, size, filt):
                                 stages_ms={s.name: round(s.ms, 3) for s in renderer.stages})
 
 
+def alternate(benchmark, peer, render, rounds: int) -> dict:
+    """pyrender's frame (``peer``) and clshade's (``render()``) timed in turn, round after
+    round, each pair one benchmark round; the two renderers' own min and median ms."""
+    out = {"pyrender": [], "clshade": []}
+
+    def pair():
+        t0 = time.perf_counter()
+        peer.frame()
+        t1 = time.perf_counter()
+        render()
+        out["pyrender"].append(t1 - t0)
+        out["clshade"].append(time.perf_counter() - t1)
+
+    peer.frame()
+    render()
+    benchmark.pedantic(pair, rounds=rounds, iterations=1)
+    return {k: {"min_ms": round(min(v) * 1e3, 3),
+                "median_ms": round(statistics.median(v) * 1e3, 3)} for k, v in out.items()}
+
+
 @pytest.mark.parametrize("filt", ["pcf:4"])
 def test_alternating_with_pyrender(benchmark, renderer, spot_shadowed, filt):
     """The target's ratio on a noisy machine: pyrender's frame and clshade's (640x360, PCF
@@ -98,25 +118,12 @@ def test_alternating_with_pyrender(benchmark, renderer, spot_shadowed, filt):
         pytest.skip("no pyrender environment (bench/peers/README.md)")
     w, h = 640, 360
     kw = dict(width=w, height=h, supersample=1, shadow_filter=filt)
-    out = {"pyrender": [], "clshade": []}
     peer = Peer(python, w, h)
-
-    def pair():
-        t0 = time.perf_counter()
-        peer.frame()
-        t1 = time.perf_counter()
-        renderer.render(spot_shadowed, **kw)
-        out["pyrender"].append(t1 - t0)
-        out["clshade"].append(time.perf_counter() - t1)
-
     try:
-        peer.frame()
-        renderer.render(spot_shadowed, **kw)
-        benchmark.pedantic(pair, rounds=3 if acc.QUICK else 60, iterations=1)
+        stats = alternate(benchmark, peer, lambda: renderer.render(spot_shadowed, **kw),
+                          3 if acc.QUICK else 60)
     finally:
         peer.close()
-    stats = {k: {"min_ms": round(min(v) * 1e3, 3),
-                 "median_ms": round(statistics.median(v) * 1e3, 3)} for k, v in out.items()}
     benchmark.extra_info.update(
         peer="pyrender vs clshade, alternating", gl_renderer=peer.gl_renderer,
         shadows=f"spot; pyrender hard, clshade {filt}", times=stats,

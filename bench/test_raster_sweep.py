@@ -23,7 +23,7 @@ import os
 
 import accuracy as acc
 import pytest
-from test_peers import Peer, _peer_python
+from test_peers import Peer, _peer_python, alternate
 
 import clshade
 
@@ -131,34 +131,18 @@ def test_sweep_alternating(benchmark, renderer, scenes, count):
     pyrender's frame and clshade's (the device's own path) timed in turn, round after round,
     so both see the same moments of the machine; each round's pair is one benchmark round,
     the two renderers' own times in extra_info."""
-    import statistics
-    import time
-
     python = _peer_python()
     if python is None:
         pytest.skip("no pyrender environment (bench/peers/README.md)")
     size = SIZES[0]
     path = scenes[(count, size, True)]
     scene = clshade.load_scene(path)
-    out = {"pyrender": [], "clshade": []}
     peer = Peer(python, size[0], size[1], path, "spot")
-
-    def pair():
-        t0 = time.perf_counter()
-        peer.frame()
-        t1 = time.perf_counter()
-        renderer.render(scene)
-        out["pyrender"].append(t1 - t0)
-        out["clshade"].append(time.perf_counter() - t1)
-
     try:
-        peer.frame()
-        renderer.render(scene)
-        benchmark.pedantic(pair, rounds=3 if acc.QUICK else 15, iterations=1)
+        stats = alternate(benchmark, peer, lambda: renderer.render(scene),
+                          3 if acc.QUICK else 15)
     finally:
         peer.close()
-    stats = {k: {"min_ms": round(min(v) * 1e3, 3),
-                 "median_ms": round(statistics.median(v) * 1e3, 3)} for k, v in out.items()}
     tris = sum(o.mesh.triangle_count for o in scene.objects)
     benchmark.extra_info.update(
         peer="pyrender vs clshade, alternating", gl_renderer=peer.gl_renderer,
