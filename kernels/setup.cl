@@ -22,7 +22,14 @@
  *     whether or not it makes a record (an empty box where it does not): the count is then
  *     the clip test alone (a quarter of count_triangles' time on a CPU) and the records
  *     keep their order, with holes the binning and rasterising skip.  One record slot a
- *     source triangle: for a host whose memory holds that many.
+ *     source triangle: for a host whose memory holds that many.  count_slots may run over
+ *     part of the triangles: from a global offset, with ntris the end of the range.
+ *   slot_offsets(offsets, start, n, first, given, copy)
+ *     offsets[start + i] for i < n: first + i (copy 0), the slots of a run of triangles the
+ *     host proved need no clipping (their objects' bounds; clshade/raster/clipfree.py), so
+ *     count_slots need not count them; or given[first + i] (copy 1), the offsets the host
+ *     computed from a run's counts (uploaded to given from 0: offsets is written by kernels
+ *     alone, which Oclgrind's uninitialised-value check follows)
  *   setup_triangles_capped(clip, tris, ntris, width, height, cull, offsets, out, sides,
  *                          capacity, total, stats, slot)
  *     the same after a device-side scan (scan.cl) whose total is total[0], for a host that
@@ -367,6 +374,18 @@ __kernel void setup_slots(__global const float4 *clip, __global const uint4 *tri
     } else {
         process_triangle(clip, tri, t, width, height, cull, out, sides, first, 0xFFFFFFFFu);
     }
+}
+
+__kernel void slot_offsets(__global uint *offsets, const uint start, const uint n,
+                           const uint first, __global const uint *given, const int copy)
+{
+    const uint i = get_global_id(0);
+    if (i >= n)
+        return;
+    if (copy)
+        offsets[start + i] = given[first + i];
+    else
+        offsets[start + i] = first + i;
 }
 
 __kernel void setup_triangles_capped(__global const float4 *clip, __global const uint4 *tris,

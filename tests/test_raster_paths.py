@@ -200,3 +200,117 @@ def test_forcing_a_path_from_the_command_line(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("clshade: --raster-path: expected auto")
     assert not (tmp_path / "x.png").exists()
+
+
+def test_the_hosts_clip_test_passes_only_boxes_the_device_does_not_clip():
+    """clipfree.clip_free: every box it passes has no point that the device's float32
+    transform (modelview rounded to float32, then the projection) puts beyond the near
+    plane or the guard band -- checked on the corners and thousands of points inside, for
+    random cameras, objects and boxes; and it passes boxes well inside, fails boxes that
+    cross a plane, lie behind the camera or hold NaN."""
+    from clshade import mathutil as mu
+    from clshade.raster.clipfree import GUARD_BAND, clip_free
+
+    rng = np.random.default_rng(7)
+    passed = failed = 0
+    for _ in range(300):
+        eye = rng.normal(size=3) * 5
+        view = mu.look_at(eye, eye + rng.normal(size=3), np.array([0.0, 1.0, 0.0]))
+        proj = mu.perspective(rng.uniform(20, 100), rng.uniform(0.5, 2.5), 10 ** rng.uniform(-3, 0),
+                              100.0)
+        model = np.eye(4)
+        model[:3, :3] = mu.rotate_xyz(rng.uniform(0, 360, 3))[:3, :3] * rng.uniform(0.1, 3)
+        model[:3, 3] = eye + rng.normal(size=3) * 4
+        lo = rng.normal(size=3)
+        box = np.stack([lo, lo + rng.uniform(0.01, 3, 3)])
+        mv = view @ model
+        if not clip_free(proj, mv[None], box[None])[0]:
+            failed += 1
+            continue
+        passed += 1
+        pts = np.concatenate([box[np.array([[i >> 2 & 1, i >> 1 & 1, i & 1] for i in range(8)]),
+                                  (0, 1, 2)],
+                              rng.uniform(box[0], box[1], (4000, 3))]).astype(np.float32)
+        p4 = np.concatenate([pts, np.ones((len(pts), 1), np.float32)], axis=1)
+        e = p4 @ mv.astype(np.float32).T
+        e[:, 3] = 1.0
+        c = e @ proj.astype(np.float32).T
+        x, y, z, w = c.T
+        assert ((w - z >= 0) & (GUARD_BAND * w - np.abs(x) >= 0)
+                & (GUARD_BAND * w - np.abs(y) >= 0)).all()
+    assert passed > 30 and failed > 30, (passed, failed)
+    # in front, within the view: passed; through the near plane, behind, NaN: not
+    proj = mu.perspective(60.0, 1.5, 0.1, 100.0)
+    mv = np.eye(4)
+    boxes = np.array([[[-1, -1, -6], [1, 1, -4]], [[-1, -1, -1], [1, 1, 1]],
+                      [[-1, -1, 4], [1, 1, 6]], [[30, -1, -6], [32, 1, -4]],
+                      [[np.nan, -1, -6], [1, 1, -4]]], float)
+    assert clip_free(proj, np.repeat(mv[None], 5, 0), boxes).tolist() == [
+        True, False, False, False, False]
+
+
+MIXED_CLIPS = """
+[render]
+width = 160
+height = 96
+shadow_map_size = 256
+[camera]
+position = [0.0, 1.5, 4.0]
+target = [0.0, 0.6, 0.0]
+[[lights]]
+type = "spot"
+position = [1.5, 5.0, 2.0]
+direction = [-0.3, -1.0, -0.4]
+outer_cone = 40.0
+shadows = true
+[[objects]]
+mesh = { type = "sphere", radius = 0.5, segments = 24, rings = 12 }
+translate = [-1.0, 0.5, 0.0]
+[[objects]]
+name = "ground: outside the guard band"
+mesh = { type = "plane", size = 60.0, subdivisions = 4 }
+[[objects]]
+name = "no shadow"
+mesh = { type = "torus", major_radius = 0.4, minor_radius = 0.15 }
+translate = [0.8, 0.6, 0.3]
+cast_shadows = false
+[[objects]]
+name = "through the near plane"
+mesh = { type = "cylinder", radius = 0.3, height = 3.0 }
+translate = [0.7, 1.0, 4.0]
+[[objects]]
+mesh = { type = "sphere", radius = 0.4, segments = 24, rings = 12 }
+translate = [0.2, 0.4, -1.0]
+"""
+
+
+def test_objects_the_host_proves_unclipped_take_their_slots_uncounted(tiles, tmp_path):
+    """A slot pass counts only the objects whose bounds may need clipping (a ground beyond
+    the guard band, a post through the near plane) and gives every other triangle its slot
+    by slot_offsets: the same image, triangles and shadow maps as the exact count, with a
+    caster left out of the shadow pass's list; a pass that is all clipped counts every
+    triangle, one with nothing clipped counts none."""
+    p = tmp_path / "mixed.toml"
+    p.write_text(MIXED_CLIPS)
+    s = clshade.load_scene(p)
+    kw = dict(want_gbuffer=True, want_shadow_maps=True)
+    want = tiles.render_frame(s, **kw)
+    r = clshade.Renderer()
+    r.profile = dataclasses.replace(tiles.profile, device_counts=False, setup_slots=10**9)
+    got = r.render_frame(s, **kw)
+    ran = [(pas, e) for pas, _, e, _ in got.launches]
+    for pas in ("setup", "shadow[0]"):
+        assert (pas, "count_slots") in ran and (pas, "slot_offsets") in ran, ran
+    assert np.array_equal(got.image, want.image)
+    assert np.array_equal(got.gbuffer.triangle, want.gbuffer.triangle)
+    assert np.array_equal(got.gbuffer.depth, want.gbuffer.depth)
+    for a, b in zip(got.shadow_maps, want.shadow_maps, strict=True):
+        assert np.array_equal(a.depth, b.depth)
+    # the ground alone: all clipped, every triangle counted; the spheres alone: none
+    ground = dataclasses.replace(s, objects=[s.objects[1]])
+    entries = [e for _, _, e, _ in r.render_frame(ground).launches]
+    assert "count_slots" in entries and "slot_offsets" not in entries
+    spheres = dataclasses.replace(s, objects=[s.objects[0], s.objects[4]])
+    entries = [e for _, _, e, _ in r.render_frame(spheres).launches]
+    assert "count_slots" not in entries and "slot_offsets" in entries
+    assert np.array_equal(r.render(spheres), tiles.render(spheres))

@@ -127,6 +127,7 @@ class FrameContext(Encoder):
         self.image_target = None
         self.memory_budget = 0  # bytes the frame's buffers may take (the executor sets it)
         self.textures: list = []  # the scene's distinct textures as uploaded (Geometry)
+        self.layout = None  # the Geometry: each object's bounds and triangle ranges
         #: (index, first row, end row) of the output rows being encoded, or None: all of
         #: them (the executor encodes a frame's banded tail a band at a time)
         self.band: tuple[int, int, int] | None = None

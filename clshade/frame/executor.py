@@ -144,6 +144,7 @@ class Executor:
         fc = FrameContext(self.gpu, self.pool, profile, spec, self.rasterizer,
                           self.geometry.upload(spec.scene))
         fc.textures = self.geometry.textures
+        fc.layout = self.geometry
         target = []  # (one buffer for all of a frame's bands)
         fc.image_target = lambda nbytes: target[0] if target else target.append(
             self._target(nbytes, wait, profile)) or target[0]

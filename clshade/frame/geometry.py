@@ -16,6 +16,10 @@ class Geometry:
         self._key = None
         self._meshes: list = []
         self.ncasters = 0
+        #: per object: its box (N, 2, 3) in its own frame, and (first, count) of its
+        #: triangles in 'tris' and in 'caster_tris' (count 0: none there)
+        self.bounds = np.zeros((0, 2, 3))
+        self.tri_runs = self.caster_runs = (np.zeros(0, np.int64), np.zeros(0, np.int64))
         self._tex_key = None
         self._textures: list = []
         self.textures: list = []  # the scene's distinct textures, in their 'tex' order
@@ -67,6 +71,13 @@ class Geometry:
                  for o, m in zip(scene.objects, meshes, strict=True)]
                 or [np.zeros(0, bool)])
             ctris = tris[: len(casters)][casters] if nt else tris[:0]
+            count = np.array([m.triangle_count for m in meshes], np.int64)
+            cast = np.array([o.cast_shadows for o in scene.objects], bool)
+            ccount = np.where(cast, count, 0)
+            self.tri_runs = (np.cumsum(count) - count, count)
+            self.caster_runs = (np.cumsum(ccount) - ccount, ccount)
+            self.bounds = (np.stack([m.bounds for m in meshes]) if meshes
+                           else np.zeros((0, 2, 3)))
             self.ncasters = len(ctris)
             for name, a in (("positions", pos), ("normals", nrm), ("vertex_obj", vobj),
                             ("tris", tris), ("caster_tris", ctris)):

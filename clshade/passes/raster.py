@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..frame.graph import Pass
+from ..raster.clipfree import pass_clip_runs
 from ..raster.rasterizer import (
     SMALL_ENTRIES,
     Rasterizer,
@@ -30,6 +31,8 @@ class SetupPass(Pass):
         job = RasterJob(fc.buf("clip"), fc.buf("tris"), "tris", fc.nt, fc.w, fc.h, st.cull,
                         fc.profile.tile_size,
                         small=small_side(fc.scene, fc.profile, fc.nt, fc.w * fc.h))
+        if setup_entries(fc.profile, fc.nt)[0] == "count_slots":
+            job.clip_runs = pass_clip_runs(fc, fc.view, fc.proj)
         fc.shared["view_raster"] = job
         fc.check("setup")  # the job's records
         fc.rasterizer.setup(fc, job)

@@ -118,6 +118,17 @@ SMALL_ENTRIES = ("clear_keys", "raster_small", "merge_small")
 SMALL_DEPTH_ENTRIES = ("raster_small_depth", "raster_small_source")
 
 
+#: a slot pass counts only its possibly clipped runs where they are at most this many and
+#: hold at most half its triangles (each run costs a launch and a read)
+MAX_CLIPPED_RUNS = 16
+
+
+def few_clipped(runs: list, ntris: int) -> bool:
+    """Whether a slot pass whose possibly clipped triangles are ``runs`` counts those
+    alone (ReadBack._slots_by_runs) rather than every triangle."""
+    return len(runs) <= MAX_CLIPPED_RUNS and sum(b - a for a, b in runs) <= ntris // 2
+
+
 def room(n: int, extra: int) -> int:
     """Room for ``n`` items and some to spare: the capacity a counted pass is given."""
     return n + n // 4 + extra
@@ -160,6 +171,9 @@ class RasterJob:
     #: their sources (DeviceProfile.small_from_source), whose small unclipped triangles get
     #: no record (raster_small_source draws them); else None
     setup_defines: dict | None = None
+    #: the triangle ranges [a, b) that may need clipping (clipfree.py: the host proved the
+    #: rest need none), for a pass with a record slot a triangle; None: any may
+    clip_runs: list | None = None
     # filled in as the stages run
     sizing: object = None
     setup: object = None
@@ -182,7 +196,14 @@ class ReadBack:
     def setup(self, enc, job, cull) -> None:
         pool, nt = enc.pool, job.ntris
         count, setup = setup_entries(enc.profile, nt)
-        if nt:
+        runs = job.clip_runs if count == "count_slots" else None
+        offsets = "tri_offsets"
+        if nt and runs is not None and few_clipped(runs, nt):
+            # (a buffer of their own: under Oclgrind, kernel writes past a shorter host
+            # write's end into a buffer are not marked written)
+            offsets = "tri_slots"
+            self.nsetup = self._slots_by_runs(enc, job, cull, runs, offsets)
+        elif nt:
             counts = pool.get("tri_counts", 4 * nt)
             enc.launch_items("setup.cl", count, nt, job.clip, job.tris,
                              np.uint32(nt), np.int32(job.width), np.int32(job.height), cull, counts,
@@ -193,8 +214,58 @@ class ReadBack:
         if self.nsetup:
             enc.launch_items("setup.cl", setup, nt, job.clip, job.tris,
                              np.uint32(nt), np.int32(job.width), np.int32(job.height), cull,
-                             pool["tri_offsets"], job.setup, job.sides,
+                             pool[offsets], job.setup, job.sides,
                              defines=job.setup_defines)
+
+    @staticmethod
+    def _slots_by_runs(enc, job, cull, runs, name: str) -> int:
+        """The offsets (into buffer ``name``) for setup_slots where only the triangles of
+        ``runs`` (ranges [a, b)) may need clipping: those counted (count_slots from a global
+        offset over each run), their counts read back and their offsets computed here,
+        every other triangle one slot (slot_offsets); returns the records' total."""
+        gpu, pool, nt = enc.gpu, enc.pool, job.ntris
+        counts = pool.get("tri_counts", 4 * nt)
+        offsets = pool.get(name, 4 * nt)
+        size = (np.int32(job.width), np.int32(job.height), cull)
+        for a, b in runs:
+            enc.launch("setup.cl", "count_slots", (b - a,), None, job.clip, job.tris,
+                       np.uint32(b), *size, counts, defines=job.setup_defines, offset=(a,))
+        m = sum(b - a for a, b in runs)
+        got = np.empty(m, np.uint32)
+        at = 0
+        for a, b in runs:  # (the queue is in order: the last read waits for every count)
+            gpu.cl.enqueue_copy(gpu.queue, got[at:at + b - a], counts, src_offset=4 * a,
+                                is_blocking=False)
+            at += b - a
+        gpu.queue.finish()
+        with enc.host():
+            # each run's offsets, one after another: the records before each triangle
+            given = np.empty(m, np.uint32)
+            before, t, at = 0, 0, 0
+            for a, b in runs:
+                before += a - t  # the one-slot triangles before the run
+                c = got[at:at + b - a]
+                given[at] = before
+                np.cumsum(c[:-1], out=given[at + 1:at + b - a])
+                given[at + 1:at + b - a] += np.uint32(before)
+                before += int(c.sum(dtype=np.uint64))
+                t, at = b, at + b - a
+            total = before + nt - t
+        runs_buf = pool.get("slot_runs", 4 * m)
+        gpu.cl.enqueue_copy(gpu.queue, runs_buf, given, is_blocking=False)
+        first, t, at = 0, 0, 0
+        for a, b in runs + [(nt, nt)]:
+            if a > t:  # one slot each
+                enc.launch_items("setup.cl", "slot_offsets", a - t, offsets, np.uint32(t),
+                                 np.uint32(a - t), np.uint32(first), runs_buf, np.int32(0))
+                first += a - t
+            if b > a:  # the run's own, from the host
+                enc.launch_items("setup.cl", "slot_offsets", b - a, offsets, np.uint32(a),
+                                 np.uint32(b - a), np.uint32(at), runs_buf, np.int32(1))
+                first = int(given[at + b - a - 1]) + int(got[at + b - a - 1])
+                at += b - a
+            t = b
+        return total
 
     @property
     def records(self) -> int:
@@ -259,7 +330,7 @@ class Rasterizer:
 
     #: the entry points a pass of the rasteriser may launch beyond its stages' own
     VARIANTS = ("setup_triangles_capped", "check_bins", "bin_write_capped", "count_slots",
-                "setup_slots", "bin_count_wide", "bin_write_wide")
+                "setup_slots", "slot_offsets", "bin_count_wide", "bin_write_wide")
 
     def __init__(self) -> None:
         self._capacity: dict = {}

@@ -17,6 +17,7 @@ from ..gpu import structs
 from ..passes.common import shader_inserts
 from ..passes.texture import MASK_READS, has_alpha_masks, mask_buffers, stage_object_maps
 from ..passes.vertex import object_xforms, vertex_defines
+from ..raster.clipfree import pass_clip_runs
 from ..raster.rasterizer import (
     SMALL_DEPTH_ENTRIES,
     SMALL_ENTRIES,
@@ -65,6 +66,8 @@ class ShadowPass(Pass):
                             depth_out=atlas if in_place else None,
                             depth_base=off if in_place else 0, alpha=alpha,
                             small=small_class(fc.profile, ntris, npix, alpha is not None))
+            if ntris and setup_entries(fc.profile, ntris)[0] == "count_slots":
+                job.clip_runs = pass_clip_runs(fc, f.view, f.proj, casters=True)
             fc.rasterizer.draw(fc, job)
             if not in_place:  # rendered into a map of its own, then copied there
                 fc.launch("raster.cl", "place_map", (npix,), None, pool["sm_vis_depth"], atlas,
