@@ -57,6 +57,15 @@ class FineRasterPass(Pass):
         fc.rasterizer.fine(fc, job)
 
 
+def slot_note(profile, ntris: int, settings) -> str:
+    """What --explain says of a setup that reserves a record slot a triangle."""
+    if setup_entries(profile, ntris)[0] != "count_slots":
+        return ""
+    return ("; a record slot a triangle, counting " +
+            ("every triangle (a vertex shader moves them)" if settings.vertex_shader else
+             "only the objects whose bounds may need clipping"))
+
+
 def small_side(scene, profile, ntris: int, samples: int) -> int:
     """The small-triangle size class of a raster pass of the scene (raster.small_class)."""
     return small_class(profile, ntris, samples, has_alpha_masks(scene))
@@ -78,7 +87,8 @@ def raster_passes(scene, settings, profile) -> list[Pass]:
     rdef = raster_defines(tile, small) or {}
     return [
         SetupPass("setup", "setup.cl", setup_entries(profile, tris),
-                  f"{tris} triangles, cull {settings.cull}", reads=("clip", "tris"),
+                  f"{tris} triangles, cull {settings.cull}" + slot_note(profile, tris, settings),
+                  reads=("clip", "tris"),
                   writes=("setup",), variants=SCAN_ENTRIES + capped),
         BinPass("bin", "raster.cl", ("clear_counts", "bin_count", "bin_write"),
                 f"{tx}x{ty} tiles of {tile}x{tile}"
