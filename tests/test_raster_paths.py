@@ -296,7 +296,8 @@ def test_objects_the_host_proves_unclipped_take_their_slots_uncounted(tiles, tmp
     kw = dict(want_gbuffer=True, want_shadow_maps=True)
     want = tiles.render_frame(s, **kw)
     r = clshade.Renderer()
-    r.profile = dataclasses.replace(tiles.profile, device_counts=False, setup_slots=10**9)
+    r.profile = dataclasses.replace(tiles.profile, device_counts=False, setup_slots=10**9,
+                                    clip_test_min=0)
     got = r.render_frame(s, **kw)
     ran = [(pas, e) for pas, _, e, _ in got.launches]
     for pas in ("setup", "shadow[0]"):
@@ -314,3 +315,8 @@ def test_objects_the_host_proves_unclipped_take_their_slots_uncounted(tiles, tmp
     entries = [e for _, _, e, _ in r.render_frame(spheres).launches]
     assert "count_slots" not in entries and "slot_offsets" in entries
     assert np.array_equal(r.render(spheres), tiles.render(spheres))
+    # DeviceProfile.clip_test_min: a pass that would leave fewer uncounted counts them all
+    r.profile = dataclasses.replace(r.profile, clip_test_min=s.objects[0].mesh.triangle_count
+                                    + s.objects[4].mesh.triangle_count + 1)
+    entries = [e for _, _, e, _ in r.render_frame(spheres).launches]
+    assert "count_slots" in entries and "slot_offsets" not in entries

@@ -100,6 +100,11 @@ class DeviceProfile:
                         count_slots: the clip test alone, not a second setup), at
                         TriSetup's 128 bytes a triangle; larger passes count exactly
                         (0: always exact)
+    clip_test_min       a slot pass in which the host proves at least this many triangles
+                        need no clipping (their objects' bounds: raster/clipfree.py) counts
+                        only the others; below, counting every triangle costs less than
+                        the launches and the read the test takes (measured on a 2-core CPU:
+                        even at some 70 k triangles)
     small_min_density   a raster pass takes the small-triangle path only where it has at
                         least this many triangles a sample (its keys cost a clear and a
                         merge per sample; measured on a 2-core CPU: 0.2, under which the
@@ -131,6 +136,7 @@ class DeviceProfile:
     small_min_density: float = 0.0
     small_from_source: bool = False
     setup_slots: int = 0
+    clip_test_min: int = 1 << 17
 
     def __post_init__(self) -> None:
         if not 0.0 <= float(self.small_min_density) < float("inf"):
@@ -148,7 +154,7 @@ class DeviceProfile:
             raise ValueError(f"setup_slots must be a whole number >= 0, got {self.setup_slots!r}")
         _positive("read_bands", self.read_bands)
         _positive("read_band_pixels", self.read_band_pixels)
-        for name in ("bin_direct_tiles", "bin_huge_tiles", "item_group"):
+        for name in ("bin_direct_tiles", "bin_huge_tiles", "item_group", "clip_test_min"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
                 raise ValueError(f"{name} must be a whole number >= 0, got {v!r}")

@@ -31,7 +31,8 @@ class SetupPass(Pass):
         job = RasterJob(fc.buf("clip"), fc.buf("tris"), "tris", fc.nt, fc.w, fc.h, st.cull,
                         fc.profile.tile_size,
                         small=small_side(fc.scene, fc.profile, fc.nt, fc.w * fc.h))
-        if setup_entries(fc.profile, fc.nt)[0] == "count_slots":
+        if (setup_entries(fc.profile, fc.nt)[0] == "count_slots"
+                and fc.nt >= fc.profile.clip_test_min):
             job.clip_runs = pass_clip_runs(fc, fc.view, fc.proj)
         fc.shared["view_raster"] = job
         fc.check("setup")  # the job's records
@@ -61,9 +62,13 @@ def slot_note(profile, ntris: int, settings) -> str:
     """What --explain says of a setup that reserves a record slot a triangle."""
     if setup_entries(profile, ntris)[0] != "count_slots":
         return ""
-    return ("; a record slot a triangle, counting " +
-            ("every triangle (a vertex shader moves them)" if settings.vertex_shader else
-             "only the objects whose bounds may need clipping"))
+    if settings.vertex_shader:
+        return "; a record slot a triangle, every triangle counted (a vertex shader moves them)"
+    if ntris < profile.clip_test_min:
+        return (f"; a record slot a triangle, every triangle counted (fewer than the "
+                f"{profile.clip_test_min} at which the host's clip test pays)")
+    return "; a record slot a triangle, counting only the objects whose bounds may need clipping"
+
 
 
 def small_side(scene, profile, ntris: int, samples: int) -> int:

@@ -119,14 +119,17 @@ SMALL_DEPTH_ENTRIES = ("raster_small_depth", "raster_small_source")
 
 
 #: a slot pass counts only its possibly clipped runs where they are at most this many and
-#: hold at most half its triangles (each run costs a launch and a read)
+#: hold at most half its triangles (each run costs launches and a read)
 MAX_CLIPPED_RUNS = 16
 
 
-def few_clipped(runs: list, ntris: int) -> bool:
-    """Whether a slot pass whose possibly clipped triangles are ``runs`` counts those
-    alone (ReadBack._slots_by_runs) rather than every triangle."""
-    return len(runs) <= MAX_CLIPPED_RUNS and sum(b - a for a, b in runs) <= ntris // 2
+def few_clipped(runs: list, ntris: int, minimum: int = 0) -> bool:
+    """Whether a slot pass of ``ntris`` triangles whose possibly clipped ones are ``runs``
+    counts those alone (ReadBack._slots_by_runs) rather than every triangle: at least
+    ``minimum`` (DeviceProfile.clip_test_min) proved unclipped."""
+    clipped = sum(b - a for a, b in runs)
+    return (len(runs) <= MAX_CLIPPED_RUNS and clipped <= ntris // 2
+            and ntris - clipped >= max(minimum, 1))
 
 
 def room(n: int, extra: int) -> int:
@@ -198,7 +201,7 @@ class ReadBack:
         count, setup = setup_entries(enc.profile, nt)
         runs = job.clip_runs if count == "count_slots" else None
         offsets = "tri_offsets"
-        if nt and runs is not None and few_clipped(runs, nt):
+        if nt and runs is not None and few_clipped(runs, nt, enc.profile.clip_test_min):
             # (a buffer of their own: under Oclgrind, kernel writes past a shorter host
             # write's end into a buffer are not marked written)
             offsets = "tri_slots"
