@@ -320,3 +320,19 @@ def test_objects_the_host_proves_unclipped_take_their_slots_uncounted(tiles, tmp
                                     + s.objects[4].mesh.triangle_count + 1)
     entries = [e for _, _, e, _ in r.render_frame(spheres).launches]
     assert "count_slots" in entries and "slot_offsets" not in entries
+
+
+def test_a_vertex_shader_has_every_triangle_counted(tiles):
+    """The host cannot bound what a vertex shader does to the vertices: with one, a slot
+    pass counts every triangle (no slot_offsets), says so in --explain, and renders the
+    exact count's bytes."""
+    s = clshade.load_scene(scene_dir() / "wave.toml")
+    kw = dict(width=96, height=54)
+    r = clshade.Renderer()
+    r.profile = dataclasses.replace(tiles.profile, device_counts=False, setup_slots=10**9,
+                                    clip_test_min=0)
+    f = r.render_frame(s, **kw)
+    entries = [e for _, _, e, _ in f.launches]
+    assert "count_slots" in entries and "slot_offsets" not in entries
+    assert "every triangle counted (a vertex shader" in str(r.plan(s, **kw)[1])
+    assert np.array_equal(f.image, tiles.render(s, **kw))
