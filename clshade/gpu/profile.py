@@ -103,8 +103,9 @@ class DeviceProfile:
     clip_test_min       a slot pass in which the host proves at least this many triangles
                         need no clipping (their objects' bounds: raster/clipfree.py) counts
                         only the others; below, counting every triangle costs less than
-                        the launches and the read the test takes (measured on a 2-core CPU:
-                        even at some 70 k triangles)
+                        the launches and the read the test takes (on a 2-core CPU: some
+                        7 ms a pass saved at 1 M triangles, half a millisecond lost at 7 k;
+                        within the noise from 30 k to 300 k)
     small_min_density   a raster pass takes the small-triangle path only where it has at
                         least this many triangles a sample (its keys cost a clear and a
                         merge per sample; measured on a 2-core CPU: 0.2, under which the
