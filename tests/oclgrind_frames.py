@@ -78,6 +78,10 @@ def main() -> None:
     # emission maps (shade_pixels_mapped), wrap modes, trilinear and anisotropic filtering
     r.render(textured(s), shadow_filter="hard")
     r.render(textured(s), shadow_filter="hard", texture_filter="anisotropic:4")
+    # record slots given by the host's clip test (slot_offsets: the objects it proves need
+    # no clipping uncounted, the others counted from an offset) at any triangle count
+    r.profile = dataclasses.replace(r.profile, clip_test_min=0)
+    r.render(s, shadow_filter="hard")
     # record slots counted exactly (the profile's setup_slots = 0: a pass too big to reserve
     # a slot a triangle) rather than one a triangle
     r.setup_slots = 0
