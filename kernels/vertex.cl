@@ -15,13 +15,19 @@
  *   time        float         the scene time of the frame, seconds (for a vertex shader)
  * Defines: USER_VERTEX_SHADER 1: the scene's vertex shader file (docs/shaders.md) is compiled
  * in at the @user marker, and vertex_shader(&position, &normal, time, object) runs on each
- * model-space vertex before the model-view transform.
+ * model-space vertex before the model-view transform.  CLIP_ONLY 1: clip alone is written
+ * (eye_pos and eye_nrm are neither read nor written, any buffer will do): the shadow
+ * passes, which rasterise positions alone.
  * Follows the fixed pipeline of OpenGL 2.1 (the thesis, part 1): gl_ModelViewMatrix,
  * gl_NormalMatrix, gl_ProjectionMatrix.  Eye-space positions are camera-relative, so world
  * coordinates far from the origin lose no precision here (the modelview is composed in
  * float64 on the host).
  */
 #include "clshade.h"
+
+#ifndef CLIP_ONLY
+#define CLIP_ONLY 0
+#endif
 
 #if USER_VERTEX_SHADER
 /* @user: vertex_shader */
@@ -50,8 +56,10 @@ __kernel void transform_vertices(__global const float4 *positions,
     n.w = 0.0f;
 #endif
     const float4 e = mat4_mul(x.modelview, p);
+#if !CLIP_ONLY
     eye_pos[i] = (float4)(e.xyz, 1.0f);
     eye_nrm[i] = (float4)(mat4_mul(x.normal, n).xyz, 0.0f);
+#endif
     clip[i] = mat4_mul(projection[0], (float4)(e.xyz, 1.0f));
     /* end excerpt */
 }

@@ -46,8 +46,10 @@ class ShadowPass(Pass):
     def encode(self, fc) -> None:
         layout, pool, nv = fc.shared["shadow_layout"], fc.pool, fc.nv
         atlas = fc.buf("shadow_atlas")
-        sm_pos, sm_nrm, sm_clip = (pool.get(f"sm_{k}", 16 * nv)
-                                   for k in ("eye_pos", "eye_nrm", "clip"))
+        # (clip-space positions alone: vertex.cl's CLIP_ONLY, whose eye-space outputs are
+        # unused, so they get a token buffer)
+        sm_clip, unused = pool.get("sm_clip", 16 * nv), pool.get("sm_unused", 16)
+        vdefs = {**vertex_defines(fc.settings), "CLIP_ONLY": 1}
         in_place = fc.profile.atlas_views
         alpha = mask_buffers(fc)  # (one scan of the materials for all the light's faces)
         ntris = fc.ncasters if nv else 0
@@ -57,8 +59,8 @@ class ShadowPass(Pass):
             if nv and fc.ncasters:
                 fc.launch_items("vertex.cl", "transform_vertices", nv, fc.buf("positions"),
                                 fc.buf("normals"), fc.buf("vertex_obj"), pool[f"sm_xforms{j}"],
-                                pool[f"sm_projection{j}"], sm_pos, sm_nrm, sm_clip, np.uint32(nv),
-                                fc.t_now, defines=vertex_defines(fc.settings) or None,
+                                pool[f"sm_projection{j}"], unused, unused, sm_clip,
+                                np.uint32(nv), fc.t_now, defines=vdefs,
                                 inserts=shader_inserts(fc.settings, "vertex_shader"))
             npix = f.width * f.height
             job = RasterJob(sm_clip, fc.buf("caster_tris"), "caster_tris", ntris, f.width,
@@ -152,7 +154,7 @@ def shadow_passes(scene, settings, profile=None) -> list[ShadowPass]:
             + (", alpha masks" if masked else "")
             + (f"; {path_note(profile, casters, size[0] * size[1], masked, True)}"
                if profile is not None else ""),
-            vertex_defines(settings),
+            {**vertex_defines(settings), "CLIP_ONLY": 1},
             reads=("positions", "normals", "vertex_obj", "caster_tris")
             + (MASK_READS if masked else ()),
             writes=("shadow_atlas",),
