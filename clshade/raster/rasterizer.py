@@ -240,7 +240,8 @@ class ReadBack:
             gpu.cl.enqueue_copy(gpu.queue, got[at:at + b - a], counts, src_offset=4 * a,
                                 is_blocking=False)
             at += b - a
-        gpu.queue.finish()
+        if runs:  # (nothing counted: nothing to wait for)
+            gpu.queue.finish()
         with enc.host():
             # each run's offsets, one after another: the records before each triangle
             given = np.empty(m, np.uint32)
@@ -255,7 +256,8 @@ class ReadBack:
                 t, at = b, at + b - a
             total = before + nt - t
         runs_buf = pool.get("slot_runs", 4 * m)
-        gpu.cl.enqueue_copy(gpu.queue, runs_buf, given, is_blocking=False)
+        if m:  # (a copy of no bytes is an error to OpenCL)
+            gpu.cl.enqueue_copy(gpu.queue, runs_buf, given, is_blocking=False)
         first, t, at = 0, 0, 0
         for a, b in runs + [(nt, nt)]:
             if a > t:  # one slot each
