@@ -15,6 +15,7 @@ from ..errors import DeviceError
 from ..frame.graph import Pass
 from ..gpu import structs
 from ..passes.common import shader_inserts
+from ..passes.raster import slot_note
 from ..passes.texture import MASK_READS, has_alpha_masks, mask_buffers, stage_object_maps
 from ..passes.vertex import object_xforms, vertex_defines
 from ..raster.clipfree import pass_clip_runs
@@ -153,7 +154,7 @@ def shadow_passes(scene, settings, profile=None) -> list[ShadowPass]:
             f"{lt.type} light {i}, {size[0]}x{size[1]}, {shape}"
             + (", alpha masks" if masked else "")
             + (f"; {path_note(profile, casters, size[0] * size[1], masked, True)}"
-               if profile is not None else ""),
+               + slot_note(profile, casters, settings) if profile is not None else ""),
             {**vertex_defines(settings), "CLIP_ONLY": 1},
             reads=("positions", "normals", "vertex_obj", "caster_tris")
             + (MASK_READS if masked else ()),
