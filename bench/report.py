@@ -401,6 +401,16 @@ def headlines(data) -> list[tuple[str, str]]:
                         f"pyrender {_ms(py)} ms; clshade {_ms(cl)} ms: **{py / cl:.1f}×**"))
     for b in data["benchmarks"]:
         e = b.get("extra_info", {})
+        if "clip_test" in e and "times" in e:
+            c, t = e["clip_test"], e["times"]
+            on, off = t["clip test"]["median_ms"], t["every triangle counted"]["median_ms"]
+            out.append((f"{_tris(c['triangles'])} triangles, {c['size'].replace('x', '×')}, "
+                        "one shadowed spot: the slot passes counting only the objects the "
+                        "host cannot prove unclipped, against counting every triangle, in turn",
+                        f"clip test {_ms(on)} ms; every triangle counted {_ms(off)} ms: "
+                        f"**{off - on:.1f} ms** saved"))
+    for b in data["benchmarks"]:
+        e = b.get("extra_info", {})
         if e.get("target") == "peak memory":
             out.append((f"{_tris(e['triangles'])} triangles (64 tessellated spheres), one "
                         f"shadowed spot, {e['size'].replace('x', '×')}, in a process of its own",

@@ -151,6 +151,42 @@ def test_sweep_alternating(benchmark, renderer, scenes, count):
         ratio_median=round(stats["pyrender"]["median_ms"] / stats["clshade"]["median_ms"], 2))
 
 
+@pytest.mark.parametrize("count", ALTERNATING, ids=_ids(ALTERNATING))
+def test_sweep_clip_test(benchmark, renderer, scenes, count):
+    """What the host's clip test buys a device whose slot passes read their counts back (a
+    CPU): at the first size, with the shadowed spot, the frame with the profile's
+    clip_test_min (only the objects that may need clipping counted) and with every triangle
+    counted, timed in turn, round after round; the two frames' own times in extra_info."""
+    import statistics
+    import time
+
+    size = SIZES[0]
+    scene = clshade.load_scene(scenes[(count, size, True)])
+    test, every = renderer.profile, dataclasses.replace(renderer.profile, clip_test_min=2**62)
+    out = {"clip test": [], "every triangle counted": []}
+
+    def pair():
+        for name, prof in (("clip test", test), ("every triangle counted", every)):
+            renderer.profile = prof
+            t0 = time.perf_counter()
+            renderer.render(scene)
+            out[name].append(time.perf_counter() - t0)
+
+    try:
+        pair()
+        for v in out.values():
+            v.clear()
+        benchmark.pedantic(pair, rounds=3 if acc.QUICK else 15, iterations=1)
+    finally:
+        renderer.profile = test
+    tris = sum(o.mesh.triangle_count for o in scene.objects)
+    stats = {k: {"min_ms": round(min(v) * 1e3, 3),
+                 "median_ms": round(statistics.median(v) * 1e3, 3)} for k, v in out.items()}
+    benchmark.extra_info.update(
+        clip_test={"triangles": tris, "size": f"{size[0]}x{size[1]}", "shadow": "spot"},
+        times=stats)
+
+
 def test_sweep_scene_holds_the_count():
     for count in COUNTS:
         s = segments_for(count)
