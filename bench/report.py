@@ -405,8 +405,8 @@ def headlines(data) -> list[tuple[str, str]]:
             c, t = e["clip_test"], e["times"]
             on, off = t["clip test"]["median_ms"], t["every triangle counted"]["median_ms"]
             out.append((f"{_tris(c['triangles'])} triangles, {c['size'].replace('x', '×')}, "
-                        "one shadowed spot: the slot passes counting only the objects the "
-                        "host cannot prove unclipped, against counting every triangle, in turn",
+                        "one shadowed spot: the host's clip test (the objects it cannot "
+                        "prove unclipped counted alone) and every triangle counted, in turn",
                         f"clip test {_ms(on)} ms; every triangle counted {_ms(off)} ms: "
                         f"**{off - on:.1f} ms** saved"))
     for b in data["benchmarks"]:
