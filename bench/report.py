@@ -399,8 +399,6 @@ def headlines(data) -> list[tuple[str, str]]:
             out.append((f"the same, {_tris(alt['triangles'])} triangles, "
                         f"{alt['size'].replace('x', '×')}, the two timed in turn, round by round",
                         f"pyrender {_ms(py)} ms; clshade {_ms(cl)} ms: **{py / cl:.1f}×**"))
-    for b in data["benchmarks"]:
-        e = b.get("extra_info", {})
         if "clip_test" in e and "times" in e:
             c, t = e["clip_test"], e["times"]
             on, off = t["clip test"]["median_ms"], t["every triangle counted"]["median_ms"]

@@ -88,24 +88,27 @@ def test_clshade_same_scene(benchmark, renderer, spot_shadowed, size, filt):
                                 stages_ms={s.name: round(s.ms, 3) for s in renderer.stages})
 
 
-def alternate(benchmark, peer, render, rounds: int) -> dict:
-    """pyrender's frame (``peer``) and clshade's (``render()``) timed in turn, round after
-    round, each pair one benchmark round; the two renderers' own min and median ms."""
-    out = {"pyrender": [], "clshade": []}
+def in_turn(benchmark, frames: dict, rounds: int) -> dict:
+    """Each of ``frames`` (name: callable) timed in turn, round after round, each round one
+    benchmark round (after one untimed round); each one's own min and median ms."""
+    out = {name: [] for name in frames}
 
-    def pair():
-        t0 = time.perf_counter()
-        peer.frame()
-        t1 = time.perf_counter()
-        render()
-        out["pyrender"].append(t1 - t0)
-        out["clshade"].append(time.perf_counter() - t1)
+    def one_round():
+        for name, frame in frames.items():
+            t0 = time.perf_counter()
+            frame()
+            out[name].append(time.perf_counter() - t0)
 
-    peer.frame()
-    render()
-    benchmark.pedantic(pair, rounds=rounds, iterations=1)
+    for frame in frames.values():
+        frame()
+    benchmark.pedantic(one_round, rounds=rounds, iterations=1)
     return {k: {"min_ms": round(min(v) * 1e3, 3),
                 "median_ms": round(statistics.median(v) * 1e3, 3)} for k, v in out.items()}
+
+
+def alternate(benchmark, peer, render, rounds: int) -> dict:
+    """pyrender's frame (``peer``) and clshade's (``render()``) timed in turn (in_turn)."""
+    return in_turn(benchmark, {"pyrender": peer.frame, "clshade": render}, rounds)
 
 
 @pytest.mark.parametrize("filt", ["pcf:4"])

@@ -23,7 +23,7 @@ import os
 
 import accuracy as acc
 import pytest
-from test_peers import Peer, _peer_python, alternate
+from test_peers import Peer, _peer_python, alternate, in_turn
 
 import clshade
 
@@ -157,31 +157,21 @@ def test_sweep_clip_test(benchmark, renderer, scenes, count):
     CPU): at the first size, with the shadowed spot, the frame with the profile's
     clip_test_min (only the objects that may need clipping counted) and with every triangle
     counted, timed in turn, round after round; the two frames' own times in extra_info."""
-    import statistics
-    import time
-
     size = SIZES[0]
     scene = clshade.load_scene(scenes[(count, size, True)])
     test, every = renderer.profile, dataclasses.replace(renderer.profile, clip_test_min=2**62)
-    out = {"clip test": [], "every triangle counted": []}
 
-    def pair():
-        for name, prof in (("clip test", test), ("every triangle counted", every)):
-            renderer.profile = prof
-            t0 = time.perf_counter()
-            renderer.render(scene)
-            out[name].append(time.perf_counter() - t0)
+    def frame(profile):
+        renderer.profile = profile
+        renderer.render(scene)
 
     try:
-        pair()
-        for v in out.values():
-            v.clear()
-        benchmark.pedantic(pair, rounds=3 if acc.QUICK else 15, iterations=1)
+        stats = in_turn(benchmark, {"clip test": lambda: frame(test),
+                                    "every triangle counted": lambda: frame(every)},
+                        3 if acc.QUICK else 15)
     finally:
         renderer.profile = test
     tris = sum(o.mesh.triangle_count for o in scene.objects)
-    stats = {k: {"min_ms": round(min(v) * 1e3, 3),
-                 "median_ms": round(statistics.median(v) * 1e3, 3)} for k, v in out.items()}
     benchmark.extra_info.update(
         clip_test={"triangles": tris, "size": f"{size[0]}x{size[1]}", "shadow": "spot"},
         times=stats)

@@ -31,9 +31,7 @@ class SetupPass(Pass):
         job = RasterJob(fc.buf("clip"), fc.buf("tris"), "tris", fc.nt, fc.w, fc.h, st.cull,
                         fc.profile.tile_size,
                         small=small_side(fc.scene, fc.profile, fc.nt, fc.w * fc.h))
-        if (setup_entries(fc.profile, fc.nt)[0] == "count_slots"
-                and fc.nt >= fc.profile.clip_test_min):
-            job.clip_runs = pass_clip_runs(fc, fc.view, fc.proj)
+        job.clip_runs = pass_clip_runs(fc, fc.view, fc.proj, fc.nt)
         fc.shared["view_raster"] = job
         fc.check("setup")  # the job's records
         fc.rasterizer.setup(fc, job)

@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .rasterizer import setup_entries
+
 #: setup.cl's GUARD_BAND (its default, in units of w)
 GUARD_BAND = 4.0
 #: the share of the largest absolute-term sum by which a box must be inside every plane:
@@ -64,12 +66,15 @@ def clipped_runs(free: np.ndarray, first: np.ndarray, count: np.ndarray) -> list
     return runs
 
 
-def pass_clip_runs(fc, view: np.ndarray, proj: np.ndarray, casters: bool = False):
+def pass_clip_runs(fc, view: np.ndarray, proj: np.ndarray, ntris: int,
+                   casters: bool = False):
     """The clipped_runs of a raster pass of frame ``fc`` through ``view`` and ``proj`` over
-    its triangles ('tris', or with ``casters`` 'caster_tris'); None where the host cannot
-    tell (a vertex shader moves the vertices)."""
+    its ``ntris`` triangles ('tris', or with ``casters`` 'caster_tris'); None where the pass
+    counts every triangle anyway (no record slot a triangle, or fewer triangles than
+    DeviceProfile.clip_test_min) or the host cannot tell (a vertex shader moves them)."""
     objects = fc.scene.objects
-    if fc.settings.vertex_shader or not objects:
+    if (fc.settings.vertex_shader or not objects or ntris < max(fc.profile.clip_test_min, 1)
+            or setup_entries(fc.profile, ntris)[0] != "count_slots"):
         return None
     models = fc.once("model_matrices", lambda: np.stack([o.model_matrix() for o in objects]))
     first, count = fc.layout.caster_runs if casters else fc.layout.tri_runs

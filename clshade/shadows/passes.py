@@ -69,9 +69,7 @@ class ShadowPass(Pass):
                             depth_out=atlas if in_place else None,
                             depth_base=off if in_place else 0, alpha=alpha,
                             small=small_class(fc.profile, ntris, npix, alpha is not None))
-            if (ntris >= max(fc.profile.clip_test_min, 1)
-                    and setup_entries(fc.profile, ntris)[0] == "count_slots"):
-                job.clip_runs = pass_clip_runs(fc, f.view, f.proj, casters=True)
+            job.clip_runs = pass_clip_runs(fc, f.view, f.proj, ntris, casters=True)
             fc.rasterizer.draw(fc, job)
             if not in_place:  # rendered into a map of its own, then copied there
                 fc.launch("raster.cl", "place_map", (npix,), None, pool["sm_vis_depth"], atlas,
