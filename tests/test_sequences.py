@@ -118,7 +118,7 @@ def test_explain_names_the_motion_stages(tmp_path, capsys, motion_scene):
 def test_png_compression_trades_size_for_time_and_keeps_the_pixels(tmp_path, capsys,
                                                                     motion_scene):
     sizes = {}
-    for level in (0, 9):
+    for level in (0, 1, 9):
         d = tmp_path / str(level)
         d.mkdir()
         code, _, err = run(capsys, "render", motion_scene, "--size", "64x36", "--frames",
@@ -127,10 +127,37 @@ def test_png_compression_trades_size_for_time_and_keeps_the_pixels(tmp_path, cap
         assert code == 0, err
         sizes[level] = sum(p.stat().st_size for p in d.iterdir())
         assert len(list(d.iterdir())) == 6
-    assert sizes[0] > 2 * sizes[9]
+    assert sizes[0] > 2 * sizes[1] and sizes[0] > 2 * sizes[9]
     for f in range(6):
-        a, b = (np.asarray(Image.open(tmp_path / str(lv) / f"c_{f:04d}.png")) for lv in (0, 9))
-        assert np.array_equal(a, b)
+        a, b, c = (np.asarray(Image.open(tmp_path / str(lv) / f"c_{f:04d}.png"))
+                   for lv in (0, 1, 9))
+        assert np.array_equal(a, c) and np.array_equal(b, c)
+
+
+def test_fast_png_is_the_same_image_with_isal_and_with_zlib(monkeypatch):
+    import builtins
+    import io
+    import zlib
+
+    from clshade.apps import output
+
+    rng = np.random.default_rng(3)
+    image = (rng.random((37, 53, 3)) ** 3 * 255).astype(np.uint8)  # odd sizes, mostly dark
+    with_isal = output.fast_png_bytes(image, 1, True)
+    real = builtins.__import__
+
+    def no_isal(name, *a, **k):
+        if name.startswith("isal"):
+            raise ImportError(name)
+        return real(name, *a, **k)
+
+    monkeypatch.setattr(builtins, "__import__", no_isal)
+    assert output.fast_deflate() is zlib.compress
+    with_zlib = output.fast_png_bytes(image, 1, True)
+    for data in (with_isal, with_zlib):
+        png = Image.open(io.BytesIO(data))
+        assert png.format == "PNG" and png.mode == "RGB"
+        assert np.array_equal(np.asarray(png), image)
 
 
 @pytest.mark.parametrize("args,key", [

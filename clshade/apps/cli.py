@@ -87,8 +87,8 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--motion-blur-reference", type=int, metavar="N",
                    help="the ground truth: average N sub-frames over the exposure")
     r.add_argument("--png-compression", type=int, metavar="0-9",
-                   help="zlib level of 8-bit PNGs: 0 fastest and largest, 9 smallest "
-                   "(default 6)")
+                   help="zlib level of 8-bit PNGs: 1 fastest (ISA-L where installed), 0 "
+                   "uncompressed, 9 smallest (default 6)")
     r.add_argument("--encode-threads", type=int, metavar="N",
                    help="--frames: threads encoding and writing frames beside the renderer "
                    "(in each Ray worker with --ray; default: the CPU count, at most 32)")

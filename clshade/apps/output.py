@@ -82,15 +82,16 @@ def _png(width: int, height: int, depth: int, srgb: bool | None,
             + tags + _png_chunk(b"IDAT", idat) + _png_chunk(b"IEND", b""))
 
 
-def _unfiltered_rows(samples) -> bytes:
+def _unfiltered_rows(samples):
     """PNG scanlines of (H, W*C*bytes) uint8 ``samples``: each row filter type 0 (none),
-    then the row."""
+    then the row (an (H, 1 + W*C*bytes) array, a buffer zlib reads without a copy)."""
     import numpy as np
 
     h = samples.shape[0]
-    raw = np.zeros((h, 1 + samples.shape[1]), np.uint8)
+    raw = np.empty((h, 1 + samples.shape[1]), np.uint8)
+    raw[:, 0] = 0
     raw[:, 1:] = samples
-    return raw.tobytes()
+    return raw
 
 
 def png16_bytes(image, srgb: bool | None = None) -> bytes:
@@ -106,43 +107,29 @@ def png16_bytes(image, srgb: bool | None = None) -> bytes:
     return _png(w, h, 16, srgb, zlib.compress(data, 6))
 
 
-def _stored_zlib(data: bytes) -> bytes:
-    """``data`` as a zlib stream of stored (uncompressed) deflate blocks: zlib's own level 0
-    runs at a fraction of memory speed."""
-    import struct
-    import zlib
+def fast_deflate():
+    """The zlib-format compressor of PNG level 1: ISA-L's (python-isal: about four times
+    zlib's level 1 at about its size) where installed, else zlib's."""
+    try:
+        from isal import isal_zlib
+    except ImportError:  # (a platform without isal's wheels)
+        import zlib
 
-    import numpy as np
-
-    block = 65535
-    n = max(1, -(-len(data) // block))
-    body = np.zeros((n, 5 + block), np.uint8)
-    padded = np.zeros(n * block, np.uint8)
-    padded[:len(data)] = np.frombuffer(data, np.uint8)
-    body[:, 5:] = padded.reshape(n, block)
-    lengths = np.full(n, block, np.uint32)
-    lengths[-1] = len(data) - block * (n - 1)
-    body[:, 0] = 0
-    body[-1, 0] = 1  # the final block
-    body[:, 1] = lengths & 0xFF
-    body[:, 2] = lengths >> 8
-    body[:, 3] = ~lengths & 0xFF
-    body[:, 4] = (~lengths >> 8) & 0xFF
-    out = body.reshape(-1)[:(n - 1) * (5 + block) + 5 + int(lengths[-1])]
-    return b"\x78\x01" + out.tobytes() + struct.pack(">I", zlib.adler32(data) & 0xFFFFFFFF)
+        return zlib.compress
+    return isal_zlib.compress
 
 
 def fast_png_bytes(image, level: int, srgb: bool | None = None) -> bytes:
-    """An 8-bit RGB PNG of ``image`` written for speed (zlib ``level`` 0 or 1): rows with no
-    filter, so no per-pixel work before zlib (Pillow's adaptive filters cost more than
-    zlib's level 1 itself), and level 0 as stored blocks made here (zlib's own level 0 runs
-    at a fraction of memory speed)."""
+    """An 8-bit RGB PNG of ``image`` written for speed (``level`` 0 or 1): rows with no
+    filter, so no per-pixel work before the compressor (Pillow's adaptive filters cost
+    more than zlib's level 1 itself); level 0 zlib's stored blocks, level 1 fast_deflate's
+    level 1."""
     import zlib
 
     h, w = image.shape[:2]
     data = _unfiltered_rows(image.reshape(h, 3 * w))
-    return _png(w, h, 8, srgb, _stored_zlib(data) if level == 0
-                else zlib.compress(data, level))
+    return _png(w, h, 8, srgb, zlib.compress(data, 0) if level == 0
+                else fast_deflate()(data, 1))
 
 
 def encode(image, suffix: str, srgb: bool | None = None,
