@@ -21,7 +21,7 @@
  *   gb_obj      int[N]        out: object index, NO_OBJECT where no surface
  *   gb_tri      int[N]        out: source triangle index, -1 where no surface
  *   gb_color    float4[N]     out: colour from vcolor (color_mode 1, 2), else untouched
- * Defines: none.
+ * Defines: PREFETCH_AHEAD (surface.h; 0 by default: CPUs' caches asked ahead).
  */
 #include "surface.h"
 
@@ -39,6 +39,7 @@ __kernel void build_gbuffer(__global const uint *vis_id, __global const TriSetup
                             __global int *gb_tri, __global float4 *gb_color)
 {
     const int i = get_global_id(0);
+    PREFETCH_SURFACES(vis_id, tris, src_tris, eye_pos, eye_nrm, i);
     const uint id = vis_id[i];
     if (id == NO_TRIANGLE) {
         gb_depth[i] = 0.0f;

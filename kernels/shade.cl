@@ -34,6 +34,7 @@
  *                               for lights in SHADOW_MASK
  *   width       int                 samples per row;  count  int  vertices or triangles
  * Defines: NUM_LIGHTS, LIGHT_KINDS, TERMS, SPECULAR_MODEL, SHADOW_* (lighting.h, shadow.h);
+ * PREFETCH_AHEAD (shade_visible; surface.h, 0 by default: CPUs' caches asked ahead);
  * VERTEX_TINT 1 (shade_pixels, shade_pixels_mapped, light_vertices, light_faces): out holds,
  * on entry, each point's colour (its vertex colour, interpolated by build_gbuffer, or per
  * vertex or face from the mesh; times its base-colour texel, texture.cl), which multiplies
@@ -122,6 +123,7 @@ __kernel void shade_visible(__global const uint *vis_id, __global const TriSetup
                             __global uchar *out_u8)
 {
     const int i = get_global_id(0);
+    PREFETCH_SURFACES(vis_id, tris, src_tris, eye_pos, eye_nrm, i);
     const uint id = vis_id[i];
     float3 c = background.xyz;
     if (id != NO_TRIANGLE) {

@@ -8,6 +8,13 @@
  * and normal of the source vertices, as a GLSL varying would be.  A zero-length
  * interpolated normal (or a NaN one) falls back to the face normal; on a back face the
  * normal turns to the viewer (two-sided lighting).
+ *
+ * prefetch_surfaces() asks the caches ahead for the samples PREFETCH_AHEAD work-items on (a
+ * define, 0 by default: nothing).  Each sample's surface is a chain of dependent loads (its
+ * record, its source triangle, its vertices) that a CPU, running a work-group's work-items
+ * one after another, would otherwise wait on in turn; the prefetches walk the chain a link
+ * per distance (the record 3 d ahead, the source triangle 2 d, the vertices d), each link
+ * read from lines an earlier work-item asked for.  Hints only: the same values either way.
  */
 #ifndef CLSHADE_SURFACE_H
 #define CLSHADE_SURFACE_H
@@ -21,6 +28,58 @@ typedef struct {
     uint4 src;      /* the source triangle: vertex indices, object index */
     int tri;        /* source triangle index */
 } Surface;
+
+#ifndef PREFETCH_AHEAD
+#define PREFETCH_AHEAD 0
+#endif
+
+/* clang's prefetch: PoCL's prefetch() builtin does nothing.  Elsewhere, and under Oclgrind
+ * (CLSHADE_LIBRARY_MATH: no LLVM intrinsics there), OpenCL's own, which keeps the loads
+ * the addresses come from for Oclgrind's bounds checks. */
+#if defined(__clang__) && !CLSHADE_LIBRARY_MATH
+#define PREFETCH(p) __builtin_prefetch((__global const char *)(p), 0, 3)
+#else
+#define PREFETCH(p) prefetch((__global const char *)(p), 1)
+#endif
+
+/* prefetch_surfaces for work-item i of a launch ending at work-item end (exclusive) */
+#if PREFETCH_AHEAD
+inline void prefetch_surfaces(__global const uint *vis_id, __global const TriSetup *tris,
+                              __global const uint4 *src_tris, __global const float4 *eye_pos,
+                              __global const float4 *eye_nrm, const int i, const int end)
+{
+    const int d = PREFETCH_AHEAD;
+    if (i + 3 * d < end) {
+        const uint f = vis_id[i + 3 * d];
+        if (f != NO_TRIANGLE) {
+            PREFETCH(&tris[f]);
+            PREFETCH((__global const char *)&tris[f] + 64);  /* its second line */
+        }
+    }
+    if (i + 2 * d < end) {
+        const uint f = vis_id[i + 2 * d];
+        if (f != NO_TRIANGLE)
+            PREFETCH(&src_tris[tris[f].xy2f.z]);
+    }
+    if (i + d < end) {
+        const uint f = vis_id[i + d];
+        if (f != NO_TRIANGLE) {
+            const uint4 s = src_tris[tris[f].xy2f.z];
+            PREFETCH(&eye_pos[s.x]);
+            PREFETCH(&eye_pos[s.y]);
+            PREFETCH(&eye_pos[s.z]);
+            PREFETCH(&eye_nrm[s.x]);
+            PREFETCH(&eye_nrm[s.y]);
+            PREFETCH(&eye_nrm[s.z]);
+        }
+    }
+}
+#define PREFETCH_SURFACES(vis_id, tris, src_tris, eye_pos, eye_nrm, i) \
+    prefetch_surfaces(vis_id, tris, src_tris, eye_pos, eye_nrm, i, \
+                      (int)(get_global_offset(0) + get_global_size(0)))
+#else
+#define PREFETCH_SURFACES(vis_id, tris, src_tris, eye_pos, eye_nrm, i)
+#endif
 
 inline Surface visible_surface(const TriSetup t, __global const uint4 *src_tris,
                                __global const float4 *eye_pos,

@@ -60,6 +60,9 @@ def textured(s):
 
 def main() -> None:
     r = clshade.Renderer()
+    # (a CPU's prefetches ahead in shade_visible and build_gbuffer: surface.h, to the
+    # launch's last work-item and no further)
+    r.profile = dataclasses.replace(r.profile, prefetch_ahead=2)
     s = scene()
     r.render(s, shadow_filter="pcf:2", motion_blur=4)                  # velocity method
     r.render(s, shadow_filter="pcss:4", motion_blur=4, motion_blur_method="camera",

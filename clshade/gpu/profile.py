@@ -64,6 +64,12 @@ class DeviceProfile:
                         buffers in turn (a GPU, whose copy engine overlaps the kernels)
     direct_shading      light pixels straight from the visibility buffer (shade_visible)
                         where nothing reads the G-buffer or the float image
+    prefetch_ahead      shade_visible and build_gbuffer ask the caches for the surface this
+                        many work-items ahead (surface.h's PREFETCH_AHEAD; 0: no
+                        prefetches): a CPU, which runs a work-group's work-items one after
+                        another and would wait on each pixel's chain of dependent loads in
+                        turn (its record, its source triangle, its vertices); a GPU hides
+                        them with other warps
     depth_only_shadows  shadow maps rasterised without triangle ids
     atlas_views         shadow passes write their maps in place in the atlas, from each
                         map's first texel (raster.cl's depth_base); off: each into a buffer
@@ -126,6 +132,7 @@ class DeviceProfile:
     device_counts: bool = False
     async_readback: bool = False
     direct_shading: bool = True
+    prefetch_ahead: int = 0
     depth_only_shadows: bool = True
     atlas_views: bool = True
     keep_outgrown: bool = False
@@ -155,7 +162,8 @@ class DeviceProfile:
             raise ValueError(f"setup_slots must be a whole number >= 0, got {self.setup_slots!r}")
         _positive("read_bands", self.read_bands)
         _positive("read_band_pixels", self.read_band_pixels)
-        for name in ("bin_direct_tiles", "bin_huge_tiles", "item_group", "clip_test_min"):
+        for name in ("bin_direct_tiles", "bin_huge_tiles", "item_group", "clip_test_min",
+                     "prefetch_ahead"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < 0:
                 raise ValueError(f"{name} must be a whole number >= 0, got {v!r}")
@@ -192,6 +200,7 @@ class DeviceProfile:
             keep_outgrown=oclgrind,
             constant_views=not oclgrind,
             early_head=not cpu,
+            prefetch_ahead=4 if cpu and not oclgrind else 0,
             read_bands=1 if cpu else 8,
             # bench/results/cpu-pocl-2core-sweep.json: from about 0.2 triangles a sample the
             # small path was faster on the 2-core CPU; on the H200 from about 0.02 (at

@@ -30,7 +30,7 @@ class GBufferPass(Pass):
         fc.launch("gbuffer.cl", "build_gbuffer", (n,), fc.local(n), fc.buf("vis_id"),
                   fc.buf("setup"), fc.buf("tris"), fc.buf("eye_pos"), fc.buf("eye_nrm"),
                   vcolor, np.int32(COLOR_MODE[self.mode]), np.int32(fc.w), depth, normal, pos,
-                  obj, tri, color)
+                  obj, tri, color, defines=fc.ahead(None))
 
 
 def gbuffer_pass(shading: str, tint: bool = False) -> GBufferPass:
