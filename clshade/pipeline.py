@@ -49,7 +49,8 @@ def build_plan(scene, settings, motion: MotionPlan, profile,
         passes.append(light_pass(shading, defines, lit, shading_layout))
     tint = "VERTEX_TINT" in defines
     vertex_tint = has_vertex_colours(scene)
-    passes.append(gbuffer_pass(shading, vertex_tint and shading not in PER_VERTEX))
+    ahead = prefetch_defines(profile)
+    passes.append(gbuffer_pass(shading, vertex_tint and shading not in PER_VERTEX, ahead))
     textured = is_textured(scene)
     maps = textured and has_surface_maps(scene) and shading not in PER_VERTEX
     if textured:  # after the G-buffer's colours (vertex, Gouraud), which the texel multiplies
@@ -70,9 +71,16 @@ def build_plan(scene, settings, motion: MotionPlan, profile,
     if (profile.direct_shading and outputs - {"shadow_maps"} == {"image"}
             and st.supersample == 1 and shading not in PER_VERTEX and not tint
             and not any(p.name in ("velocity", "blur", "average") for p in plan)):
-        plan = _fuse_direct(plan, defines, lit, st)
+        plan = _fuse_direct(plan, {**defines, **ahead}, lit, st)
     check_order(plan, INPUTS)
     return plan
+
+
+def prefetch_defines(profile) -> dict:
+    """surface.h's PREFETCH_AHEAD for the kernels that read the visibility buffer's surfaces
+    (build_gbuffer, shade_visible), where the profile asks the caches ahead."""
+    d = profile.prefetch_ahead
+    return {"PREFETCH_AHEAD": d} if d else {}
 
 
 def _fuse_direct(plan: list[Pass], defines: dict, lit: str, st) -> list[Pass]:

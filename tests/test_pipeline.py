@@ -209,6 +209,31 @@ def test_direct_shading_gives_the_g_buffer_paths_bytes(renderer, kw):
     np.testing.assert_array_equal(a, b)
 
 
+@pytest.mark.parametrize("supersample", [1, 2], ids=["shade_visible", "build_gbuffer"])
+def test_prefetching_ahead_changes_no_byte(renderer, supersample):
+    """surface.h's prefetches (DeviceProfile.prefetch_ahead) are hints: the same image with
+    none, with a distance of one and with one past the frame's last pixel."""
+    import dataclasses
+
+    scene = clshade.load_scene(ROOT / "scenes" / "demo.toml")
+    kw = dict(width=96, height=54, supersample=supersample, shadow_filter="pcf:4")
+    kernel = "shade_visible" if supersample == 1 else "build_gbuffer"
+    saved, images = renderer.profile, []
+    try:
+        for ahead in (0, 1, 4, 96 * 54 * 4):
+            renderer.profile = dataclasses.replace(saved, prefetch_ahead=ahead)
+            f = renderer.render_frame(scene, want_linear=False, **kw)
+            defines = [d for _, _, e, d in f.launches if e == kernel]
+            assert defines and all((d or {}).get("PREFETCH_AHEAD", 0) == ahead
+                                   for d in defines)
+            images.append(f.image)
+    finally:
+        renderer.profile = saved
+    assert images[0].std() > 10
+    for im in images[1:]:
+        np.testing.assert_array_equal(im, images[0])
+
+
 def test_direct_shading_only_where_nothing_reads_the_g_buffer(renderer):
     scene = clshade.load_scene(ROOT / "scenes" / "demo.toml")
     kw = dict(width=64, height=36, supersample=1)

@@ -62,12 +62,6 @@ class Encoder:
                                inserts=inserts)
         return self.launch(file, entry, (n,), None, *args, defines=defines, inserts=inserts)
 
-    def ahead(self, defines: dict | None) -> dict | None:
-        """``defines`` with surface.h's PREFETCH_AHEAD where the profile asks the caches
-        ahead (DeviceProfile.prefetch_ahead)."""
-        d = self.profile.prefetch_ahead
-        return {**(defines or {}), "PREFETCH_AHEAD": d} if d else defines
-
     def copy(self, dst, src, byte_count: int):
         """A device-side copy, charged to the current pass."""
         ev = self.gpu.cl.enqueue_copy(self.gpu.queue, dst, src, byte_count=byte_count)

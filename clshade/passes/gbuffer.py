@@ -30,11 +30,12 @@ class GBufferPass(Pass):
         fc.launch("gbuffer.cl", "build_gbuffer", (n,), fc.local(n), fc.buf("vis_id"),
                   fc.buf("setup"), fc.buf("tris"), fc.buf("eye_pos"), fc.buf("eye_nrm"),
                   vcolor, np.int32(COLOR_MODE[self.mode]), np.int32(fc.w), depth, normal, pos,
-                  obj, tri, color, defines=fc.ahead(None))
+                  obj, tri, color, defines=self.defines or None)
 
 
-def gbuffer_pass(shading: str, tint: bool = False) -> GBufferPass:
-    """``tint``: per-pixel shading of meshes with vertex colours, carried in 'color'."""
+def gbuffer_pass(shading: str, tint: bool = False, ahead: dict | None = None) -> GBufferPass:
+    """``tint``: per-pixel shading of meshes with vertex colours, carried in 'color';
+    ``ahead``: the prefetch define (clshade.pipeline.prefetch_defines)."""
     mode = shading if shading in ("gouraud", "flat") else "none"
     reads = ("vis_id", "setup", "tris", "eye_pos", "eye_nrm")
     if mode != "none":
@@ -43,4 +44,4 @@ def gbuffer_pass(shading: str, tint: bool = False) -> GBufferPass:
         mode, reads = "gouraud", reads + ("vertex_colors",)
     return GBufferPass("gbuffer", "gbuffer.cl", ("build_gbuffer",),
                        "depth, normal, eye position" + (", vertex colour" if tint else ""),
-                       reads=reads, writes=GBUFFER, mode=mode)
+                       dict(ahead or {}), reads=reads, writes=GBUFFER, mode=mode)

@@ -35,7 +35,7 @@ class ShadeVisiblePass(ShadingPass):
         ev = fc.launch("shade.cl", "shade_visible", size, fc.local(size[0]), fc.buf("vis_id"),
                        fc.buf("setup"), fc.buf("tris"), fc.buf("eye_pos"), fc.buf("eye_nrm"),
                        *shading_args(fc), float4(st.background), np.int32(1 if st.srgb else 0),
-                       np.int32(fc.w), out, wait_for=after, defines=fc.ahead(self.defines),
+                       np.int32(fc.w), out, wait_for=after, defines=self.defines,
                        inserts=shader_inserts(st, "pixel_shader"),
                        offset=offset if fc.band else None)
         fc.set_image(out, ev)
