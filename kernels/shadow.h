@@ -194,20 +194,22 @@ inline float shadow_visibility(const float3 P, const float3 N, const float3 L, c
     /* tap (i, j) is at offset (i - (K-1)/2, j - (K-1)/2): texel (x0 + i, y0 + j) */
     const float o0 = -0.5f * (SHADOW_TAPS - 1);
     const int x0 = (int)f_floor(x + o0), y0 = (int)f_floor(y + o0);
-    float lit = 0.0f;
+    /* the taps that pass, counted as an integer: the same value as a float sum of ones (exact
+     * below 2^24), in any order, so the compiler may compare a row of taps at once */
+    int lit = 0;
     if (x0 >= 0 && y0 >= 0 && x0 + SHADOW_TAPS <= f.map.y && y0 + SHADOW_TAPS <= f.map.z) {
         /* the whole footprint inside the map, as it mostly is: no bounds check per tap */
         __global const float *row = atlas + f.map.x + y0 * f.map.y + x0;
         for (int j = 0; j < SHADOW_TAPS; ++j, row += f.map.y)
             for (int i = 0; i < SHADOW_TAPS; ++i)
-                lit += row[i] <= rp_z(rc, o0 + (float)i, o0 + (float)j) ? 1.0f : 0.0f;
+                lit += row[i] <= rp_z(rc, o0 + (float)i, o0 + (float)j) ? 1 : 0;
     } else {
         for (int j = 0; j < SHADOW_TAPS; ++j)
             for (int i = 0; i < SHADOW_TAPS; ++i)
                 lit += sm_fetch(atlas, f.map, x0 + i, y0 + j)
-                       <= rp_z(rc, o0 + (float)i, o0 + (float)j) ? 1.0f : 0.0f;
+                       <= rp_z(rc, o0 + (float)i, o0 + (float)j) ? 1 : 0;
     }
-    return lit / (float)(SHADOW_TAPS * SHADOW_TAPS);
+    return (float)lit / (float)(SHADOW_TAPS * SHADOW_TAPS);
 /* end excerpt */
 #elif SHADOW_FILTER == SHADOW_BILINEAR
     float lit = 0.0f;
