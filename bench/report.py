@@ -436,6 +436,18 @@ def headlines(data) -> list[tuple[str, str]]:
                     f"one shadowed spot, {size.replace('x', '×')}",
                     f"textured {_ms(tex)} ms; untextured {_ms(plain)} ms: **{tex / plain:.2f}×** "
                     "the time"))
+    for b in data["benchmarks"]:
+        e = b.get("extra_info", {})
+        if "png_encoders" in e and "times" in e:
+            t, n = e["times"], e["png_encoders"]["bytes"]
+            isal, zl = t["isal level 1"]["median_ms"], t["zlib level 1"]["median_ms"]
+            out.append((f"a {e['png_encoders']['size'].replace('x', '×')} frame as PNG, "
+                        "the encoders timed in turn",
+                        f"level 1 by ISA-L {_ms(isal)} ms ({n['isal level 1'] / 2**20:.1f} MiB), "
+                        f"by zlib {_ms(zl)} ms ({n['zlib level 1'] / 2**20:.1f} MiB): "
+                        f"**{zl / isal:.1f}×** faster; Pillow's level 6 "
+                        f"{_ms(t['Pillow level 6']['median_ms'])} ms "
+                        f"({n['Pillow level 6'] / 2**20:.1f} MiB)"))
     seq = {r["kind"]: r for r in sequence_rows(data)}
     if "render only" in seq:
         alone = seq["render only"]

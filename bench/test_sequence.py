@@ -19,7 +19,9 @@ as a sequence of frames at t = frame / fps:
   two sharing one GPU) or, on a CPU, N CPU workers, writing PNG at level 1 over four
   times as many frames; the
   workers' start (a renderer each, the scene loaded) is inside the round, as it is for a
-  user.
+  user;
+- ``png_encoders``: one 3840x2160 frame encoded as PNG level 1 by ISA-L and by zlib, and
+  by Pillow at level 6, timed in turn.
 
 Each row's extra_info: frames a second, and each frame's time split into render (the
 device's passes), read-back, encode and write (medians over the frames).
@@ -129,6 +131,31 @@ def test_end_to_end(benchmark, renderer, setup, tmp_path, fmt):
     assert len(got["t"]) == len(setup["frames"])
     _record(benchmark, setup, f"end to end ({fmt})", list(got["t"].values()),
             encode_threads=threads)
+
+
+def test_png_encoders(benchmark, renderer, setup):
+    """One 3840x2160 frame of the sequence (on a CPU its 640x360 frame tiled to that size)
+    as PNG: level 1 compressed by ISA-L (clshade's default, python-isal) and by zlib, and
+    Pillow's level 6, timed in turn round after round; their sizes in extra_info."""
+    import zlib
+
+    import numpy as np
+    from test_peers import in_turn
+
+    from clshade.apps.output import encode, fast_png_bytes
+
+    image = renderer.render(setup["scene"], **setup["overrides"])
+    h, w = (2160, 3840) if not acc.QUICK else image.shape[:2]
+    big = np.ascontiguousarray(np.tile(image, (-(-h // image.shape[0]),
+                                               -(-w // image.shape[1]), 1))[:h, :w])
+    encoders = {"isal level 1": lambda: fast_png_bytes(big, 1),
+                "zlib level 1": lambda: fast_png_bytes(big, 1, deflate=zlib.compress),
+                "Pillow level 6": lambda: encode(big, ".png")}
+    times = in_turn(benchmark, encoders, rounds=3 if acc.QUICK else 8)
+    benchmark.extra_info.update(
+        png_encoders={"size": f"{w}x{h}",
+                      "bytes": {k: len(f()) for k, f in encoders.items()}},
+        times=times)
 
 
 RAY = [("1", 1, None)] + [("2x0.5", 2, 0.5)]  # PNG at level 1, the fast format

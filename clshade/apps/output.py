@@ -119,17 +119,17 @@ def fast_deflate():
     return isal_zlib.compress
 
 
-def fast_png_bytes(image, level: int, srgb: bool | None = None) -> bytes:
+def fast_png_bytes(image, level: int, srgb: bool | None = None, deflate=None) -> bytes:
     """An 8-bit RGB PNG of ``image`` written for speed (``level`` 0 or 1): rows with no
     filter, so no per-pixel work before the compressor (Pillow's adaptive filters cost
-    more than zlib's level 1 itself); level 0 zlib's stored blocks, level 1 fast_deflate's
-    level 1."""
+    more than zlib's level 1 itself); level 0 zlib's stored blocks, level 1 compressed by
+    ``deflate(data, 1)`` (default: fast_deflate())."""
     import zlib
 
     h, w = image.shape[:2]
     data = _unfiltered_rows(image.reshape(h, 3 * w))
     return _png(w, h, 8, srgb, zlib.compress(data, 0) if level == 0
-                else fast_deflate()(data, 1))
+                else (deflate or fast_deflate())(data, 1))
 
 
 def encode(image, suffix: str, srgb: bool | None = None,
