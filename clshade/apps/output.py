@@ -108,8 +108,9 @@ def png16_bytes(image, srgb: bool | None = None) -> bytes:
 
 
 def fast_deflate():
-    """The zlib-format compressor of PNG level 1: ISA-L's (python-isal: about four times
-    zlib's level 1 at about its size) where installed, else zlib's."""
+    """The zlib-format compressor of PNG level 1: ISA-L's (python-isal: faster than zlib's
+    level 1 at about its size, bench/test_sequence.py's test_png_encoders) where installed,
+    else zlib's."""
     try:
         from isal import isal_zlib
     except ImportError:  # (a platform without isal's wheels)
