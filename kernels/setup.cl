@@ -203,11 +203,13 @@ inline bool small_record_box(const int px0, const int py0, const int px1, const 
 /* Set up a triangle that needs no clipping: its record to out[first] (where out is not
  * null and first is under capacity); returns how many it makes (0 or 1).  With SMALL_SIDE
  * (a depth-only pass with small triangles) a small one makes none: raster_small_source
- * draws it from its source triangle. */
-inline uint process_unclipped(const float4 c0, const float4 c1, const float4 c2, const uint src,
-                              const int width, const int height, const int cull,
-                              __global TriSetup *out, __global uchar *sides, const uint first,
-                              const uint capacity)
+ * draws it from its source triangle.  Always inlined: PoCL kept it a call, its record
+ * going through the stack, and setup_slots ran about a third longer. */
+CLSHADE_ALWAYS_INLINE uint process_unclipped(const float4 c0, const float4 c1, const float4 c2,
+                                             const uint src, const int width, const int height,
+                                             const int cull, __global TriSetup *out,
+                                             __global uchar *sides, const uint first,
+                                             const uint capacity)
 {
     TriSetup r;
     if (!unclipped_record(c0, c1, c2, src, width, height, cull, &r))
