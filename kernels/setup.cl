@@ -204,7 +204,7 @@ inline bool small_record_box(const int px0, const int py0, const int px1, const 
  * null and first is under capacity); returns how many it makes (0 or 1).  With SMALL_SIDE
  * (a depth-only pass with small triangles) a small one makes none: raster_small_source
  * draws it from its source triangle.  Always inlined: PoCL kept it a call, its record
- * going through the stack, and setup_slots ran about a third longer. */
+ * going through the stack (setup_slots ran slower so). */
 CLSHADE_ALWAYS_INLINE uint process_unclipped(const float4 c0, const float4 c1, const float4 c2,
                                              const uint src, const int width, const int height,
                                              const int cull, __global TriSetup *out,
