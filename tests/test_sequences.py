@@ -135,8 +135,8 @@ def test_png_compression_trades_size_for_time_and_keeps_the_pixels(tmp_path, cap
 
 
 def test_fast_png_is_the_same_image_with_isal_and_with_zlib(monkeypatch):
-    import builtins
     import io
+    import sys
     import zlib
 
     from clshade.apps import output
@@ -144,14 +144,7 @@ def test_fast_png_is_the_same_image_with_isal_and_with_zlib(monkeypatch):
     rng = np.random.default_rng(3)
     image = (rng.random((37, 53, 3)) ** 3 * 255).astype(np.uint8)  # odd sizes, mostly dark
     with_isal = output.fast_png_bytes(image, 1, True)
-    real = builtins.__import__
-
-    def no_isal(name, *a, **k):
-        if name.startswith("isal"):
-            raise ImportError(name)
-        return real(name, *a, **k)
-
-    monkeypatch.setattr(builtins, "__import__", no_isal)
+    monkeypatch.setitem(sys.modules, "isal", None)  # (importing it raises ImportError)
     assert output.fast_deflate() is zlib.compress
     with_zlib = output.fast_png_bytes(image, 1, True)
     for data in (with_isal, with_zlib):

@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..frame.graph import Pass
-from ..raster.clipfree import pass_clip_runs
+from ..raster.clipfree import clip_test_off, pass_clip_runs
 from ..raster.rasterizer import (
     SMALL_ENTRIES,
     Rasterizer,
@@ -60,13 +60,10 @@ def slot_note(profile, ntris: int, settings) -> str:
     """What --explain says of a setup that reserves a record slot a triangle."""
     if setup_entries(profile, ntris)[0] != "count_slots":
         return ""
-    if settings.vertex_shader:
-        return "; a record slot a triangle, every triangle counted (a vertex shader moves them)"
-    if ntris < profile.clip_test_min:
-        return (f"; a record slot a triangle, every triangle counted (fewer than the "
-                f"{profile.clip_test_min} at which the host's clip test pays)")
+    reason = clip_test_off(profile, ntris, settings)
+    if reason:
+        return f"; a record slot a triangle, every triangle counted ({reason})"
     return "; a record slot a triangle, counting only the objects whose bounds may need clipping"
-
 
 
 def small_side(scene, profile, ntris: int, samples: int) -> int:

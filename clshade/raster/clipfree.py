@@ -66,6 +66,17 @@ def clipped_runs(free: np.ndarray, first: np.ndarray, count: np.ndarray) -> list
     return runs
 
 
+def clip_test_off(profile, ntris: int, settings) -> str | None:
+    """Why a pass of ``ntris`` triangles with a record slot a triangle counts every one of
+    them rather than run the host's clip test; None where it runs it."""
+    if settings.vertex_shader:
+        return "a vertex shader moves them"
+    if ntris < max(profile.clip_test_min, 1):
+        return (f"fewer than the {max(profile.clip_test_min, 1)} at which the host's clip "
+                "test pays")
+    return None
+
+
 def pass_clip_runs(fc, view: np.ndarray, proj: np.ndarray, ntris: int,
                    casters: bool = False):
     """The clipped_runs of a raster pass of frame ``fc`` through ``view`` and ``proj`` over
@@ -73,8 +84,8 @@ def pass_clip_runs(fc, view: np.ndarray, proj: np.ndarray, ntris: int,
     counts every triangle anyway (no record slot a triangle, or fewer triangles than
     DeviceProfile.clip_test_min) or the host cannot tell (a vertex shader moves them)."""
     objects = fc.scene.objects
-    if (fc.settings.vertex_shader or not objects or ntris < max(fc.profile.clip_test_min, 1)
-            or setup_entries(fc.profile, ntris)[0] != "count_slots"):
+    if (not objects or setup_entries(fc.profile, ntris)[0] != "count_slots"
+            or clip_test_off(fc.profile, ntris, fc.settings) is not None):
         return None
     models = fc.once("model_matrices", lambda: np.stack([o.model_matrix() for o in objects]))
     first, count = fc.layout.caster_runs if casters else fc.layout.tri_runs
