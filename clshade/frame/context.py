@@ -27,6 +27,8 @@ class Encoder:
         self.log: list[tuple[str, str, str, tuple]] = []
         #: the counted rasteriser passes' checks (None: every pass reads its counts back)
         self.checks: list | None = None
+        #: whether the queues profiled what this frame queued (Renderer.pass_times)
+        self.profiled = gpu.profiling
 
     def begin(self, name: str) -> None:
         self.current = name
@@ -84,7 +86,7 @@ class Encoder:
     def time_passes(self, passes, profiled: bool | None = None) -> None:
         """Set each pass's ms: its kernels' device time (profiling events) plus host time
         (the host time alone where the queues did not profile: Renderer.pass_times off)."""
-        profiled = self.gpu.profiling if profiled is None else profiled
+        profiled = self.profiled if profiled is None else profiled
         for p in passes:
             p.ms = self.host_ms.get(p.name, 0.0) + (sum(
                 (e.profile.end - e.profile.start) * 1e-6 for e in self.events.get(p.name, ()))
@@ -94,7 +96,7 @@ class Encoder:
         """time_passes() when the first of ``passes`` is asked its ms: reading some 80
         profiling events costs a GPU frame's host a few tenths of a millisecond, which a
         frame that nobody times should not wait for."""
-        passes, profiled = list(passes), self.gpu.profiling
+        passes, profiled = list(passes), self.profiled
         for p in passes:
             p.time_later(lambda: self.time_passes(passes, profiled))
 

@@ -45,6 +45,8 @@ class Submitted:
 
     def readback_ms(self) -> float:
         """How long the image's copy to the host took on the device's clock (0 unknown)."""
+        if not self.fc.profiled:  # (asking an unprofiled event raises, slowly)
+            return 0.0
         evs = self.read_event if isinstance(self.read_event, list) else [self.read_event]
         try:
             return sum((e.profile.end - e.profile.start) * 1e-6 for e in evs if e is not None)

@@ -409,9 +409,13 @@ class Object:
         if len(self.mesh.positions) == 0:
             b = np.zeros((2, 3))
         else:
-            lo, hi = self.mesh.bounds
-            corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                                for z in (lo[2], hi[2])])
+            corners = self.mesh.__dict__.get("_box_corners")
+            if corners is None:  # (a Mesh never changes: its box's corners are kept)
+                lo, hi = self.mesh.bounds
+                corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0])
+                                    for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+                corners.setflags(write=False)
+                object.__setattr__(self.mesh, "_box_corners", corners)
             w = (self.model_matrix() @ corners.T).T[:, :3]
             b = np.stack([w.min(0), w.max(0)])
         b.setflags(write=False)
