@@ -155,8 +155,16 @@ typedef struct {
 #endif
 /* An inline function the compiler must inline: PoCL kept setup's record builder a call that
  * returned its 128-byte record through the stack, where reading it back stalled (the
- * stores were narrower than the loads). */
-#if defined(__clang__)
+ * stores were narrower than the loads), and kept the shading kernels' visible_surface,
+ * shade_point, shadow_visibility, spec_pow and encode_rgb calls, passing their Light and
+ * Material structs through the stack (shade_visible some 7 % slower so, in runs of one
+ * process alternating the two builds).  CLSHADE_FORCED_INLINE=0 leaves it to the compiler
+ * (Oclgrind, which cannot run the noalias scopes LLVM adds where it inlines a function
+ * taking pointers). */
+#ifndef CLSHADE_FORCED_INLINE
+#define CLSHADE_FORCED_INLINE 1
+#endif
+#if defined(__clang__) && CLSHADE_FORCED_INLINE
 #define CLSHADE_ALWAYS_INLINE __attribute__((always_inline)) inline
 #else
 #define CLSHADE_ALWAYS_INLINE inline

@@ -13,7 +13,7 @@ inline float srgb_encode(const float c)
 }
 
 /* c (linear, any range) encoded (sRGB if srgb), clamped to [0, 1]: the output's value */
-inline float3 encode_rgb(float3 c, const int srgb)
+CLSHADE_ALWAYS_INLINE float3 encode_rgb(float3 c, const int srgb)
 {
     if (srgb)
         c = (float3)(srgb_encode(c.x), srgb_encode(c.y), srgb_encode(c.z));

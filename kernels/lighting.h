@@ -72,7 +72,7 @@
  * inline f_exp2/f_log2 rather than the builtins, which may be calls (2.3 ms of a 640x360
  * frame's shading on PoCL); whole exponents by squaring, cheaper still (0.6 ms there).
  * 0^0 = 1 as pow. */
-inline float spec_pow(const float x, const float s)
+CLSHADE_ALWAYS_INLINE float spec_pow(const float x, const float s)
 {
     if (!(x > 0.0f))
         return s == 0.0f ? 1.0f : 0.0f;
@@ -128,10 +128,11 @@ inline float light_visibility(const int i, const Light l, const Material m, cons
 /* @user: pixel_shader */
 #endif
 
-inline float3 shade_point(const float3 P, const float3 N, const Material m,
-                          __global const Light *lights, const float3 global_ambient,
-                          __global const ShadowFace *faces, __global const float *atlas,
-                          const float rot)
+CLSHADE_ALWAYS_INLINE float3 shade_point(const float3 P, const float3 N, const Material m,
+                                         __global const Light *lights,
+                                         const float3 global_ambient,
+                                         __global const ShadowFace *faces,
+                                         __global const float *atlas, const float rot)
 {
 #if USER_PIXEL_SHADER && !SHADOW_ONLY
     return clamp(pixel_shader(P, N, m, lights, NUM_LIGHTS, global_ambient, faces, atlas, rot),

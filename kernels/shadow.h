@@ -145,9 +145,9 @@ inline float3 face_point(const ShadowFace f, const float3 p)
 
 /* Visibility of light l (0 shadowed .. 1 lit) at eye-space P with unit normal N, L the unit
  * vector to the light; rot is a per-pixel rotation for the disk filters. */
-inline float shadow_visibility(const float3 P, const float3 N, const float3 L, const Light l,
-                               __global const ShadowFace *faces,
-                               __global const float *atlas, const float rot)
+CLSHADE_ALWAYS_INLINE float shadow_visibility(const float3 P, const float3 N, const float3 L,
+                                              const Light l, __global const ShadowFace *faces,
+                                              __global const float *atlas, const float rot)
 {
     /* cube maps: the face whose axis is nearest the direction to P has the largest w */
     int fi = l.kind.y;

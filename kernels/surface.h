@@ -81,9 +81,10 @@ inline void prefetch_surfaces(__global const uint *vis_id, __global const TriSet
 #define PREFETCH_SURFACES(vis_id, tris, src_tris, eye_pos, eye_nrm, i)
 #endif
 
-inline Surface visible_surface(const TriSetup t, __global const uint4 *src_tris,
-                               __global const float4 *eye_pos,
-                               __global const float4 *eye_nrm, const int x, const int y)
+CLSHADE_ALWAYS_INLINE Surface visible_surface(const TriSetup t, __global const uint4 *src_tris,
+                                              __global const float4 *eye_pos,
+                                              __global const float4 *eye_nrm, const int x,
+                                              const int y)
 {
     const SurfacePoint sp = surface_point(t, x, y);
     const float3 b = sp.b;

@@ -104,8 +104,10 @@ def build(ctx, name: str | Path, defines: dict | None = None, extra_source: str 
     src, origin = assemble_mapped(name, extra_source, inserts)
     if any(d.platform.name == "Oclgrind" for d in ctx.devices):
         # Oclgrind has no LLVM intrinsics for sqrt, floor, fmax...: the builtins (clshade.h)
-        # and no racing read before raster_small.cl's atomics (a data race to its checker)
-        defines = {"CLSHADE_LIBRARY_MATH": 1, "SMALL_READ_FIRST": 0, **(defines or {})}
+        # and no racing read before raster_small.cl's atomics (a data race to its checker);
+        # nothing forced inline (it cannot run the noalias scopes LLVM then adds)
+        defines = {"CLSHADE_LIBRARY_MATH": 1, "SMALL_READ_FIRST": 0,
+                   "CLSHADE_FORCED_INLINE": 0, **(defines or {})}
     program = cl.Program(ctx, src)
     try:
         with warnings.catch_warnings(), _quiet_stderr():
