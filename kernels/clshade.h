@@ -188,6 +188,13 @@ inline float3 f_clamp3(const float3 v, const float lo, const float hi)
 
 /* x + (y - x) a, as mix() */
 inline float f_mix(const float x, const float y, const float a) { return x + (y - x) * a; }
+inline float3 f_mix3(const float3 x, const float3 y, const float a) { return x + (y - x) * a; }
+/* smoothstep(): 0 below e0, 1 above e1, 3t^2 - 2t^3 between (e0 < e1) */
+inline float f_smoothstep(const float e0, const float e1, const float x)
+{
+    const float t = f_clamp((x - e0) / (e1 - e0), 0.0f, 1.0f);
+    return t * t * (3.0f - 2.0f * t);
+}
 
 inline float dot2(const float2 a, const float2 b) { return a.x * b.x + a.y * b.y; }
 inline float dot3(const float3 a, const float3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }

@@ -60,30 +60,31 @@
  *   neighbor_max(tmax, tiles_x, tiles_y, nmax)
  *   pack_samples(color, gb_obj, gb_pos, gb_vel, background, far, tile, packed, speed)
  *   reconstruct(packed, speed, nmax, width, height, tile, tiles_x, samples, out)
- * Defines: none.
+ * Defines: none.  The maths is clshade.h's inline functions (f_clamp, f_mix3, length2, ...):
+ * PoCL kept OpenCL's clamp, mix, smoothstep and distance as calls in the taps' loop.
  */
 #include "clshade.h"
 
 inline float3 sample_color(__global const float4 *color, __global const int *gb_obj,
                            const float4 background, const int i)
 {
-    return gb_obj[i] == NO_OBJECT ? background.xyz : clamp(color[i].xyz, 0.0f, 1.0f);
+    return gb_obj[i] == NO_OBJECT ? background.xyz : f_clamp3(color[i].xyz, 0.0f, 1.0f);
 }
 
 inline float3 bilinear(__global const float4 *color, __global const int *gb_obj,
                        const float4 background, const float2 p, const int width,
                        const int height)
 {
-    const float fx = clamp(p.x - 0.5f, 0.0f, (float)(width - 1));
-    const float fy = clamp(p.y - 0.5f, 0.0f, (float)(height - 1));
+    const float fx = f_clamp(p.x - 0.5f, 0.0f, (float)(width - 1));
+    const float fy = f_clamp(p.y - 0.5f, 0.0f, (float)(height - 1));
     const int x0 = (int)fx, y0 = (int)fy;
-    const int x1 = min(x0 + 1, width - 1), y1 = min(y0 + 1, height - 1);
+    const int x1 = i_min(x0 + 1, width - 1), y1 = i_min(y0 + 1, height - 1);
     const float ax = fx - (float)x0, ay = fy - (float)y0;
     const float3 a = sample_color(color, gb_obj, background, y0 * width + x0);
     const float3 b = sample_color(color, gb_obj, background, y0 * width + x1);
     const float3 c = sample_color(color, gb_obj, background, y1 * width + x0);
     const float3 d = sample_color(color, gb_obj, background, y1 * width + x1);
-    return mix(mix(a, b, ax), mix(c, d, ax), ay);
+    return f_mix3(f_mix3(a, b, ax), f_mix3(c, d, ax), ay);
 }
 
 __kernel void camera_blur(__global const float4 *color, __global const int *gb_obj,
@@ -126,9 +127,9 @@ __kernel void tile_max_rows(__global const float2 *gb_vel, const int width, cons
         return;
     float2 best = (float2)(0.0f);
     float bl = 0.0f;
-    for (int x = x0; x < min(x0 + tile, width); ++x) {
+    for (int x = x0; x < i_min(x0 + tile, width); ++x) {
         const float2 v = half_velocity(gb_vel, y * width + x, (float)tile);
-        const float l = dot(v, v);
+        const float l = dot2(v, v);
         if (l > bl) {  /* the first longest, left to right */
             bl = l;
             best = v;
@@ -144,9 +145,9 @@ __kernel void tile_max(__global const float2 *rows, const int height, const int 
     const int tx = t % tiles_x, y0 = (t / tiles_x) * tile;
     float2 best = (float2)(0.0f);
     float bl = 0.0f;
-    for (int y = y0; y < min(y0 + tile, height); ++y) {
+    for (int y = y0; y < i_min(y0 + tile, height); ++y) {
         const float2 v = rows[y * tiles_x + tx];
-        const float l = dot(v, v);
+        const float l = dot2(v, v);
         if (l > bl) {  /* the first longest, top to bottom: row-major first over the tile */
             bl = l;
             best = v;
@@ -168,7 +169,7 @@ __kernel void neighbor_max(__global const float2 *tmax, const int tiles_x, const
             if (x < 0 || y < 0 || x >= tiles_x || y >= tiles_y)
                 continue;
             const float2 v = tmax[y * tiles_x + x];
-            const float l = dot(v, v);
+            const float l = dot2(v, v);
             if (l > bl) {
                 bl = l;
                 best = v;
@@ -182,13 +183,13 @@ __kernel void neighbor_max(__global const float2 *tmax, const int tiles_x, const
 /* 1 where depth za is in front of zb, fading to 0 over SOFT_Z of relative depth */
 inline float in_front(const float za, const float zb)
 {
-    return clamp(1.0f - (za - zb) / (SOFT_Z * fmin(za, zb) + 1e-6f), 0.0f, 1.0f);
+    return f_clamp(1.0f - (za - zb) / (SOFT_Z * f_fmin(za, zb) + 1e-6f), 0.0f, 1.0f);
 }
 
 /* 1 while d is within vl, with a soft edge of 5% */
 inline float cylinder(const float d, const float vl)
 {
-    return 1.0f - smoothstep(0.95f * vl, 1.05f * vl, d);
+    return 1.0f - f_smoothstep(0.95f * vl, 1.05f * vl, d);
 }
 
 inline float sample_depth(__global const float4 *gb_pos, __global const int *gb_obj,
@@ -208,7 +209,7 @@ __kernel void pack_samples(__global const float4 *color, __global const int *gb_
     const int i = get_global_id(0);
     packed[i] = (float4)(sample_color(color, gb_obj, background, i),
                          sample_depth(gb_pos, gb_obj, far, i));
-    speed[i] = length(half_velocity(gb_vel, i, (float)tile));
+    speed[i] = length2(half_velocity(gb_vel, i, (float)tile));
 }
 
 __kernel void reconstruct(__global const float4 *packed, __global const float *speed,
@@ -221,7 +222,7 @@ __kernel void reconstruct(__global const float4 *packed, __global const float *s
     const float4 px4 = packed[i];
     const float3 cx = px4.xyz;
     const float2 vn = nmax[(y / tile) * tiles_x + x / tile];
-    if (length(vn) <= 0.5f) {
+    if (length2(vn) <= 0.5f) {
         out[i] = (float4)(cx, 1.0f);
         return;
     }
@@ -229,23 +230,23 @@ __kernel void reconstruct(__global const float4 *packed, __global const float *s
     const float zx = px4.w;
     /* each tap stands for `step` samples of the line; a surface point moving by 2|V| over
      * the exposure covers a sample it passes for step / (2|V|) of the time */
-    const float step = 2.0f * length(vn) / ((float)samples + 1.0f);
-    float a_same = fmin(1.0f, step / (2.0f * fmax(lx, 1e-4f)));
+    const float step = 2.0f * length2(vn) / ((float)samples + 1.0f);
+    float a_same = f_fmin(1.0f, step / (2.0f * f_fmax(lx, 1e-4f)));
     float3 front = (float3)(0.0f), same = cx * a_same, behind = (float3)(0.0f);
     float a_front = 0.0f, w_behind = 0.0f;
     /* interleaved gradient noise (Jimenez 2014) in [-0.5, 0.5): deterministic per sample */
     const float u = 0.06711056f * (float)x + 0.00583715f * (float)y;
-    const float g = 52.9829189f * (u - floor(u));
-    const float j = (g - floor(g)) - 0.5f;
+    const float g = 52.9829189f * (u - f_floor(u));
+    const float j = (g - f_floor(g)) - 0.5f;
     const float2 px = (float2)((float)x, (float)y);
     /* excerpt: reconstruct-layers */
     for (int k = 0; k < samples; ++k) {
         const float t = -1.0f + 2.0f * ((float)k + j + 1.0f) / ((float)samples + 1.0f);
         /* bilinear colour at q; depth and speed from the nearest of the four samples */
-        const float2 q = clamp(px + vn * t, (float2)(0.0f),
-                               (float2)((float)(width - 1), (float)(height - 1)));
+        const float2 q = (float2)(f_clamp(px.x + vn.x * t, 0.0f, (float)(width - 1)),
+                                 f_clamp(px.y + vn.y * t, 0.0f, (float)(height - 1)));
         const int x0 = (int)q.x, y0 = (int)q.y;
-        const int x1 = min(x0 + 1, width - 1), y1 = min(y0 + 1, height - 1);
+        const int x1 = i_min(x0 + 1, width - 1), y1 = i_min(y0 + 1, height - 1);
         const float ax = q.x - (float)x0, ay = q.y - (float)y0;
         const float4 p00 = packed[y0 * width + x0], p10 = packed[y0 * width + x1];
         const float4 p01 = packed[y1 * width + x0], p11 = packed[y1 * width + x1];
@@ -254,12 +255,12 @@ __kernel void reconstruct(__global const float4 *packed, __global const float *s
         if (s == i)
             continue;
         const float zy = (ay < 0.5f ? (ax < 0.5f ? p00 : p10) : (ax < 0.5f ? p01 : p11)).w;
-        const float3 cy = mix(mix(p00.xyz, p10.xyz, ax), mix(p01.xyz, p11.xyz, ax), ay);
+        const float3 cy = f_mix3(f_mix3(p00.xyz, p10.xyz, ax), f_mix3(p01.xyz, p11.xyz, ax), ay);
         const float ly = speed[s];
-        const float d = distance(px, (float2)((float)sx, (float)sy));
+        const float d = length2(px - (float2)((float)sx, (float)sy));
         const float f = in_front(zy, zx), b = in_front(zx, zy);
         /* how long Y's surface covers X: Y sweeps X when X is within |V_Y| of it */
-        const float cover = cylinder(d, ly) * step / (2.0f * fmax(ly, 0.5f * step));
+        const float cover = cylinder(d, ly) * step / (2.0f * f_fmax(ly, 0.5f * step));
         a_front += f * (1.0f - b) * cover;
         front += f * (1.0f - b) * cover * cy;
         a_same += f * b * cover;
@@ -273,7 +274,7 @@ __kernel void reconstruct(__global const float4 *packed, __global const float *s
     const float3 cf = a_front > 0.0f ? front / a_front : cx;
     const float3 cs = a_same > 0.0f ? same / a_same : cx;
     const float3 cb = w_behind > 0.0f ? behind / w_behind : cs;
-    const float af = fmin(a_front, 1.0f), as = fmin(a_same, 1.0f);
+    const float af = f_fmin(a_front, 1.0f), as = f_fmin(a_same, 1.0f);
     const float3 c = af * cf + (1.0f - af) * (as * cs + (1.0f - as) * cb);
     out[i] = (float4)(c, 1.0f);
         /* end excerpt */

@@ -1,6 +1,7 @@
-"""clshade.h's inline maths (f_exp2, f_log2, dot3, length3, cross3, f_clamp ...), which the
-kernels use instead of OpenCL builtins that a CPU driver may leave as calls: against numpy in
-float64, and the same with CLSHADE_LIBRARY_MATH=1 (the builtins, as under Oclgrind)."""
+"""clshade.h's inline maths (f_exp2, f_log2, dot3, length3, cross3, f_clamp, f_smoothstep
+...), which the kernels use instead of OpenCL builtins that a CPU driver may leave as calls:
+against numpy in float64, and the same with CLSHADE_LIBRARY_MATH=1 (the builtins, as under
+Oclgrind)."""
 
 import numpy as np
 import pytest
@@ -39,7 +40,7 @@ __kernel void vectors(__global const float4 *a, __global const float4 *b, __glob
         return;
     const float3 p = a[i].xyz, q = b[i].xyz;
     out[3 * i] = (float4)(dot3(p, q), length3(p), dot4(a[i], b[i]), length2(p.xy));
-    out[3 * i + 1] = (float4)(cross3(p, q), 0.0f);
+    out[3 * i + 1] = (float4)(cross3(p, q), f_smoothstep(-2.0f, 3.0f, p.x));
     out[3 * i + 2] = (float4)(normalize3(p), f_mix(p.x, q.x, 0.3f));
 }
 """
@@ -104,6 +105,9 @@ def test_vector_helpers(renderer, program):
     assert (np.abs(got[:, 0, 2] - (a64 * b64).sum(1)) <= 1e-5 * np.abs(a64 * b64).sum(1)).all()
     np.testing.assert_allclose(got[:, 0, 3], np.linalg.norm(p[:, :2], axis=1), rtol=3e-7)
     np.testing.assert_allclose(got[:, 1, :3], np.cross(p, q), atol=1e-4)
+    t = np.clip((p[:, 0] + 2.0) / 5.0, 0.0, 1.0)
+    np.testing.assert_allclose(got[:, 1, 3], t * t * (3 - 2 * t), atol=1e-6)  # smoothstep
+    assert got[:, 1, 3].min() == 0.0 and got[:, 1, 3].max() == 1.0  # flat beyond the edges
     np.testing.assert_allclose(got[:, 2, :3], p / np.linalg.norm(p, axis=1)[:, None], atol=3e-7)
     np.testing.assert_allclose(got[:, 2, 3], p[:, 0] + (q[:, 0] - p[:, 0]) * 0.3, atol=1e-5)
 
