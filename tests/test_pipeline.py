@@ -234,6 +234,31 @@ def test_prefetching_ahead_changes_no_byte(renderer, supersample):
         np.testing.assert_array_equal(im, images[0])
 
 
+def test_forced_inlining_changes_no_byte(renderer, tmp_path):
+    """clshade.h's CLSHADE_ALWAYS_INLINE (the shading's visible_surface, shade_point,
+    shadow_visibility, ...) changes how the kernels compile, not what they compute: the demo
+    renders the same bytes, through shade_visible and through the G-buffer, in a process
+    that forces nothing inline (CLSHADE_FORCED_INLINE=0, as under Oclgrind)."""
+    import os
+    import subprocess
+    import sys
+
+    kw = dict(width=96, height=54, shadow_filter="pcf:4")
+    code = ("import sys, numpy as np, clshade\n"
+            f"s = clshade.load_scene({str(ROOT / 'scenes' / 'demo.toml')!r})\n"
+            "r = clshade.Renderer()\n"
+            f"np.save(sys.argv[1], np.stack([r.render(s, supersample=ss, **{kw!r}) "
+            "for ss in (1, 2)]))\n")
+    env = dict(os.environ, CLSHADE_CL_OPTIONS="-DCLSHADE_FORCED_INLINE=0")
+    p = subprocess.run([sys.executable, "-c", code, str(tmp_path / "f.npy")], env=env,
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr[-2000:]
+    scene = clshade.load_scene(ROOT / "scenes" / "demo.toml")
+    here = np.stack([renderer.render(scene, supersample=ss, **kw) for ss in (1, 2)])
+    assert here.std() > 10
+    np.testing.assert_array_equal(np.load(tmp_path / "f.npy"), here)
+
+
 def test_direct_shading_only_where_nothing_reads_the_g_buffer(renderer):
     scene = clshade.load_scene(ROOT / "scenes" / "demo.toml")
     kw = dict(width=64, height=36, supersample=1)
