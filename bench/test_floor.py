@@ -83,7 +83,13 @@ def test_floor_copy(benchmark, renderer):
     prg = cl.Program(renderer.ctx, COPY).build()
     mf = cl.mem_flags
     bufs = [cl.Buffer(renderer.ctx, mf.READ_WRITE, b * n) for b in (16, 16, 4, 16)]
-    cl.enqueue_fill_buffer(renderer.queue, bufs[2], np.int32(0), 0, 4 * n)
+    # every buffer written before it is read: on a CPU an allocation never written reads as
+    # the operating system's one shared zero page, from cache, and would halve the floor
+    for buf, size, value in zip(bufs, (16, 16, 4, 16), (np.float32(0.5), np.float32(0.25),
+                                                        np.int32(0), np.float32(0)),
+                                strict=True):
+        cl.enqueue_fill_buffer(renderer.queue, buf, value, 0, size * n)
+    renderer.queue.finish()
     times = []
 
     def run():
