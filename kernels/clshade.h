@@ -138,20 +138,22 @@ typedef struct {
  * slower, the fine raster 1.5x).  The f_ functions below are the same operations as
  * arithmetic and clang's builtins, which become instructions on any target; other
  * compilers get the OpenCL builtins.  CLSHADE_LIBRARY_MATH=1 takes the OpenCL builtins for
- * sqrt, floor, rint, fmax and fmin under clang too: Oclgrind has no LLVM intrinsics for
- * them (clshade/gpu/programs.py sets it there). */
+ * sqrt, floor, rint, fmax, fmin and a long's abs under clang too: Oclgrind has no LLVM
+ * intrinsics for them (clshade/gpu/programs.py sets it there). */
 #if defined(__clang__) && !CLSHADE_LIBRARY_MATH
 #define f_sqrt(x) __builtin_sqrtf(x)
 #define f_floor(x) __builtin_floorf(x)
 #define f_fmax(a, b) __builtin_fmaxf(a, b)
 #define f_fmin(a, b) __builtin_fminf(a, b)
 #define f_rint(x) __builtin_rintf(x)
+#define l_abs(x) ((x) < 0L ? (ulong)(-(x)) : (ulong)(x)) /* |x| of a long, as a ulong */
 #else
 #define f_sqrt(x) sqrt(x)
 #define f_floor(x) floor(x)
 #define f_fmax(a, b) fmax(a, b)
 #define f_fmin(a, b) fmin(a, b)
 #define f_rint(x) rint(x)
+#define l_abs(x) abs(x)
 #endif
 /* An inline function the compiler must inline: PoCL kept setup's record builder a call that
  * returned its 128-byte record through the stack, where reading it back stalled (the

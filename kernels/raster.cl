@@ -80,7 +80,9 @@
  * Tiles are numbered row-major, tiles_x = ceil(width / TILE_SIZE).
  * Defines: TILE_SIZE (4, 8 or 16; default 8, clshade.h); DEPTH_ONLY (1: fine_raster keeps the
  * depth alone and leaves vis_id unwritten, for shadow maps: equal depths are one value, so no
- * tie-break is needed); SMALL_SIDE (> 0: the bin kernels leave out records whose box is under
+ * tie-break is needed); FINE_ROWS_32 (1, default: the fine raster evaluates a tile's rows
+ * in 32-bit lanes where every edge function of the tile fits, 0: always in 64 bits; the same
+ * values either way); SMALL_SIDE (> 0: the bin kernels leave out records whose box is under
  * that many pixels a side (sides[] at most SMALL_SIDE), which raster_small.cl draws;
  * default 0, every non-empty record binned).
  */
@@ -125,12 +127,47 @@ typedef uintT uintT_unaligned __attribute__((aligned(4)));
 #define STORE_ROW_U(v, p) vstoreT((v), 0, (p))
 #endif
 #if TILE_SIZE == 4
-#define TILE_COLUMNS (longT)(0, 1, 2, 3)
+#define TILE_COLUMNS(T) (T)(0, 1, 2, 3)
 #elif TILE_SIZE == 8
-#define TILE_COLUMNS (longT)(0, 1, 2, 3, 4, 5, 6, 7)
+#define TILE_COLUMNS(T) (T)(0, 1, 2, 3, 4, 5, 6, 7)
 #else
-#define TILE_COLUMNS (longT)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15)
+#define TILE_COLUMNS(T) (T)(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15)
 #endif
+
+/* Whether every edge function of triangle g over the TILE_SIZE^2 samples from its origin fits
+ * in 32 bits (|E| + (|dx| + |dy|) (TILE_SIZE - 1) subpixels < 2^31): then the tile's rows are
+ * evaluated in 32-bit lanes, the same values as in 64 bits, with 32-bit to float conversions
+ * (a CPU without AVX-512 has no vector conversion from 64 bits: one scalar conversion a lane).
+ * FINE_ROWS_32 0 keeps every row in 64 bits (tests/test_pipeline.py: the same bytes). */
+#ifndef FINE_ROWS_32
+#define FINE_ROWS_32 1
+#endif
+inline bool edges_fit_int(const Edges g)
+{
+    if (!FINE_ROWS_32)
+        return false;
+    const ulong reach = (TILE_SIZE - 1) * SUBPIXEL_ONE;
+    bool fit = true;
+    for (int k = 0; k < 3; ++k)
+        fit = fit && l_abs(g.e[k]) + (l_abs(g.dx[k]) + l_abs(g.dy[k])) * reach < 0x7fffffffUL;
+    return fit;
+}
+
+/* Row r of a tile for triangle t with edges g, in lanes of type VT (intT or longT) with
+ * scalars ST: writes the samples covered (-1 lanes) to `in` and their z_ndc to `d`. */
+/* excerpt: row-cover */
+#define ROW_COVER(VT, ST, cols, r, in, d)                                                     \
+    do {                                                                                      \
+        const ST rowy = (ST)(r) * SUBPIXEL_ONE;                                               \
+        const VT e0 = (ST)g.e[0] + (ST)g.dx[0] * rowy - (ST)g.dy[0] * cols;                   \
+        const VT e1 = (ST)g.e[1] + (ST)g.dx[1] * rowy - (ST)g.dy[1] * cols;                   \
+        const VT e2 = (ST)g.e[2] + (ST)g.dx[2] * rowy - (ST)g.dy[2] * cols;                   \
+        in = convert_intT((e0 >= (ST)g.min[0]) & (e1 >= (ST)g.min[1]) & (e2 >= (ST)g.min[2])); \
+        /* weight of vertex k is the edge opposite it */                                      \
+        d = (convert_floatT(e1) * t.depth.x + convert_floatT(e2) * t.depth.y                  \
+             + convert_floatT(e0) * t.depth.z) * inv_area;                                    \
+    } while (0)
+/* end excerpt */
 
 /* Does the triangle reach any pixel centre of tile (tx, ty)?  Per edge, test the tile's
  * sample that maximises E; if even that one fails, the whole tile is outside. */
@@ -373,7 +410,8 @@ inline void fine_tile(__global const TriSetup *tris, __global const uint *tile_o
         best_i[r] = (uintT)(NO_TRIANGLE);
 #endif
     }
-    const longT col = TILE_COLUMNS * SUBPIXEL_ONE;
+    const longT col = TILE_COLUMNS(longT) * SUBPIXEL_ONE;
+    const intT col32 = TILE_COLUMNS(intT) * SUBPIXEL_ONE;
 
     const uint first = tile_offsets[tile], n = tile_counts[tile];
     for (uint k = 0; k < n; ++k) {
@@ -392,12 +430,14 @@ inline void fine_tile(__global const TriSetup *tris, __global const uint *tile_o
             cut = (om.maps.w & MAPS_ALPHA_MASK) != 0;
         }
         /* excerpt: fine-raster-row */
+        const bool fit = edges_fit_int(g);  /* every E of this tile within 32 bits */
         for (int r = r0; r <= r1; r += split) {
-            const long rowy = (long)r * SUBPIXEL_ONE;
-            const longT e0 = g.e[0] + g.dx[0] * rowy - g.dy[0] * col;
-            const longT e1 = g.e[1] + g.dx[1] * rowy - g.dy[1] * col;
-            const longT e2 = g.e[2] + g.dx[2] * rowy - g.dy[2] * col;
-            intT in = convert_intT((e0 >= g.min[0]) & (e1 >= g.min[1]) & (e2 >= g.min[2]));
+            intT in;
+            floatT d;
+            if (fit)
+                ROW_COVER(intT, int, col32, r, in, d);
+            else
+                ROW_COVER(longT, long, col, r, in, d);
             if (!ANY_T(in))
                 continue;
             if (cut) {
@@ -405,9 +445,6 @@ inline void fine_tile(__global const TriSetup *tris, __global const uint *tile_o
                 if (!ANY_T(in))
                     continue;
             }
-            /* weight of vertex k is the edge opposite it */
-            const floatT d = (convert_floatT(e1) * t.depth.x + convert_floatT(e2) * t.depth.y
-                              + convert_floatT(e0) * t.depth.z) * inv_area;
 #if DEPTH_ONLY
             best_d[r] = (in & (d >= (floatT)(0.0f)) & (d > best_d[r])) ? d : best_d[r];
 #else

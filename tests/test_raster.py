@@ -11,10 +11,10 @@ import clshade
 W, H = 64, 32  # W*256 and H*256 are powers of two: dyadic vertices snap exactly
 
 
-def clip_from_subpixel(sx, sy, z):
+def clip_from_subpixel(sx, sy, z, width=W, height=H):
     """Clip positions (w = 1) whose snapped screen positions are exactly (sx, sy)."""
-    x = 2.0 * np.asarray(sx, float) / (W * 256) - 1.0
-    y = 1.0 - 2.0 * np.asarray(sy, float) / (H * 256)
+    x = 2.0 * np.asarray(sx, float) / (width * 256) - 1.0
+    y = 1.0 - 2.0 * np.asarray(sy, float) / (height * 256)
     z = np.broadcast_to(z, x.shape)
     return np.stack([x, y, z, np.ones_like(x)], 1).astype(np.float32)
 
@@ -74,6 +74,32 @@ def test_each_random_triangle_alone(renderer):
         ids, _ = renderer.rasterize(clip, [[0, 1, 2]], W, H)
         want = ref.coverage(ref.snap(clip, W, H), W, H)
         assert np.array_equal(ids == 0, want), f"triangle {i}: {sx[i]}, {sy[i]}"
+
+
+def test_triangles_of_every_size_match_reference_at_2048x1024(renderer):
+    """Triangles from a few pixels to wider than the screen: tiles whose edge functions fit
+    in 32 bits, evaluated so (raster.cl's edges_fit_int), beside tiles that need 64, each
+    pixel the reference's and each depth the triangle's."""
+    w, h = 2048, 1024  # w*256 and h*256 powers of two, as W and H
+    rng = np.random.default_rng(5)
+    n = 24
+    size = np.exp(rng.uniform(np.log(4 * 256), np.log(3 * w * 256), n))  # ~4 px .. 3 screens
+    centre = rng.uniform(0, (w * 256, h * 256), (n, 2))
+    turn = rng.uniform(0, 2 * np.pi, (n, 3))
+    sx = (centre[:, :1] + size[:, None] * np.cos(turn)).astype(int)
+    sy = (centre[:, 1:] + size[:, None] * np.sin(turn)).astype(int)
+    depth = rng.permutation(n) / n * 0.9 + 0.05
+    clip = np.concatenate([clip_from_subpixel(sx[i], sy[i], depth[i], w, h) for i in range(n)])
+    tris = np.arange(3 * n).reshape(n, 3)
+    s = ref.snap(clip, w, h)
+    best, owner = np.full((h, w), -1.0), np.full((h, w), -1)
+    for i in range(n):
+        take = ref.coverage(s[tris[i]], w, h) & (depth[i] > best)
+        best[take], owner[take] = depth[i], i
+    assert len(np.unique(owner)) > n // 2  # most triangles show
+    ids, d = renderer.rasterize(clip, tris, w, h)
+    assert np.array_equal(ids, owner), f"{(ids != owner).sum()} pixels differ"
+    np.testing.assert_allclose(d[owner >= 0], best[owner >= 0], rtol=1e-6)
 
 
 def test_jittered_grid_covers_every_pixel_exactly_once(renderer):
