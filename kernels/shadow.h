@@ -49,6 +49,20 @@
 #define PCSS_SEARCH_TAPS 16
 #define GOLDEN_ANGLE 2.39996323f
 
+/* PCF_ROWS_4 (1, the default): PCF compares a row's taps four at a time, in vectors, where
+ * SHADOW_TAPS is a multiple of 4; 0: one at a time (the same count) */
+#ifndef PCF_ROWS_4
+#define PCF_ROWS_4 1
+#endif
+/* four consecutive floats from p, aligned as a float (clang: a plain load, not vload4,
+ * which a CPU driver may leave a call) */
+#if defined(__clang__)
+typedef float4 float4_unaligned __attribute__((aligned(4)));
+#define ROW4(p) (*(__global const float4_unaligned *)(p))
+#else
+#define ROW4(p) vload4(0, (p))
+#endif
+
 inline float sm_fetch(__global const float *atlas, const int4 map, const int x, const int y)
 {
     if (x < 0 || y < 0 || x >= map.y || y >= map.z)
@@ -200,9 +214,21 @@ CLSHADE_ALWAYS_INLINE float shadow_visibility(const float3 P, const float3 N, co
     if (x0 >= 0 && y0 >= 0 && x0 + SHADOW_TAPS <= f.map.y && y0 + SHADOW_TAPS <= f.map.z) {
         /* the whole footprint inside the map, as it mostly is: no bounds check per tap */
         __global const float *row = atlas + f.map.x + y0 * f.map.y + x0;
+#if PCF_ROWS_4 && SHADOW_TAPS % 4 == 0
+        /* four taps of a row at a time against rp_z's depths, counted in four lanes (-1 a
+         * tap that passes) and added up once: the same count */
+        const float4 ox = (float4)(o0, o0 + 1.0f, o0 + 2.0f, o0 + 3.0f);
+        int4 pass = (int4)(0);
+        for (int j = 0; j < SHADOW_TAPS; ++j, row += f.map.y)
+            for (int i = 0; i < SHADOW_TAPS; i += 4)
+                pass += ROW4(row + i)
+                        <= rc.z + rc.g.x * (ox + (float)i) + rc.g.y * (o0 + (float)j);
+        lit = -(pass.x + pass.y + pass.z + pass.w);
+#else
         for (int j = 0; j < SHADOW_TAPS; ++j, row += f.map.y)
             for (int i = 0; i < SHADOW_TAPS; ++i)
                 lit += row[i] <= rp_z(rc, o0 + (float)i, o0 + (float)j) ? 1 : 0;
+#endif
     } else {
         for (int j = 0; j < SHADOW_TAPS; ++j)
             for (int i = 0; i < SHADOW_TAPS; ++i)

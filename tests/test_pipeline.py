@@ -234,13 +234,14 @@ def test_prefetching_ahead_changes_no_byte(renderer, supersample):
         np.testing.assert_array_equal(im, images[0])
 
 
-def test_forced_inlining_and_32_bit_rows_change_no_byte(renderer, tmp_path):
+def test_forced_inlining_and_vector_rows_change_no_byte(renderer, tmp_path):
     """clshade.h's CLSHADE_ALWAYS_INLINE (the shading's visible_surface, shade_point,
-    shadow_visibility, ...) changes how the kernels compile, not what they compute, and the
+    shadow_visibility, ...) changes how the kernels compile, not what they compute; the
     fine raster's rows in 32-bit lanes (raster.cl's FINE_ROWS_32) give the values of 64-bit
-    ones: the demo renders the same bytes, its shadow maps with them, through shade_visible
-    and through the G-buffer, in a process that forces nothing inline
-    (CLSHADE_FORCED_INLINE=0, as under Oclgrind) and keeps every row in 64 bits."""
+    ones; PCF's taps compared four at a time (shadow.h's PCF_ROWS_4) count as one at a time:
+    the demo renders the same bytes, its shadow maps with them, through shade_visible and
+    through the G-buffer, in a process that forces nothing inline (CLSHADE_FORCED_INLINE=0,
+    as under Oclgrind), keeps every row in 64 bits and compares each tap alone."""
     import os
     import subprocess
     import sys
@@ -251,7 +252,8 @@ def test_forced_inlining_and_32_bit_rows_change_no_byte(renderer, tmp_path):
             "r = clshade.Renderer()\n"
             f"np.save(sys.argv[1], np.stack([r.render(s, supersample=ss, **{kw!r}) "
             "for ss in (1, 2)]))\n")
-    env = dict(os.environ, CLSHADE_CL_OPTIONS="-DCLSHADE_FORCED_INLINE=0 -DFINE_ROWS_32=0")
+    env = dict(os.environ, CLSHADE_CL_OPTIONS="-DCLSHADE_FORCED_INLINE=0 -DFINE_ROWS_32=0 "
+                                                "-DPCF_ROWS_4=0")
     p = subprocess.run([sys.executable, "-c", code, str(tmp_path / "f.npy")], env=env,
                        capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr[-2000:]
