@@ -626,11 +626,54 @@ def long_block() -> str:
     return "\n".join(lines) or "(no long runs kept)"
 
 
+SHADOW_FILTERS = [("hard", "hard", ["hard"]),
+                  ("pcf", "PCF 2×2 / 4×4 / 8×8", ["pcf:2", "pcf:4", "pcf:8"]),
+                  ("bilinear", "bilinear 2 / 4", ["bilinear:2", "bilinear:4"]),
+                  ("disk", "disk 16 / 32", ["disk:16", "disk:32"]),
+                  ("pcss", "PCSS 16 / 32 / 64", ["pcss:16", "pcss:32", "pcss:64"])]
+
+
+def shadow_block(results: str = "cpu-pocl-2core.json") -> str:
+    """docs/shadows.md's filter and map-size tables: the CPU run's shadow curves."""
+    path = RESULTS / results
+    _, curves, _ = load(path)
+    data = json.loads(path.read_text())
+    m = data.get("machine_info", {}).get("opencl", {})
+    commit = data.get("commit_info", {}).get("id", "unknown")[:10]
+
+    def cells(tech, settings, key, fmt):
+        pts = {setting: (ms, err) for setting, ms, err in curves.get(tech, [])}
+        return " / ".join(fmt(pts[x][0] if key is None else pts[x][1][key]) if x in pts
+                          else "–" for x in settings)
+
+    lines = [f"{device_name(data)}, driver {m.get('driver_version', '?')}, commit `{commit}`, "
+             f"{data.get('datetime', '?')[:10]}; `{data.get('command', '?')}` "
+             f"([the run](results/{path.stem}.md)):", "",
+             "| filter | ms | mismatch vs a point light | mean \\|error\\| vs an area light "
+             "(256 rays) |", "|---|---|---|---|"]
+    for tech, label, settings in SHADOW_FILTERS:
+        t = f"shadow filter: {tech}"
+        lines.append(f"| {label} | {cells(t, settings, None, lambda v: f'{v:.1f}')} | "
+                     f"{cells(t, settings, 'mismatch_point', lambda v: f'{100 * v:.2f}')} % | "
+                     f"{cells(t, settings, 'mae_area', lambda v: f'{v:.3f}')} |")
+    sizes = ["128", "256", "512", "1024", "2048", "4096"]
+    pts = {setting: (ms, err) for setting, ms, err in curves.get("shadow map size, hard", [])}
+    lines += ["", "| map size (hard) | " + " | ".join(sizes) + " |",
+              "|---|" + "---|" * len(sizes),
+              "| mismatch vs a point light | " + " | ".join(
+                  f"{100 * pts[x][1]['mismatch_point']:.2f} %" if x in pts else "–"
+                  for x in sizes) + " |",
+              "| ms | " + " | ".join(f"{pts[x][0]:.1f}" if x in pts else "–" for x in sizes)
+              + " |"]
+    return "\n".join(lines)
+
+
 BLOCKS = {  # file: (marker, generator)
     ROOT / "docs" / "benchmarks.md": ("results", summary_block),
     ROOT / "README.md": ("benchmark-headlines", readme_block),
     ROOT / "bench" / "README.md": ("results-kept", results_block),
     ROOT / "docs" / "robustness.md": ("long-runs", long_block),
+    ROOT / "docs" / "shadows.md": ("shadow-tables", shadow_block),
 }
 
 
