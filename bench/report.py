@@ -668,12 +668,42 @@ def shadow_block(results: str = "cpu-pocl-2core.json") -> str:
     return "\n".join(lines)
 
 
+def phong_block(results: str = "cpu-pocl-2core.json") -> str:
+    """docs/phong.md's tessellation table and the cost of lights: the CPU run's rows."""
+    path = RESULTS / results
+    _, curves, _ = load(path)
+    data = json.loads(path.read_text())
+    m = data.get("machine_info", {}).get("opencl", {})
+    commit = data.get("commit_info", {}).get("id", "unknown")[:10]
+    phong = {st: (ms, e) for st, ms, e in curves.get("lighting: phong", [])}
+    gouraud = {st: (ms, e) for st, ms, e in curves.get("lighting: gouraud", [])}
+    lines = [f"{device_name(data)}, driver {m.get('driver_version', '?')}, commit `{commit}`, "
+             f"{data.get('datetime', '?')[:10]}; `{data.get('command', '?')}` "
+             f"([the run](results/{path.stem}.md)):", "",
+             "| sphere segments | Phong: mean / max 8-bit error | Gouraud: mean / max | "
+             "Phong ms | Gouraud ms |", "|---|---|---|---|---|"]
+    for st in sorted(set(phong) & set(gouraud), key=int):
+        (pm, pe), (gm, ge) = phong[st], gouraud[st]
+        lines.append(f"| {st} | {_fmt(pe['mean_8bit'])} / {_fmt(pe['max_8bit'])} | "
+                     f"{_fmt(ge['mean_8bit'])} / {_fmt(ge['max_8bit'])} | {pm:.1f} | {gm:.1f} |")
+    lights = sorted((b["extra_info"]["lights"], b["stats"]["median"] * 1e3)
+                    for b in data["benchmarks"] if b["name"].startswith("test_frame_lights["))
+    if len(lights) >= 2:
+        (n0, t0), (n1, t1) = lights[0], lights[-1]
+        lines += ["", "The demo scene at 640×360 without shadows: "
+                  + ", ".join(f"{t:.1f} ms with {n} light{'s' if n > 1 else ''}"
+                              for n, t in lights)
+                  + f": about **{(t1 - t0) / (n1 - n0):.2f} ms a light**."]
+    return "\n".join(lines)
+
+
 BLOCKS = {  # file: (marker, generator)
     ROOT / "docs" / "benchmarks.md": ("results", summary_block),
     ROOT / "README.md": ("benchmark-headlines", readme_block),
     ROOT / "bench" / "README.md": ("results-kept", results_block),
     ROOT / "docs" / "robustness.md": ("long-runs", long_block),
     ROOT / "docs" / "shadows.md": ("shadow-tables", shadow_block),
+    ROOT / "docs" / "phong.md": ("phong-tables", phong_block),
 }
 
 
