@@ -697,6 +697,38 @@ def phong_block(results: str = "cpu-pocl-2core.json") -> str:
     return "\n".join(lines)
 
 
+def motion_block(results: str = "cpu-pocl-2core.json") -> str:
+    """docs/motion-blur.md's table: PSNR and time per sample count, from the CPU run."""
+    path = RESULTS / results
+    _, curves, _ = load(path)
+    data = json.loads(path.read_text())
+    m = data.get("machine_info", {}).get("opencl", {})
+    commit = data.get("commit_info", {}).get("id", "unknown")[:10]
+
+    def pts(tech):
+        return {st: (ms, e["psnr_db"]) for st, ms, e in curves.get(f"motion blur: {tech}", [])}
+
+    vel, cam, sub, none = pts("velocity"), pts("camera"), pts("sub-frames"), pts("none")
+    counts = sorted(set(vel) | set(cam), key=int)
+    row = lambda label, d, i: (f"| {label} | "  # noqa: E731
+                               + " | ".join(f"{d[c][i]:.1f}" if c in d else "–" for c in counts)
+                               + " |")
+    lines = [f"{device_name(data)}, driver {m.get('driver_version', '?')}, commit `{commit}`, "
+             f"{data.get('datetime', '?')[:10]}; `{data.get('command', '?')}` "
+             f"([the run](results/{path.stem}.md)):", "",
+             "| samples | " + " | ".join(counts) + " |", "|---|" + "---|" * len(counts),
+             row("velocity method, dB", vel, 1), row("velocity method, ms", vel, 0),
+             row("the thesis's method, dB", cam, 1), row("the thesis's method, ms", cam, 0),
+             "| N sub-frames (the reference), dB | "
+             + " | ".join(f"{sub[c][1]:.1f}" if c in sub else "–" for c in counts) + " |",
+             "| N sub-frames, ms | "
+             + " | ".join(f"{sub[c][0]:.1f}" if c in sub else "–" for c in counts) + " |"]
+    if none:
+        ms, db = next(iter(none.values()))
+        lines += ["", f"No blur: {db:.1f} dB, {ms:.1f} ms."]
+    return "\n".join(lines)
+
+
 BLOCKS = {  # file: (marker, generator)
     ROOT / "docs" / "benchmarks.md": ("results", summary_block),
     ROOT / "README.md": ("benchmark-headlines", readme_block),
@@ -704,6 +736,7 @@ BLOCKS = {  # file: (marker, generator)
     ROOT / "docs" / "robustness.md": ("long-runs", long_block),
     ROOT / "docs" / "shadows.md": ("shadow-tables", shadow_block),
     ROOT / "docs" / "phong.md": ("phong-tables", phong_block),
+    ROOT / "docs" / "motion-blur.md": ("motion-table", motion_block),
 }
 
 
