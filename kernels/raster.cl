@@ -82,7 +82,8 @@
  * depth alone and leaves vis_id unwritten, for shadow maps: equal depths are one value, so no
  * tie-break is needed); FINE_ROWS_32 (1, default: the fine raster evaluates a tile's rows
  * in 32-bit lanes where every edge function of the tile fits, 0: always in 64 bits; the same
- * values either way); SMALL_SIDE (> 0: the bin kernels leave out records whose box is under
+ * values either way); FINE_F64 (1 on x86 with cl_khr_fp64: 64-bit rows converted to float
+ * through doubles, 0: directly; the same floats); SMALL_SIDE (> 0: the bin kernels leave out records whose box is under
  * that many pixels a side (sides[] at most SMALL_SIDE), which raster_small.cl draws;
  * default 0, every non-empty record binned).
  */
@@ -153,10 +154,27 @@ inline bool edges_fit_int(const Edges g)
     return fit;
 }
 
+/* A row of 64-bit edge values as floats, rounded to nearest as convert_float does.  On x86
+ * (PoCL) through doubles: |E| < 2^51 always (the guard band keeps snapped coordinates under
+ * 2^24 subpixels), so adding 1.5 * 2^52's bits as an integer and subtracting it as a double
+ * gives E exactly, and the double rounds once to the same float; AVX2 has vector
+ * instructions for each step, and none from 64-bit integers to float.  FINE_F64 0: directly. */
+/* excerpt: row-cover */
+#if !defined(FINE_F64) && defined(__clang__) && defined(__x86_64__) && defined(cl_khr_fp64)
+#define FINE_F64 1
+#endif
+#if FINE_F64
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+#define doubleT TVEC(double, TILE_SIZE)
+#define as_doubleT TVEC(as_double, TILE_SIZE)
+#define LONG_TO_FLOAT(e) convert_floatT(as_doubleT((e) + 0x4338000000000000L) - 0x1.8p52)
+#else
+#define LONG_TO_FLOAT(e) convert_floatT(e)
+#endif
+
 /* Row r of a tile for triangle t with edges g, in lanes of type VT (intT or longT) with
  * scalars ST: writes the samples covered (-1 lanes) to `in` and their z_ndc to `d`. */
-/* excerpt: row-cover */
-#define ROW_COVER(VT, ST, cols, r, in, d)                                                     \
+#define ROW_COVER(VT, ST, cols, r, in, d, TO_FLOAT)                                           \
     do {                                                                                      \
         const ST rowy = (ST)(r) * SUBPIXEL_ONE;                                               \
         const VT e0 = (ST)g.e[0] + (ST)g.dx[0] * rowy - (ST)g.dy[0] * cols;                   \
@@ -164,8 +182,8 @@ inline bool edges_fit_int(const Edges g)
         const VT e2 = (ST)g.e[2] + (ST)g.dx[2] * rowy - (ST)g.dy[2] * cols;                   \
         in = convert_intT((e0 >= (ST)g.min[0]) & (e1 >= (ST)g.min[1]) & (e2 >= (ST)g.min[2])); \
         /* weight of vertex k is the edge opposite it */                                      \
-        d = (convert_floatT(e1) * t.depth.x + convert_floatT(e2) * t.depth.y                  \
-             + convert_floatT(e0) * t.depth.z) * inv_area;                                    \
+        d = (TO_FLOAT(e1) * t.depth.x + TO_FLOAT(e2) * t.depth.y                              \
+             + TO_FLOAT(e0) * t.depth.z) * inv_area;                                          \
     } while (0)
 /* end excerpt */
 
@@ -435,9 +453,9 @@ inline void fine_tile(__global const TriSetup *tris, __global const uint *tile_o
             intT in;
             floatT d;
             if (fit)
-                ROW_COVER(intT, int, col32, r, in, d);
+                ROW_COVER(intT, int, col32, r, in, d, convert_floatT);
             else
-                ROW_COVER(longT, long, col, r, in, d);
+                ROW_COVER(longT, long, col, r, in, d, LONG_TO_FLOAT);
             if (!ANY_T(in))
                 continue;
             if (cut) {

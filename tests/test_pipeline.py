@@ -238,29 +238,44 @@ def test_forced_inlining_and_vector_rows_change_no_byte(renderer, tmp_path):
     """clshade.h's CLSHADE_ALWAYS_INLINE (the shading's visible_surface, shade_point,
     shadow_visibility, ...) changes how the kernels compile, not what they compute; the
     fine raster's rows in 32-bit lanes (raster.cl's FINE_ROWS_32) give the values of 64-bit
-    ones; PCF's taps compared four at a time (shadow.h's PCF_ROWS_4) count as one at a time:
-    the demo renders the same bytes, its shadow maps with them, through shade_visible and
-    through the G-buffer, in a process that forces nothing inline (CLSHADE_FORCED_INLINE=0,
-    as under Oclgrind), keeps every row in 64 bits and compares each tap alone."""
+    ones, and its 64-bit rows the same floats through doubles (FINE_F64, on x86); PCF's taps
+    compared four at a time (shadow.h's PCF_ROWS_4) count as one at a time: the demo renders
+    the same bytes, its shadow maps with them, through shade_visible and through the
+    G-buffer, and triangles of every size up to 3 screens the same ids and depth bits, in a
+    process that forces nothing inline (CLSHADE_FORCED_INLINE=0, as under Oclgrind), keeps
+    every row in 64 bits converted directly and compares each tap alone."""
     import os
     import subprocess
     import sys
 
+    from test_raster import EVERY_SIZE, every_size_triangles
+
     kw = dict(width=96, height=54, shadow_filter="pcf:4")
+    clip, tris, _ = every_size_triangles()
+    np.savez(tmp_path / "tris.npz", clip=clip, tris=tris)
     code = ("import sys, numpy as np, clshade\n"
             f"s = clshade.load_scene({str(ROOT / 'scenes' / 'demo.toml')!r})\n"
             "r = clshade.Renderer()\n"
             f"np.save(sys.argv[1], np.stack([r.render(s, supersample=ss, **{kw!r}) "
-            "for ss in (1, 2)]))\n")
+            "for ss in (1, 2)]))\n"
+            "t = np.load(sys.argv[2])\n"
+            f"ids, d = r.rasterize(t['clip'], t['tris'], *{EVERY_SIZE!r})\n"
+            "np.savez(sys.argv[3], ids=ids, d=d)\n")
     env = dict(os.environ, CLSHADE_CL_OPTIONS="-DCLSHADE_FORCED_INLINE=0 -DFINE_ROWS_32=0 "
-                                                "-DPCF_ROWS_4=0")
-    p = subprocess.run([sys.executable, "-c", code, str(tmp_path / "f.npy")], env=env,
+                                                "-DFINE_F64=0 -DPCF_ROWS_4=0")
+    p = subprocess.run([sys.executable, "-c", code, str(tmp_path / "f.npy"),
+                        str(tmp_path / "tris.npz"), str(tmp_path / "r.npz")], env=env,
                        capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr[-2000:]
     scene = clshade.load_scene(ROOT / "scenes" / "demo.toml")
     here = np.stack([renderer.render(scene, supersample=ss, **kw) for ss in (1, 2)])
     assert here.std() > 10
     np.testing.assert_array_equal(np.load(tmp_path / "f.npy"), here)
+    ids, d = renderer.rasterize(clip, tris, *EVERY_SIZE)
+    there = np.load(tmp_path / "r.npz")
+    assert (ids >= 0).mean() > 0.3
+    np.testing.assert_array_equal(there["ids"], ids)
+    np.testing.assert_array_equal(there["d"].view(np.uint32), d.view(np.uint32))
 
 
 def test_direct_shading_only_where_nothing_reads_the_g_buffer(renderer):

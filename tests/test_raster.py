@@ -76,21 +76,30 @@ def test_each_random_triangle_alone(renderer):
         assert np.array_equal(ids == 0, want), f"triangle {i}: {sx[i]}, {sy[i]}"
 
 
-def test_triangles_of_every_size_match_reference_at_2048x1024(renderer):
-    """Triangles from a few pixels to wider than the screen: tiles whose edge functions fit
-    in 32 bits, evaluated so (raster.cl's edges_fit_int), beside tiles that need 64, each
-    pixel the reference's and each depth the triangle's."""
-    w, h = 2048, 1024  # w*256 and h*256 powers of two, as W and H
-    rng = np.random.default_rng(5)
-    n = 24
-    size = np.exp(rng.uniform(np.log(4 * 256), np.log(3 * w * 256), n))  # ~4 px .. 3 screens
+EVERY_SIZE = (2048, 1024)  # w*256 and h*256 powers of two, as W and H
+
+
+def every_size_triangles(n=24, seed=5):
+    """n triangles from about 4 pixels to 3 screens across at EVERY_SIZE, at distinct depths:
+    (clip positions, triangles, depths)."""
+    w, h = EVERY_SIZE
+    rng = np.random.default_rng(seed)
+    size = np.exp(rng.uniform(np.log(4 * 256), np.log(3 * w * 256), n))
     centre = rng.uniform(0, (w * 256, h * 256), (n, 2))
     turn = rng.uniform(0, 2 * np.pi, (n, 3))
     sx = (centre[:, :1] + size[:, None] * np.cos(turn)).astype(int)
     sy = (centre[:, 1:] + size[:, None] * np.sin(turn)).astype(int)
     depth = rng.permutation(n) / n * 0.9 + 0.05
     clip = np.concatenate([clip_from_subpixel(sx[i], sy[i], depth[i], w, h) for i in range(n)])
-    tris = np.arange(3 * n).reshape(n, 3)
+    return clip, np.arange(3 * n).reshape(n, 3), depth
+
+
+def test_triangles_of_every_size_match_reference_at_2048x1024(renderer):
+    """Triangles from a few pixels to wider than the screen: tiles whose edge functions fit
+    in 32 bits, evaluated so (raster.cl's edges_fit_int), beside tiles that need 64, each
+    pixel the reference's and each depth the triangle's."""
+    (w, h), n = EVERY_SIZE, 24
+    clip, tris, depth = every_size_triangles(n)
     s = ref.snap(clip, w, h)
     best, owner = np.full((h, w), -1.0), np.full((h, w), -1)
     for i in range(n):
