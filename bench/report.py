@@ -626,6 +626,20 @@ def long_block() -> str:
     return "\n".join(lines) or "(no long runs kept)"
 
 
+def _run_for_docs(results: str):
+    """A kept run for a page's generated table: (its curves, its data, the line saying which
+    device, driver, commit, date and command the table comes from)."""
+    path = RESULTS / results
+    _, curves, _ = load(path)
+    data = json.loads(path.read_text())
+    m = data.get("machine_info", {}).get("opencl", {})
+    commit = data.get("commit_info", {}).get("id", "unknown")[:10]
+    line = (f"{device_name(data)}, driver {m.get('driver_version', '?')}, commit `{commit}`, "
+            f"{data.get('datetime', '?')[:10]}; `{data.get('command', '?')}` "
+            f"([the run](results/{path.stem}.md)):")
+    return curves, data, line
+
+
 SHADOW_FILTERS = [("hard", "hard", ["hard"]),
                   ("pcf", "PCF 2×2 / 4×4 / 8×8", ["pcf:2", "pcf:4", "pcf:8"]),
                   ("bilinear", "bilinear 2 / 4", ["bilinear:2", "bilinear:4"]),
@@ -635,20 +649,14 @@ SHADOW_FILTERS = [("hard", "hard", ["hard"]),
 
 def shadow_block(results: str = "cpu-pocl-2core.json") -> str:
     """docs/shadows.md's filter and map-size tables: the CPU run's shadow curves."""
-    path = RESULTS / results
-    _, curves, _ = load(path)
-    data = json.loads(path.read_text())
-    m = data.get("machine_info", {}).get("opencl", {})
-    commit = data.get("commit_info", {}).get("id", "unknown")[:10]
+    curves, data, provenance_line = _run_for_docs(results)
 
     def cells(tech, settings, key, fmt):
         pts = {setting: (ms, err) for setting, ms, err in curves.get(tech, [])}
         return " / ".join(fmt(pts[x][0] if key is None else pts[x][1][key]) if x in pts
                           else "–" for x in settings)
 
-    lines = [f"{device_name(data)}, driver {m.get('driver_version', '?')}, commit `{commit}`, "
-             f"{data.get('datetime', '?')[:10]}; `{data.get('command', '?')}` "
-             f"([the run](results/{path.stem}.md)):", "",
+    lines = [provenance_line, "",
              "| filter | ms | mismatch vs a point light | mean \\|error\\| vs an area light "
              "(256 rays) |", "|---|---|---|---|"]
     for tech, label, settings in SHADOW_FILTERS:
@@ -670,16 +678,10 @@ def shadow_block(results: str = "cpu-pocl-2core.json") -> str:
 
 def phong_block(results: str = "cpu-pocl-2core.json") -> str:
     """docs/phong.md's tessellation table and the cost of lights: the CPU run's rows."""
-    path = RESULTS / results
-    _, curves, _ = load(path)
-    data = json.loads(path.read_text())
-    m = data.get("machine_info", {}).get("opencl", {})
-    commit = data.get("commit_info", {}).get("id", "unknown")[:10]
+    curves, data, provenance_line = _run_for_docs(results)
     phong = {st: (ms, e) for st, ms, e in curves.get("lighting: phong", [])}
     gouraud = {st: (ms, e) for st, ms, e in curves.get("lighting: gouraud", [])}
-    lines = [f"{device_name(data)}, driver {m.get('driver_version', '?')}, commit `{commit}`, "
-             f"{data.get('datetime', '?')[:10]}; `{data.get('command', '?')}` "
-             f"([the run](results/{path.stem}.md)):", "",
+    lines = [provenance_line, "",
              "| sphere segments | Phong: mean / max 8-bit error | Gouraud: mean / max | "
              "Phong ms | Gouraud ms |", "|---|---|---|---|---|"]
     for st in sorted(set(phong) & set(gouraud), key=int):
@@ -699,11 +701,7 @@ def phong_block(results: str = "cpu-pocl-2core.json") -> str:
 
 def motion_block(results: str = "cpu-pocl-2core.json") -> str:
     """docs/motion-blur.md's table: PSNR and time per sample count, from the CPU run."""
-    path = RESULTS / results
-    _, curves, _ = load(path)
-    data = json.loads(path.read_text())
-    m = data.get("machine_info", {}).get("opencl", {})
-    commit = data.get("commit_info", {}).get("id", "unknown")[:10]
+    curves, data, provenance_line = _run_for_docs(results)
 
     def pts(tech):
         return {st: (ms, e["psnr_db"]) for st, ms, e in curves.get(f"motion blur: {tech}", [])}
@@ -713,9 +711,7 @@ def motion_block(results: str = "cpu-pocl-2core.json") -> str:
     row = lambda label, d, i: (f"| {label} | "  # noqa: E731
                                + " | ".join(f"{d[c][i]:.1f}" if c in d else "–" for c in counts)
                                + " |")
-    lines = [f"{device_name(data)}, driver {m.get('driver_version', '?')}, commit `{commit}`, "
-             f"{data.get('datetime', '?')[:10]}; `{data.get('command', '?')}` "
-             f"([the run](results/{path.stem}.md)):", "",
+    lines = [provenance_line, "",
              "| samples | " + " | ".join(counts) + " |", "|---|" + "---|" * len(counts),
              row("velocity method, dB", vel, 1), row("velocity method, ms", vel, 0),
              row("the thesis's method, dB", cam, 1), row("the thesis's method, ms", cam, 0),
