@@ -708,17 +708,15 @@ def motion_block(results: str = "cpu-pocl-2core.json") -> str:
 
     vel, cam, sub, none = pts("velocity"), pts("camera"), pts("sub-frames"), pts("none")
     counts = sorted(set(vel) | set(cam), key=int)
-    row = lambda label, d, i: (f"| {label} | "  # noqa: E731
-                               + " | ".join(f"{d[c][i]:.1f}" if c in d else "–" for c in counts)
-                               + " |")
+    def row(label, d, i):  # i: 0 the time, 1 the PSNR
+        return f"| {label} | " + " | ".join(f"{d[c][i]:.1f}" if c in d else "–"
+                                            for c in counts) + " |"
+
     lines = [provenance_line, "",
              "| samples | " + " | ".join(counts) + " |", "|---|" + "---|" * len(counts),
              row("velocity method, dB", vel, 1), row("velocity method, ms", vel, 0),
              row("the thesis's method, dB", cam, 1), row("the thesis's method, ms", cam, 0),
-             "| N sub-frames (the reference), dB | "
-             + " | ".join(f"{sub[c][1]:.1f}" if c in sub else "–" for c in counts) + " |",
-             "| N sub-frames, ms | "
-             + " | ".join(f"{sub[c][0]:.1f}" if c in sub else "–" for c in counts) + " |"]
+             row("N sub-frames (the reference), dB", sub, 1), row("N sub-frames, ms", sub, 0)]
     if none:
         ms, db = next(iter(none.values()))
         lines += ["", f"No blur: {db:.1f} dB, {ms:.1f} ms."]
