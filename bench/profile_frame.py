@@ -2,8 +2,11 @@
 one frame's host timeline, each kernel's enqueue time after render() began, beside the
 kernels' own device times and the span from the first kernel's start to the last's end.
 
-    python bench/profile_frame.py full|demo|shadow4096 [--size WxH] [--frames N] [--timeline]
-                                  [--host-array]
+    python bench/profile_frame.py full|full1m|demo|shadow4096 [--size WxH] [--frames N]
+                                  [--timeline] [--host-array] [--untimed]
+
+full1m is the full frame with its ball of 1.05 M triangles (bench/test_targets.py's
+full_scene_1m); --untimed turns the renderer's pass times off (Renderer.pass_times).
 
 A frame whose first kernel is enqueued late waits on the host; one whose device span is much
 longer than its kernels' sum waits between kernels (on syncs or uploads).
@@ -25,6 +28,11 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def scene_and_kw(which, size):
+    if which == "full1m":
+        s, kw = scene_and_kw("full", size)
+        objs = [dataclasses.replace(o, mesh=clshade.sphere(0.5, 1024, 512))
+                if o.name == "ball" else o for o in s.objects]
+        return dataclasses.replace(s, objects=objs), kw
     if which == "full":
         s = clshade.load_scene(ROOT / "scenes" / "motion.toml")
         extra = [clshade.Light(type="point", position=(3.0 * (i % 3) - 3.0, 2.5, 2.0 * (i // 3)),
@@ -42,16 +50,18 @@ def scene_and_kw(which, size):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("which", choices=["full", "demo", "shadow4096"])
+    ap.add_argument("which", choices=["full", "full1m", "demo", "shadow4096"])
     ap.add_argument("--size", default="3840x2160")
     ap.add_argument("--frames", type=int, default=10)
     ap.add_argument("--timeline", action="store_true",
                     help="one frame's host timeline and per-kernel device times")
     ap.add_argument("--host-array", action="store_true",
                     help="read the image into a page-locked Renderer.host_array()")
+    ap.add_argument("--untimed", action="store_true", help="pass times off")
     a = ap.parse_args()
     size = tuple(int(v) for v in a.size.split("x"))
     r = clshade.Renderer()
+    r.pass_times = not a.untimed
     s, kw = scene_and_kw(a.which, size)
     if a.host_array:
         kw["out"] = r.host_array((size[1], size[0], 3))
