@@ -86,14 +86,20 @@ def timeline(r: Renderer, s, kw) -> None:
     marks, t0 = [], [0.0]
     fetch = GpuContext.kernel
 
-    def kernel(self, name, entry, *args, **kwargs):
-        k = fetch(self, name, entry, *args, **kwargs)
+    class Marked:  # the kernel, its launches' enqueue times noted
+        def __init__(self, k, entry):
+            self.k, self.entry = k, entry
 
-        def launch(*a, **k2):
-            ev = k(*a, **k2)
-            marks.append((entry, (time.perf_counter() - t0[0]) * 1e3, ev))
+        def __call__(self, *a, **k2):
+            ev = self.k(*a, **k2)
+            marks.append((self.entry, (time.perf_counter() - t0[0]) * 1e3, ev))
             return ev
-        return launch
+
+        def __getattr__(self, name):
+            return getattr(self.k, name)
+
+    def kernel(self, name, entry, *args, **kwargs):
+        return Marked(fetch(self, name, entry, *args, **kwargs), entry)
 
     GpuContext.kernel = kernel
     try:

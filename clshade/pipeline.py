@@ -9,7 +9,7 @@ reads the G-buffer, G-buffer, shading and resolve fuse into one kernel (shade_vi
 
 from __future__ import annotations
 
-from .frame.graph import Pass, check_order, cull
+from .frame.graph import Pass, check_order, cull, early_groups
 from .frame.resources import INPUTS, OUTPUTS
 from .motion.passes import blur_passes, velocity_pass
 from .motion.plan import MotionPlan
@@ -72,6 +72,9 @@ def build_plan(scene, settings, motion: MotionPlan, profile,
             and st.supersample == 1 and shading not in PER_VERTEX and not tint
             and not any(p.name in ("velocity", "blur", "average") for p in plan)):
         plan = _fuse_direct(plan, {**defines, **ahead}, lit, st)
+    if profile.early_head:  # the order the executor queues them in
+        early, late = early_groups(plan)
+        plan = early + late
     check_order(plan, INPUTS)
     return plan
 

@@ -28,8 +28,9 @@
  *   raster_small_depth(tris, sides, ntris, width, depth, depth_base)
  *                                             the same into the fine raster's depth (as int
  *                                             bits), for depth-only passes
- *   merge_small(keys, n, vis_depth, vis_id)   per sample, the nearer of the key and the fine
- *                                             raster's (depth, id)
+ *   merge_small(keys, n, vis_depth, depth_base, vis_id)
+ *                                             per sample, the nearer of the key and the fine
+ *                                             raster's (depth from vis_depth[depth_base], id)
  * Buffers
  *   tris       TriSetup[ntris]   setup.cl
  *   sides      uchar[ntris]      setup.cl: each record's longer box side (0: empty); a
@@ -38,7 +39,8 @@
  *   depth      int[]             in/out: raster_small_depth's view of vis_depth, the map's
  *                                W x H samples from depth[depth_base] on (a shadow map's place
  *                                in the atlas; 0 for a pass's own buffer)
- *   vis_depth  float[W H]        in/out: the fine raster's depth (-1 where none)
+ *   vis_depth  float[]           in/out: the fine raster's depth (-1 where none), the W x H
+ *                                samples from vis_depth[depth_base] on, as depth's
  *   vis_id     uint[W H]         in/out: the fine raster's records (NO_TRIANGLE where none)
  * Defines: SMALL_SIDE (the size class: boxes under it a side, in pixels; default 16),
  * SMALL_READ_FIRST (1, the default: read the stored key or depth and skip the atomic where
@@ -95,8 +97,9 @@ __kernel void raster_small_depth(__global const TriSetup *tris, __global const u
 }
 
 __kernel void merge_small(__global const ulong *keys, const uint n, __global float *vis_depth,
-                          __global uint *vis_id)
+                          const uint depth_base, __global uint *vis_id)
 {
+    vis_depth += depth_base;
     const uint i = get_global_id(0);
     if (i >= n)
         return;

@@ -33,10 +33,11 @@ typedef struct {
 #define PREFETCH_AHEAD 0
 #endif
 
-/* clang's prefetch: PoCL's prefetch() builtin does nothing.  Elsewhere, and under Oclgrind
+/* clang's prefetch on CPUs: PoCL's prefetch() builtin does nothing.  Elsewhere (GPUs, whose
+ * clang front ends take no __global pointer for it), and under Oclgrind
  * (CLSHADE_LIBRARY_MATH: no LLVM intrinsics there), OpenCL's own, which keeps the loads
  * the addresses come from for Oclgrind's bounds checks. */
-#if defined(__clang__) && !CLSHADE_LIBRARY_MATH
+#if defined(__clang__) && (defined(__x86_64__) || defined(__aarch64__)) && !CLSHADE_LIBRARY_MATH
 #define PREFETCH(p) __builtin_prefetch((__global const char *)(p), 0, 3)
 #else
 #define PREFETCH(p) prefetch((__global const char *)(p), 1)

@@ -146,15 +146,22 @@ def test_raster_tile_sizes_render_the_same_bytes(r, tile):
             setattr(g, name, 12)
 
 
-def test_shadow_maps_without_triangle_ids_are_the_same_depths(r):
+@pytest.mark.parametrize("path", ["device's", "small"])
+def test_shadow_maps_without_triangle_ids_are_the_same_depths(path):
     """Shadow maps are rasterised keeping the depth alone (DEPTH_ONLY): the maps, and so the
-    image, are the bytes of the full depth test with its triangle-id tie-break."""
+    image, are the bytes of the full depth test with its triangle-id tie-break, on the
+    device's paths and with every small triangle on the small path (its keys merged into
+    each map's place in the atlas)."""
     s = clshade.load_scene(ROOT / "scenes" / "demo.toml")
     kw = dict(width=200, height=120, supersample=1, shadow_filter="pcf:2", shadow_map_size=300)
-    fast = r.render_frame(s, want_shadow_maps=True, **kw)
-    full = clshade.Renderer()
-    full.profile = dataclasses.replace(full.profile, depth_only_shadows=False)
+    fast, full = clshade.Renderer(), clshade.Renderer()
+    small = dict(small_min_density=0.0) if path == "small" else {}
+    fast.profile = dataclasses.replace(fast.profile, **small)
+    full.profile = dataclasses.replace(full.profile, depth_only_shadows=False, **small)
     slow = full.render_frame(s, want_shadow_maps=True, **kw)
+    fast = fast.render_frame(s, want_shadow_maps=True, **kw)
+    if path == "small":
+        assert "by atomics" in next(p for p in slow.stages if p.name == "shadow[1]").detail
     assert len(fast.shadow_maps) == len(slow.shadow_maps) == 2
     for a, b in zip(fast.shadow_maps, slow.shadow_maps, strict=True):
         assert np.array_equal(a.depth, b.depth) and (a.depth >= 0).mean() > 0.2
@@ -239,7 +246,7 @@ def test_early_head_and_untimed_queues_render_the_same_bytes(r):
     vertex, rasteriser, G-buffer, velocities; then shadow maps, shading, blur), and queues
     without profiling (Renderer.pass_times off: each pass's ms its host time alone), give
     the same image; timing comes back when switched on again."""
-    from clshade.frame.executor import early_groups
+    from clshade.frame.graph import early_groups
 
     s = clshade.load_scene(ROOT / "scenes" / "motion.toml")
     s = dataclasses.replace(s, lights=[dataclasses.replace(lt, shadows=True) for lt in s.lights])
@@ -253,6 +260,7 @@ def test_early_head_and_untimed_queues_render_the_same_bytes(r):
     g.profile = dataclasses.replace(g.profile, early_head=True, read_bands=2,
                                     read_band_pixels=5000, async_readback=True)
     f = g.render_frame(s, want_linear=False, **kw)
+    assert [p.name for p in g.plan(s, **kw)] == [p.name for p in early + late]  # as queued
     entries = [e for _, _, e, _ in f.launches]
     assert entries.index("build_gbuffer") < entries.index("build_velocity") < min(
         i for i, e in enumerate(entries) if e == "transform_vertices" and i > 0)

@@ -76,16 +76,19 @@ def test_the_plan_printed_is_the_plan_run(renderer, case):
 
 
 def test_the_gpu_profile_runs_its_plan_too(renderer):
-    """Device scan and counted passes (sized from the frame before): the same passes, their
+    """Device scan and counted passes (sized from the frame before), the shadow-free passes
+    queued first (early_head: the plan lists them in that order): the same passes, their
     variants launched from the second frame on."""
     g = clshade.Renderer()
     g.profile = dataclasses.replace(g.profile, device_scan=True, device_counts=True,
-                                    bin_split=256, raster_split=8, tile_size=16)
+                                    bin_split=256, raster_split=8, tile_size=16,
+                                    early_head=True)
     s = _scene("motion.toml")
     for i in range(2):
         plan = g.plan(s, **SIZE, motion_blur=4, time=0.1 * i)
         frame = g.render_frame(s, want_linear=False, **SIZE, motion_blur=4, time=0.1 * i)
         _check(plan, frame)
+        assert [p.name for p in plan][4:6] == ["gbuffer", "velocity"]
     entries = {e for _, _, e, _ in frame.launches}
     assert {"setup_triangles_capped", "bin_write_capped", "check_bins"} <= entries
     assert "tiles of 16x16" in next(p for p in plan if p.name == "bin").detail

@@ -13,6 +13,7 @@ import numpy as np
 
 from ..errors import DeviceError
 from .context import FrameContext
+from .graph import early_groups
 from .results import Frame, GBuffer, PendingFrame
 
 
@@ -62,23 +63,6 @@ class Submitted:
 
 #: the most rasteriser passes a frame runs: the view and six faces for each light
 MAX_RASTER_PASSES = 1 + 6 * 32
-
-
-def early_groups(plan: list) -> tuple[list, list]:
-    """``plan`` split for DeviceProfile.early_head: the passes that neither are shadow
-    passes nor read (through the passes between) what one writes, nor write what one
-    before them reads or writes, in order (the view's rasteriser, G-buffer, velocities),
-    then the rest in order ([] where no pass is left over)."""
-    early, late, late_reads, late_writes = [], [], set(), set()
-    for p in plan:
-        if (p.light >= 0 or late_writes.intersection(p.reads)
-                or (late_reads | late_writes).intersection(p.writes)):
-            late.append(p)
-            late_reads.update(p.reads)
-            late_writes.update(p.writes)
-        else:
-            early.append(p)
-    return (early, late) if early and late else (plan, [])
 
 
 def banded_tail(group: list, spec, profile) -> int:

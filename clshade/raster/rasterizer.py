@@ -456,7 +456,7 @@ class Rasterizer:
         enc.launch_items("raster_small.cl", "raster_small", records, job.setup, job.sides,
                          np.uint32(records), np.int32(job.width), keys, defines=sdef)
         enc.launch("raster_small.cl", "merge_small", (n,), None, keys, np.uint32(n), depth,
-                   job.vis_id, defines=sdef)
+                   np.uint32(job.depth_base), job.vis_id, defines=sdef)
 
     def draw(self, enc, job: RasterJob):
         """All three stages, charged to the encoder's current pass."""
