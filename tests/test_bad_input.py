@@ -260,7 +260,9 @@ def test_cli_exit_codes_in_a_real_process(tmp_path):
 
 
 def test_no_opencl_platform_says_what_to_install(tmp_path):
-    r = _subprocess(["info"], OCL_ICD_VENDORS=str(tmp_path / "none"))
+    none = str(tmp_path / "none")  # (ocl-icd's and Khronos' loaders each read their own)
+    r = _subprocess(["info"], OCL_ICD_VENDORS=none, OPENCL_VENDOR_PATH=none,
+                    OCL_ICD_FILENAMES=none)
     assert r.returncode == 2, r.stderr
     assert "no OpenCL platform" in r.stderr and "pocl-opencl-icd" in r.stderr
     assert "pocl-binary-distribution" in r.stderr and len(r.stderr.strip().splitlines()) == 1

@@ -204,7 +204,7 @@ def test_direct_shading_gives_the_g_buffer_paths_bytes(renderer, kw):
     finally:
         renderer.direct_shading = True
     assert direct[-1] == "shade" and "gbuffer" not in direct and "resolve" not in direct
-    assert full[-3:] == ["gbuffer", "shade", "resolve"]
+    assert full[-2:] == ["shade", "resolve"] and "gbuffer" in full  # (a GPU: shadows after it)
     assert a.std() > 10  # a picture, not a blank
     np.testing.assert_array_equal(a, b)
 
