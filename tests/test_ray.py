@@ -1,6 +1,7 @@
 """Frame ranges on Ray: a local cluster of two workers renders a sequence while one worker is
 killed mid-job; every frame exists exactly once, equals the single-process render byte for
-byte, and a rerun renders nothing new."""
+byte, and a rerun renders nothing new.  With CLSHADE_DEVICE naming a GPU (on a GPU machine)
+the workers are GPU workers, one a GPU, and the killed one is a GPU worker."""
 
 import os
 import re
@@ -15,6 +16,7 @@ from PIL import Image
 import clshade
 from clshade.apps.cli import main
 from clshade.apps.output import frame_path
+from clshade.gpu.device import is_gpu
 
 ROOT = Path(__file__).resolve().parent.parent
 SCENE = ROOT / "scenes" / "motion.toml"
@@ -59,6 +61,10 @@ def test_a_killed_worker_loses_nothing(tmp_path, renderer):
 
     t = json.loads((tmp_path / "t.json").read_text())
     assert len(t["benchmarks"]) == 8 and t["summary"]["retried"] == int(m.group(1))
+    # the workers rendered on this suite's device: GPU workers where it is a GPU
+    # (CLSHADE_DEVICE names one), each on the GPU Ray gave it
+    assert {b["extra_info"]["device"] for b in t["benchmarks"]} == {renderer.device_entry.label}
+    assert (t["summary"]["gpus_per_worker"] > 0) == is_gpu(renderer.device)
     for b in t["benchmarks"]:  # each frame's time, split
         x = b["extra_info"]
         assert x["render_ms"] > 0 and x["encode_ms"] > 0 and x["write_ms"] > 0
