@@ -215,6 +215,33 @@ def test_fast_png_levels_hold_the_pixels(shape):
     assert len(encode(img, ".png", None, 0)) > 3 * img.size // 3  # stored: no smaller
 
 
+@pytest.mark.parametrize("dtype", [np.uint8, np.float32])
+def test_files_written_in_pieces_are_the_files_encoded_whole(tmp_path, dtype):
+    """save_atomic writes a sequence's fast formats in pieces, their pixels uncopied (the
+    .npy's are the image's own memory): the same file bytes as encode(), an .npy with
+    numpy's own header, and the pixels read back."""
+    import io
+
+    from clshade.apps.output import encode, encode_parts, save_atomic
+
+    img = np.random.default_rng(3).integers(0, 256, (37, 53, 3)).astype(dtype)
+    want = io.BytesIO()
+    np.save(want, img)
+    parts = encode_parts(img, ".npy")
+    assert len(parts) == 2 and np.shares_memory(np.frombuffer(parts[1], np.uint8), img)
+    assert b"".join(parts) == encode(img, ".npy") == want.getvalue()
+    save_atomic(img, tmp_path / "f.npy")
+    assert (tmp_path / "f.npy").read_bytes() == want.getvalue()
+    assert np.array_equal(np.load(tmp_path / "f.npy"), img)
+    if dtype is np.uint8:
+        for level in (0, 1, 6):
+            save_atomic(img, tmp_path / "f.png", True, level)
+            assert (tmp_path / "f.png").read_bytes() == encode(img, ".png", True, level)
+            assert np.array_equal(np.asarray(Image.open(tmp_path / "f.png")), img)
+    assert sorted(p.name for p in tmp_path.iterdir()) == (
+        ["f.npy", "f.png"] if dtype is np.uint8 else ["f.npy"])  # no temporaries left
+
+
 def test_frames_read_into_reused_arrays_are_each_their_own(tmp_path, monkeypatch,
                                                             motion_scene):
     """render_sequence with a pool of reused arrays (what a GPU reads into, page-locked):

@@ -70,16 +70,28 @@ def _png_chunk(kind: bytes, data: bytes) -> bytes:
             + struct.pack(">I", zlib.crc32(data, zlib.crc32(kind)) & 0xFFFFFFFF))
 
 
-def _png(width: int, height: int, depth: int, srgb: bool | None,
-         idat: bytes) -> bytes:
-    """An RGB PNG of ``depth`` bits a channel: its signature and chunks around ``idat``."""
+def _png_parts(width: int, height: int, depth: int, srgb: bool | None,
+               idat: bytes) -> list:
+    """An RGB PNG of ``depth`` bits a channel, as the pieces of its file in order: the
+    signature and small chunks, and ``idat`` itself, not copied (joining a frame's
+    megabytes of pixels into one bytes object holds the GIL the whole copy, which a
+    sequence's encoding threads then wait for in turn)."""
     import struct
+    import zlib
 
     tags = b"".join(_png_chunk(k, d) for k, d in colour_space_chunks(srgb)) \
         if srgb is not None else b""
-    return (b"\x89PNG\r\n\x1a\n"
+    head = (b"\x89PNG\r\n\x1a\n"
             + _png_chunk(b"IHDR", struct.pack(">IIBBBBB", width, height, depth, 2, 0, 0, 0))
-            + tags + _png_chunk(b"IDAT", idat) + _png_chunk(b"IEND", b""))
+            + tags + struct.pack(">I", len(idat)) + b"IDAT")
+    crc = struct.pack(">I", zlib.crc32(idat, zlib.crc32(b"IDAT")) & 0xFFFFFFFF)
+    return [head, idat, crc + _png_chunk(b"IEND", b"")]
+
+
+def _png(width: int, height: int, depth: int, srgb: bool | None,
+         idat: bytes) -> bytes:
+    """An RGB PNG of ``depth`` bits a channel: its signature and chunks around ``idat``."""
+    return b"".join(_png_parts(width, height, depth, srgb, idat))
 
 
 def _unfiltered_rows(samples):
@@ -125,12 +137,17 @@ def fast_png_bytes(image, level: int, srgb: bool | None = None, deflate=None) ->
     filter, so no per-pixel work before the compressor (Pillow's adaptive filters cost
     more than zlib's level 1 itself); level 0 zlib's stored blocks, level 1 compressed by
     ``deflate(data, 1)`` (default: fast_deflate())."""
+    return b"".join(fast_png_parts(image, level, srgb, deflate))
+
+
+def fast_png_parts(image, level: int, srgb: bool | None = None, deflate=None) -> list:
+    """fast_png_bytes() as the pieces of the file (_png_parts), uncopied."""
     import zlib
 
     h, w = image.shape[:2]
     data = _unfiltered_rows(image.reshape(h, 3 * w))
-    return _png(w, h, 8, srgb, zlib.compress(data, 0) if level == 0
-                else (deflate or fast_deflate())(data, 1))
+    return _png_parts(w, h, 8, srgb, zlib.compress(data, 0) if level == 0
+                      else (deflate or fast_deflate())(data, 1))
 
 
 def encode(image, suffix: str, srgb: bool | None = None,
@@ -140,6 +157,14 @@ def encode(image, suffix: str, srgb: bool | None = None,
     it is.  ``srgb`` (PNG): tag the values as sRGB or as linear; ``compression`` (8-bit PNG):
     zlib's level, 0 (fastest, largest) .. 9 (None: Pillow's default, 6); 0 and 1, the
     levels asked for speed, through fast_png_bytes."""
+    return b"".join(encode_parts(image, suffix, srgb, compression))
+
+
+def encode_parts(image, suffix: str, srgb: bool | None = None,
+                 compression: int | None = None) -> list:
+    """encode() as the pieces of the file, in order: the formats written for speed
+    (.npy, PNG levels 0 and 1) leave their large pieces uncopied (the .npy's pixels are
+    ``image``'s own memory: write them before ``image`` changes)."""
     import io
 
     from PIL import Image
@@ -149,12 +174,17 @@ def encode(image, suffix: str, srgb: bool | None = None,
     if suffix == ".npy":
         import numpy as np
 
-        np.save(buf, image)
+        if not image.flags.c_contiguous or image.dtype.hasobject:
+            np.save(buf, image)
+            return [buf.getvalue()]
+        np.lib.format.write_array_header_1_0(
+            buf, np.lib.format.header_data_from_array_1_0(image))
+        return [buf.getvalue(), memoryview(image).cast("B")]
     elif image.dtype.kind == "f":  # a 16-bit PNG
-        return png16_bytes(image, srgb)
+        return [png16_bytes(image, srgb)]
     elif suffix == ".png" and compression in (0, 1) and image.ndim == 3 \
             and image.shape[2] == 3:
-        return fast_png_bytes(image, int(compression), srgb)
+        return fast_png_parts(image, int(compression), srgb)
     elif suffix == ".png":
         kw = {} if compression is None else {"compress_level": int(compression)}
         if srgb is not None:
@@ -165,7 +195,7 @@ def encode(image, suffix: str, srgb: bool | None = None,
         if fmt is None:
             raise OSError(f"no image format for {suffix!r}")
         Image.fromarray(image).save(buf, format=fmt)
-    return buf.getvalue()
+    return [buf.getvalue()]
 
 
 def _through_temporary(output: Path, write) -> None:
@@ -184,10 +214,18 @@ def _through_temporary(output: Path, write) -> None:
         raise
 
 
-def write_atomic(data: bytes, output: Path) -> None:
-    """``data`` written to ``output`` through a temporary file beside it, renamed into place:
-    a failed write leaves no partial file and never touches an existing one."""
-    _through_temporary(Path(output), lambda tmp: Path(tmp).write_bytes(data))
+def write_atomic(data, output: Path) -> None:
+    """``data`` (bytes, or a list of bytes-like pieces written in order: encode_parts())
+    written to ``output`` through a temporary file beside it, renamed into place: a failed
+    write leaves no partial file and never touches an existing one."""
+    parts = [data] if isinstance(data, (bytes, bytearray, memoryview)) else data
+
+    def write(tmp):
+        with open(tmp, "wb") as f:
+            for part in parts:
+                f.write(part)
+
+    _through_temporary(Path(output), write)
 
 
 def save_atomic(image, output: Path, srgb: bool | None = None,
@@ -202,7 +240,7 @@ def save_atomic(image, output: Path, srgb: bool | None = None,
         return 0.0, (time.perf_counter() - t0) * 1e3
     t0 = time.perf_counter()
     try:
-        data = encode(image, output.suffix, srgb, compression)
+        data = encode_parts(image, output.suffix, srgb, compression)
     except OSError as exc:
         raise OutputError(f"cannot write {output}: {_reason(exc)}") from None
     t1 = time.perf_counter()
