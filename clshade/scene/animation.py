@@ -87,6 +87,8 @@ class Motion:
 
     def value(self, name: str, t: float, base) -> np.ndarray:
         """The keyframed value of ``name`` at t (``base`` where no keyframe gives it)."""
+        if not self.path:  # (most motion: velocities and spins alone)
+            return base
         keys = [(k.time, getattr(k, name)) for k in self.path if getattr(k, name) is not None]
         if not keys:
             return np.asarray(base, float)

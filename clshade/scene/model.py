@@ -6,6 +6,7 @@ made, raising SceneError naming the field, so a Scene that exists can be rendere
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
@@ -170,12 +171,16 @@ class Camera:
         self._check_pose()
 
     def _check_pose(self) -> None:
-        """That the camera looks somewhere, and not along its up vector."""
-        d = np.subtract(self.target, self.position)
-        n = np.linalg.norm(d)
-        if n < 1e-12 * max(1.0, float(np.abs(self.position).max())):
+        """That the camera looks somewhere, and not along its up vector (in Python floats: a
+        frame checks three poses of a moving camera, and numpy costs more on 3-vectors)."""
+        (px, py, pz), (tx, ty, tz), (ux, uy, uz) = self.position, self.target, self.up
+        dx, dy, dz = tx - px, ty - py, tz - pz
+        n = math.sqrt(dx * dx + dy * dy + dz * dz)
+        if n < 1e-12 * max(1.0, abs(px), abs(py), abs(pz)):
             raise SceneError("target equals position: the camera looks nowhere", "target")
-        if np.linalg.norm(mu.cross3(d / n, self.up)) < 1e-6:
+        dx, dy, dz = dx / n, dy / n, dz / n
+        cx, cy, cz = dy * uz - dz * uy, dz * ux - dx * uz, dx * uy - dy * ux
+        if math.sqrt(cx * cx + cy * cy + cz * cz) < 1e-6:
             raise SceneError("up is parallel to the view direction", "up")
 
     def view(self) -> np.ndarray:
@@ -191,15 +196,14 @@ class Camera:
         m = self.motion
         if m is None:
             return self
-        vel = np.asarray(m.velocity) * t
-        pos = m.value("position", t, self.position) + vel
-        tgt = m.value("target", t, self.target) + vel
+        pos = _moved(m.value("position", t, self.position), m.velocity, t)
+        tgt = _moved(m.value("target", t, self.target), m.velocity, t)
         # the new pose is checked as a new Camera's would be; the other fields are this
         # one's, checked already (a frame asks for three poses of a moving camera)
         moved = object.__new__(Camera)
         moved.__dict__.update({k: self.__dict__[k] for k in _CAMERA_FIELDS})
-        moved.__dict__.update(position=v.vec(tuple(pos), "position"),
-                              target=v.vec(tuple(tgt), "target"), motion=None)
+        moved.__dict__.update(position=v.vec(pos, "position"),
+                              target=v.vec(tgt, "target"), motion=None)
         moved._check_pose()
         return moved
 
@@ -441,15 +445,21 @@ class Object:
         m = self.motion
         if m is None:
             return self
-        tr = m.value("translate", t, self.translate) + np.asarray(m.velocity) * t
-        rot = m.value("rotate", t, self.rotate) + np.asarray(m.spin) * t
+        tr = _moved(m.value("translate", t, self.translate), m.velocity, t)
+        rot = _moved(m.value("rotate", t, self.rotate), m.spin, t)
         # the new placement is checked as a new Object's would be; the other fields are this
         # one's, checked already (a frame asks for three placements of every moving object)
         moved = object.__new__(Object)
         moved.__dict__.update({k: self.__dict__[k] for k in _OBJECT_FIELDS})
-        moved.__dict__.update(translate=v.vec(tuple(tr), "translate"),
-                              rotate=v.vec(tuple(rot), "rotate"), motion=None)
+        moved.__dict__.update(translate=v.vec(tr, "translate"),
+                              rotate=v.vec(rot, "rotate"), motion=None)
         return moved
+
+
+def _moved(value, rate, t: float) -> tuple:
+    """value + rate * t, each component (numpy's float64 arithmetic, in Python floats)."""
+    t = float(t)
+    return tuple(float(a) + float(r) * t for a, r in zip(value, rate, strict=True))
 
 
 def _motion(m, key: str) -> Motion:
