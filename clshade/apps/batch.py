@@ -159,15 +159,22 @@ class Summary:
                 f"{self.retried} retried, {len(self.missing)} missing")
 
 
+#: a GPU worker's share of its GPU by default: two workers a GPU, each a process of its own
+#: (one renders while the other's Python encodes and queues): 4K sequences through two
+#: workers sharing the H200 came 1.4 times as fast as through one
+#: (bench/results/gpu-h200-sequence.json, the ray[2x0.5] and ray[1] rows)
+GPU_SHARE = 0.5
+
+
 def _wants_gpus(device: str | None, cluster: dict) -> float:
-    """A worker's GPUs when not given: 1 where the cluster has GPUs and the device named
-    (or the default) is a GPU here, else 0 (CPU workers)."""
+    """A worker's GPUs when not given: GPU_SHARE where the cluster has GPUs and the device
+    named (or the default) is a GPU here, else 0 (CPU workers)."""
     if not cluster.get("GPU"):
         return 0.0
     try:
-        return 1.0 if is_gpu(pick_device(device).device) else 0.0
+        return GPU_SHARE if is_gpu(pick_device(device).device) else 0.0
     except ClshadeError:  # no OpenCL here (a head node without drivers): the cluster's GPUs
-        return 1.0
+        return GPU_SHARE
 
 
 def _remove_temporaries(paths) -> None:
@@ -190,8 +197,9 @@ def render_on_ray(scene_path: str | Path, frames, paths: dict[int, Path], fps: f
     address      a cluster ('HOST:PORT', 'ray://HOST:PORT', 'auto'); None: a local one of
                  ``workers`` CPUs (and ``local_gpus`` GPUs: None, those Ray finds)
     device       the OpenCL device of CPU workers (index, P:D or part of a name)
-    gpus         GPUs a worker asks for (0.5: two share one); None: 1 where the cluster has
-                 GPUs and ``device`` is a GPU here, else 0 (CPU workers)
+    gpus         GPUs a worker asks for (0.5: two share one); None: GPU_SHARE (two workers
+                 a GPU) where the cluster has GPUs and ``device`` is a GPU here, else 0
+                 (CPU workers)
     workers      also the number of workers (default: the cluster's CPUs, or its GPUs
                  divided by ``gpus``)
     chunk        frames given to a worker at a time (None: about a quarter of each

@@ -101,10 +101,11 @@ def _parser() -> argparse.ArgumentParser:
                    "when no address is given); needs clshade[ray]")
     r.add_argument("--ray-workers", type=int, metavar="N",
                    help="workers: the local Ray cluster's CPUs, and at most N workers on any "
-                   "cluster (default: one a CPU, or one a GPU with GPU workers)")
+                   "cluster (default: one a CPU, or two a GPU with GPU workers)")
     r.add_argument("--ray-gpus", type=float, metavar="G",
-                   help="GPUs each Ray worker asks for (0.5: two share a GPU; 0: CPU workers; "
-                   "default 1 where the cluster has GPUs and --device is a GPU, else 0)")
+                   help="GPUs each Ray worker asks for (1: a GPU each; 0: CPU workers; "
+                   "default 0.5, two workers sharing each GPU, where the cluster has GPUs "
+                   "and --device is a GPU, else 0)")
     r.add_argument("--ray-chunk", type=int, metavar="N",
                    help="frames handed to a Ray worker at a time (default: about a quarter "
                    "of each worker's share, at most 16)")
