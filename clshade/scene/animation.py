@@ -85,8 +85,9 @@ class Motion:
     def still(self) -> bool:
         return not any(self.velocity) and not any(self.spin) and not self.path
 
-    def value(self, name: str, t: float, base) -> np.ndarray:
-        """The keyframed value of ``name`` at t (``base`` where no keyframe gives it)."""
+    def value(self, name: str, t: float, base):
+        """The keyframed value of ``name`` at t, a 3-vector (``base`` where no keyframe gives
+        it: as given, where there is no path at all)."""
         if not self.path:  # (most motion: velocities and spins alone)
             return base
         keys = [(k.time, getattr(k, name)) for k in self.path if getattr(k, name) is not None]
