@@ -56,7 +56,7 @@ def build_plan(scene, settings, motion: MotionPlan, profile,
     if textured:  # after the G-buffer's colours (vertex, Gouraud), which the texel multiplies
         passes.append(texture_pass(scene, st, vertex_tint or shading in PER_VERTEX, maps))
     if shading not in PER_VERTEX:
-        passes.append(shade_pass(defines, lit, shading_layout, maps))
+        passes.append(shade_pass(defines, lit, shading_layout, maps, profile.shade_lanes))
     if mp.anything_moves or "velocity" in outputs:
         passes.append(velocity_pass(mp))
     blurred = mp.method in ("velocity", "camera")

@@ -23,6 +23,8 @@
  *                   looking at shadows alone (the thesis's Fig. 20a); a surface facing
  *                   away from a light (N.L <= 0) counts as shadowed from it
  *   SHADOW_FILTER, SHADOW_TAPS, SHADOW_RADIUS   see shadow.h
+ *   SHININESS_WHOLE 1: every material's exponent is a whole number under 256 (spec_pow
+ *                   then squares, and never takes exp2(s log2 x))
  *   USER_PIXEL_SHADER  1: the scene's pixel shader file (docs/shaders.md) is compiled in at
  *                   the @user marker below and its pixel_shader() replaces the equation
  *
@@ -57,6 +59,9 @@
 #ifndef USER_PIXEL_SHADER
 #define USER_PIXEL_SHADER 0
 #endif
+#ifndef SHININESS_WHOLE
+#define SHININESS_WHOLE 0
+#endif
 
 #if SHADOW_MASK
 #include "shadow.h"
@@ -79,7 +84,7 @@ CLSHADE_ALWAYS_INLINE float spec_pow(const float x, const float s)
     /* whole exponents below 256 (as shininess mostly is) by repeated squaring: a few
      * multiplies, within a few ulp of the exact power */
     const int k = (int)s;
-    if ((float)k == s && k < 256) {
+    if (SHININESS_WHOLE || ((float)k == s && k < 256)) {
         float r = 1.0f, b = x;
         for (int e = k; e > 0; e >>= 1, b *= b)
             if (e & 1)

@@ -70,6 +70,70 @@ inline Material tint_material(Material m, const float4 c)
 #define ROTATION(x, y) 0.0f
 #endif
 
+#if SCALAR_SHADING
+#include "lighting_scalar.h"
+#ifndef SHADE_LANES
+#define SHADE_LANES 8
+#endif
+/* a sample's position and normal: each float4's w read too and subtracted (+0: gb_pos.w - 1
+ * and gb_normal.w where there is an object), which leaves every value as it is (x - +0 is
+ * x, -0 included): a group of loads with a gap in it would keep the compiler's vector loop
+ * from running on 8 of 8 samples */
+#define SAMPLE_P(i) s3(gp[4 * (i)] - (gp[4 * (i) + 3] - 1.0f),                               \
+                       gp[4 * (i) + 1] - (gp[4 * (i) + 3] - 1.0f),                           \
+                       gp[4 * (i) + 2] - (gp[4 * (i) + 3] - 1.0f))
+#define SAMPLE_N(i) s3(gn[4 * (i)] - gn[4 * (i) + 3], gn[4 * (i) + 1] - gn[4 * (i) + 3],       \
+                       gn[4 * (i) + 2] - gn[4 * (i) + 3])
+#if VERTEX_TINT
+#error "SCALAR_SHADING takes no vertex tint (its colours' loads would leave a gap too)"
+#endif
+
+/* shade_pixels in scalar components (lighting_scalar.h), SHADE_LANES samples of a row a
+ * work-item: work-item g takes samples x0 .. x0 + SHADE_LANES - 1 of row y, (y, x0 /
+ * SHADE_LANES) = divmod(g, ceil(width / SHADE_LANES)).  A run of one object's samples (as
+ * most are) is lit in a loop the compiler vectorises, its material read once for all lanes;
+ * a run over an object's edge a sample at a time (shade_point); a run of background not at
+ * all.  The same bytes as the kernel below. */
+__kernel void shade_pixels(__global const float4 *gb_normal, __global const float4 *gb_pos,
+                           __global const int *gb_obj, __global const Material *materials,
+                           __global const Light *lights, const float4 ambient,
+                           __global const ShadowFace *faces, __global const float *atlas,
+                           const int width, __global float4 *out)
+{
+    const int g = get_global_id(0);
+    const int chunks = (width + SHADE_LANES - 1) / SHADE_LANES;
+    const int y = g / chunks, x0 = (g - y * chunks) * SHADE_LANES;
+    const int first = y * width + x0, end = first + i_min(SHADE_LANES, width - x0);
+    int same = gb_obj[first];
+    for (int i = first + 1; i < end; ++i)
+        same = gb_obj[i] == same ? same : NO_OBJECT - 1;
+    if (same == NO_OBJECT)
+        return; /* background only */
+    if (same == NO_OBJECT - 1) { /* an edge */
+        for (int i = first; i < end; ++i) {
+            const int obj = gb_obj[i];
+            if (obj != NO_OBJECT)
+                out[i] = (float4)(shade_point(gb_pos[i].xyz, gb_normal[i].xyz, materials[obj],
+                                              lights, ambient.xyz, faces, atlas, 0.0f), 1.0f);
+        }
+        return;
+    }
+    __global const float *gp = (__global const float *)gb_pos;
+    __global const float *gn = (__global const float *)gb_normal;
+    __global float *of = (__global float *)out;
+    __global const float *m = (__global const float *)(materials + same);
+    __global const float *lf = (__global const float *)lights;
+#pragma clang loop vectorize(assume_safety) vectorize_width(SHADE_LANES) interleave_count(1)
+    for (int i = first; i < end; ++i) {
+        S3 c;
+        s_shade_point(SAMPLE_P(i), SAMPLE_N(i), m, lf, ambient, &c);
+        of[4 * i] = c.x;
+        of[4 * i + 1] = c.y;
+        of[4 * i + 2] = c.z;
+        of[4 * i + 3] = 1.0f;
+    }
+}
+#else
 __kernel void shade_pixels(__global const float4 *gb_normal, __global const float4 *gb_pos,
                            __global const int *gb_obj, __global const Material *materials,
                            __global const Light *lights, const float4 ambient,
@@ -85,6 +149,7 @@ __kernel void shade_pixels(__global const float4 *gb_normal, __global const floa
                                  faces, atlas, ROTATION(i % width, i / width));
     out[i] = (float4)(c, 1.0f);
 }
+#endif
 
 /* the material with its specular and emission colours times the specular and emission
  * maps' texels at the point (texture.cl's maps_out) */

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 TILE_SIDES = (4, 8, 16)
 #: the largest small-triangle box side (a work-item walks up to its square)
 MAX_SMALL_SIDE = 64
+#: DeviceProfile.shade_lanes's choices (0: one sample a work-item, in vectors)
+SHADE_LANES = (0, 1, 2, 4, 8, 16)
 
 
 def _tile_side(name: str, value) -> int:
@@ -112,6 +114,14 @@ class DeviceProfile:
                         the launches and the read the test takes (on a 2-core CPU: some
                         7 ms a pass saved at 1 M triangles, half a millisecond lost at 7 k;
                         within the noise from 30 k to 300 k)
+    shade_lanes         the per-sample shading (shade_pixels) in scalar components, this many
+                        samples of a row a work-item in a loop the compiler vectorises
+                        (lighting_scalar.h: the same bytes): a CPU, whose driver vectorises
+                        no code with vector types in it (the equation's float3s kept it one
+                        sample an instruction); 0: a sample a work-item, in vectors (a GPU,
+                        Oclgrind).  Frames whose shading it does not cover (a user pixel
+                        shader, the bilinear, disk and PCSS filters, specular or emission
+                        maps) keep that kernel
     small_min_density   a raster pass takes the small-triangle path only where it has at
                         least this many triangles a sample (its keys cost a clear and a
                         merge per sample; measured on a 2-core CPU: 0.2, under which the
@@ -144,6 +154,7 @@ class DeviceProfile:
     small_min_density: float = 0.0
     small_from_source: bool = False
     setup_slots: int = 0
+    shade_lanes: int = 0
     clip_test_min: int = 1 << 17
 
     def __post_init__(self) -> None:
@@ -160,6 +171,9 @@ class DeviceProfile:
         if isinstance(self.setup_slots, bool) or not isinstance(self.setup_slots, int) \
                 or self.setup_slots < 0:
             raise ValueError(f"setup_slots must be a whole number >= 0, got {self.setup_slots!r}")
+        if type(self.shade_lanes) is not int or self.shade_lanes not in SHADE_LANES:
+            raise ValueError(f"shade_lanes must be one of {', '.join(map(str, SHADE_LANES))}, "
+                             f"got {self.shade_lanes!r}")
         _positive("read_bands", self.read_bands)
         _positive("read_band_pixels", self.read_band_pixels)
         for name in ("bin_direct_tiles", "bin_huge_tiles", "item_group", "clip_test_min",
@@ -212,6 +226,7 @@ class DeviceProfile:
             # a slot a triangle up to 2 M triangles (256 MiB of records a pass) where the
             # counts are read back (a CPU); a GPU sizes from the frame before
             setup_slots=2_000_000 if cpu else 0,
+            shade_lanes=8 if cpu and not oclgrind else 0,
         )
 
     def local(self, n: int, max_group: int) -> tuple[int] | None:

@@ -53,6 +53,8 @@ def lighting_defines(scene, shading: str, settings=None) -> tuple[dict, list]:
         defines.update(SHADOW_MASK=f"{mask:#x}UL", SHADOW_FILTER=f.code, SHADOW_TAPS=f.taps)
         if f.kind == "disk":
             defines["SHADOW_RADIUS"] = f"{st.shadow_radius!r}f"
+    if all(float(m.shininess).is_integer() and 0 <= m.shininess < 256 for m in mats):
+        defines["SHININESS_WHOLE"] = 1  # spec_pow's squarings alone
     if shading == "shadow":
         defines["SHADOW_ONLY"] = 1
     if st.pixel_shader:

@@ -17,6 +17,9 @@ class ShadePass(ShadingPass):
     def encode(self, fc) -> None:
         n = fc.n
         maps = (fc.buf("gb_maps"),) if self.entry == ("shade_pixels_mapped",) else ()
+        lanes = self.defines.get("SHADE_LANES")
+        if lanes:  # a work-item a run of lanes samples of a row (lighting_scalar.h)
+            n = n // fc.w * -(-fc.w // lanes)
         fc.launch("shade.cl", self.entry[0], (n,), fc.local(n), fc.buf("gb_normal"),
                   fc.buf("gb_pos"), fc.buf("gb_obj"), *shading_args(fc), np.int32(fc.w),
                   *maps, fc.buf("color"), defines=self.defines,
@@ -41,10 +44,26 @@ class ShadeVisiblePass(ShadingPass):
         fc.set_image(out, ev)
 
 
-def shade_pass(defines: dict, text: str, atlas_layout, maps: bool = False) -> ShadePass:
-    """``maps``: the specular and emission maps' texels, in 'gb_maps' (shade_pixels_mapped)."""
+def scalar_lanes(defines: dict, lanes: int) -> int:
+    """The samples a work-item shades in scalar components (lighting_scalar.h) for a frame
+    with lighting ``defines`` on a device whose profile asks ``lanes``; 0 where that
+    kernel does not cover the frame (shadow maps, a user pixel shader, vertex colours or
+    texels)."""
+    if not lanes or {"USER_PIXEL_SHADER", "SHADOW_MASK", "VERTEX_TINT"} & defines.keys():
+        return 0
+    return lanes
+
+
+def shade_pass(defines: dict, text: str, atlas_layout, maps: bool = False,
+               lanes: int = 0) -> ShadePass:
+    """``maps``: the specular and emission maps' texels, in 'gb_maps' (shade_pixels_mapped);
+    ``lanes``: the profile's shade_lanes (scalar_lanes)."""
     tint = ("color",) if "VERTEX_TINT" in defines else ()  # the tinting colours, in 'color'
     entry, extra = ("shade_pixels_mapped", ("gb_maps",)) if maps else ("shade_pixels", ())
+    lanes = 0 if maps else scalar_lanes(defines, lanes)
+    if lanes:
+        defines = {**defines, "SCALAR_SHADING": 1, "SHADE_LANES": lanes}
+        text = f"scalar, {lanes} samples a work-item; {text}"
     return ShadePass("shade", "shade.cl", (entry,), "per pixel; " + text, defines,
                      reads=("gb_normal", "gb_pos", "gb_obj") + tint + extra
                      + shading_reads(defines),

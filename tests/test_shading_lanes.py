@@ -1,0 +1,108 @@
+"""Shading a run of samples in scalar lanes (lighting_scalar.h, DeviceProfile.shade_lanes):
+the same bytes and float values as a sample a work-item in vectors, where it applies; the
+lighting equation in numpy through it; and the frames it leaves to the vector kernel."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+from test_lighting import LIGHTS, MAT, compare, sphere_scene
+
+import clshade
+from clshade.gpu.profile import DeviceProfile
+
+# a spot whose cone has no soft edge (inner == outer: a step)
+STEP_SPOT = dict(LIGHTS["spot"], inner_cone=14.0, outer_cone=14.0)
+
+
+@pytest.fixture
+def gbuffer(renderer):
+    """The renderer shading through the G-buffer (shade_pixels), lanes as the test asks."""
+    before = renderer.profile
+
+    def use(lanes):
+        renderer.profile = dataclasses.replace(before, direct_shading=False, shade_lanes=lanes)
+        return renderer
+
+    yield use
+    renderer.profile = before
+
+
+def scene(lights, materials, shading="phong", size=(203, 61), supersample=2):
+    """Objects with edges and background in every row, in a frame whose width is no
+    multiple of 8 (runs cut short at the row's end)."""
+    objects = [clshade.Object(mesh=clshade.sphere(0.8, 48, 24), translate=(-0.9, 0.0, 0.0),
+                              material=clshade.Material(**materials[0])),
+               clshade.Object(mesh=clshade.cube(1.1), translate=(0.9, 0.0, -0.3),
+                              material=clshade.Material(**materials[1]))]
+    return clshade.Scene(
+        render=clshade.RenderSettings(width=size[0], height=size[1], shading=shading,
+                                      supersample=supersample),
+        camera=clshade.Camera(position=(0.3, 0.4, 4.0), target=(0, 0, 0), fov=40.0),
+        ambient=(0.15, 0.15, 0.2), lights=[clshade.Light(**lt) for lt in lights],
+        objects=objects)
+
+
+SHINY = dict(MAT, shininess=48.0)
+CASES = {
+    # every light kind, whole exponents (spec_pow's squarings alone)
+    "kinds": ([LIGHTS["directional"], LIGHTS["point"], LIGHTS["spot"]], [MAT, SHINY], "phong"),
+    # Blinn-Phong, an exponent with a fraction (exp2(s log2 x)), a step-edged spot, emission
+    "blinn": ([STEP_SPOT, LIGHTS["point"]], [dict(MAT, shininess=12.5),
+                                             dict(SHINY, emission=(0.2, 0.0, 0.1))], "blinn"),
+    # no specular term anywhere (TERMS without it), no ambient light
+    "diffuse": ([dict(LIGHTS["point"], specular=(0, 0, 0))],
+                [dict(MAT, specular=(0, 0, 0), ambient=(0, 0, 0), emission=(0, 0, 0))] * 2,
+                "phong"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_lanes_give_the_bytes_and_values_of_a_sample_a_work_item(gbuffer, case):
+    lights, mats, shading = CASES[case]
+    s = scene(lights, mats, shading)
+    frames = {}
+    for lanes in (0, 8):
+        r = gbuffer(lanes)
+        frames[lanes] = r.render_frame(s)
+        detail = next(p.detail for p in r.plan(s) if p.name == "shade")
+        assert ("scalar, 8 samples a work-item" in detail) == (lanes == 8), detail
+    a, b = frames[0], frames[8]
+    assert a.image.tobytes() == b.image.tobytes()
+    assert a.linear.tobytes() == b.linear.tobytes()  # every float, to the bit
+    lit = (a.image != a.image[0, 0]).any(-1)
+    assert 0.1 < lit.mean() < 0.8  # objects, their edges and background in the frame
+
+
+def test_lanes_follow_the_lighting_equation(gbuffer):
+    """The scalar lanes against the equation in numpy on ray-cast surfaces (test_lighting's
+    reference), through the G-buffer at a sample a pixel."""
+    r = gbuffer(8)
+    lights = [LIGHTS["directional"], LIGHTS["point"], LIGHTS["spot"]]
+    assert "scalar" in next(p.detail for p in r.plan(sphere_scene(lights)) if p.name == "shade")
+    err, got, want, inside = compare(r, lights)
+    assert want[inside].max() > 150
+    assert err.max() <= 3, f"max error {err.max()} steps"
+    assert err.mean() < 0.6
+
+
+@pytest.mark.parametrize("why", ["shadows", "shader", "tint"])
+def test_frames_the_lanes_do_not_cover_keep_the_vector_kernel(gbuffer, root, why):
+    s = scene([dict(LIGHTS["spot"], shadows=why == "shadows")], [MAT, MAT])
+    if why == "shader":
+        s = dataclasses.replace(s, render=dataclasses.replace(
+            s.render, pixel_shader=str(root / "scenes" / "shaders" / "toon.cl")))
+    if why == "tint":
+        mesh = s.objects[0].mesh
+        tinted = dataclasses.replace(mesh, colors=np.full((len(mesh.positions), 3), 0.5,
+                                                          np.float32))
+        s = dataclasses.replace(s, objects=[dataclasses.replace(s.objects[0], mesh=tinted),
+                                            s.objects[1]])
+    detail = next(p.detail for p in gbuffer(8).plan(s) if p.name == "shade")
+    assert "scalar" not in detail
+
+
+@pytest.mark.parametrize("bad", [3, 32, True, -8, 8.0])
+def test_profile_takes_only_its_lane_counts(bad):
+    with pytest.raises(ValueError, match="shade_lanes"):
+        DeviceProfile(shade_lanes=bad)
