@@ -428,6 +428,18 @@ def headlines(data) -> list[tuple[str, str]]:
                         f"{label} {_ms(sh['pass_ms'])} ms; "
                         f"copy {_ms(cp['pass_ms'])} ms: "
                         f"**{sh['pass_ms'] / cp['pass_ms']:.0f}×** the floor"))
+    for b in data["benchmarks"]:
+        e = b.get("extra_info", {})
+        if "shade_lanes" in e and "times" in e:
+            sl, t = e["shade_lanes"], e["times"]
+            one = t["a sample a work-item"]["median_ms"]
+            lanes = t[f"{sl['lanes']} scalar lanes"]["median_ms"]
+            cp = floors.get("copy")
+            floor = (f"; {lanes / cp['pass_ms']:.0f}× the copy floor" if cp else "")
+            out.append((f"the shade pass, {sl['of']}, {sl['size'].replace('x', '×')}: a sample "
+                        f"a work-item and {sl['lanes']} scalar lanes (lighting_scalar.h), in turn",
+                        f"a sample a work-item {_ms(one)} ms; lanes {_ms(lanes)} ms: "
+                        f"**{one / lanes:.1f}×**{floor}"))
     plain = _med(rows, "test_texture_cost[untextured]")
     tex = _med(rows, "test_texture_cost[textured]")
     if plain and tex:

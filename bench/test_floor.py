@@ -10,7 +10,10 @@ with the shade pass's own time in extra_info, so the report gives the pass over 
 test_floor_shadow_pass times the 2048^2 depth-only shadow pass of the sweep's 1 M-triangle
 scene (bench/test_raster_sweep.py; its vertices, setup, binning and raster), and
 test_floor_shadow_copy its floor: a kernel that reads the pass's triangles and a vertex
-of each and writes every texel of the map.
+of each and writes every texel of the map.  test_floor_shade_lanes times the shade pass of
+the demo with its lights unshadowed, a sample a work-item (in vectors) and in the profile's
+scalar lanes (DeviceProfile.shade_lanes, lighting_scalar.h), in turn, round by round (on
+devices whose profile has lanes).
 """
 
 import dataclasses
@@ -74,6 +77,41 @@ def test_floor_shade(benchmark, gbuffer_path):
     benchmark.extra_info.update(floor={"pass": "shade", "of": "shade_pixels, PCF 4x4",
                                        "size": f"{SIZE[0]}x{SIZE[1]}",
                                        "pass_ms": float(np.median(shade))})
+
+
+def test_floor_shade_lanes(benchmark, gbuffer_path, tmp_path):
+    r = gbuffer_path
+    lanes = r.profile.shade_lanes
+    if not lanes:
+        pytest.skip("this device's profile shades a sample a work-item")
+    text = (acc.ROOT / "scenes" / "demo.toml").read_text().replace("shadows = true",
+                                                                     "shadows = false")
+    (tmp_path / "unshadowed.toml").write_text(text)
+    s = clshade.load_scene(tmp_path / "unshadowed.toml")
+    kw = dict(width=SIZE[0], height=SIZE[1], supersample=1)
+    before = r.profile
+    names = {0: "a sample a work-item", lanes: f"{lanes} scalar lanes"}
+    times = {k: [] for k in names}
+
+    def shade(k):
+        r.profile = dataclasses.replace(before, shade_lanes=k)
+        r.render(s, **kw)
+        return next(p.ms for p in r.stages if p.name == "shade")
+
+    try:
+        for k in names:
+            shade(k)  # built and warm
+        def rounds():
+            for k in names:
+                times[k].append(shade(k))
+
+        benchmark.pedantic(rounds, rounds=7, iterations=1)
+    finally:
+        r.profile = before
+    benchmark.extra_info.update(
+        shade_lanes={"size": f"{SIZE[0]}x{SIZE[1]}", "lanes": lanes,
+                     "of": "the demo's lights unshadowed"},
+        times={names[k]: {"median_ms": float(np.median(v))} for k, v in times.items()})
 
 
 def test_floor_copy(benchmark, renderer):

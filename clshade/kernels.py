@@ -75,8 +75,9 @@ def build(ctx, name: str, defines: dict | None = None):
 
 
 def entry_points(name: str) -> list[str]:
-    """The ``__kernel`` functions defined in kernels/``name``."""
-    return _ENTRY.findall((kernel_dir() / name).read_text())
+    """The ``__kernel`` functions defined in kernels/``name``, once each (a kernel defined
+    under two preprocessor branches, as shade_pixels is, is one entry point)."""
+    return list(dict.fromkeys(_ENTRY.findall((kernel_dir() / name).read_text())))
 
 
 def lighting_defines(scene, shading: str = "phong", settings=None) -> dict:

@@ -35,6 +35,11 @@
  *   width       int                 samples per row;  count  int  vertices or triangles
  * Defines: NUM_LIGHTS, LIGHT_KINDS, TERMS, SPECULAR_MODEL, SHADOW_* (lighting.h, shadow.h);
  * PREFETCH_AHEAD (shade_visible; surface.h, 0 by default: CPUs' caches asked ahead);
+ * SCALAR_SHADING 1 (shade_pixels, frames without shadow maps, user shader or VERTEX_TINT):
+ * the equation in scalar components (lighting_scalar.h), SHADE_LANES (8) samples of a row a
+ * work-item, work-item g taking samples x0 .. x0 + SHADE_LANES - 1 of row y, (y, x0 /
+ * SHADE_LANES) = divmod(g, ceil(width / SHADE_LANES)): a CPU's compiler vectorises them;
+ * the same bytes as a sample a work-item;
  * VERTEX_TINT 1 (shade_pixels, shade_pixels_mapped, light_vertices, light_faces): out holds,
  * on entry, each point's colour (its vertex colour, interpolated by build_gbuffer, or per
  * vertex or face from the mesh; times its base-colour texel, texture.cl), which multiplies
