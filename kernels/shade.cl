@@ -75,6 +75,18 @@ inline Material tint_material(Material m, const float4 c)
 #define ROTATION(x, y) 0.0f
 #endif
 
+/* shade_pixels's sample i, in vectors (lighting.h): out[i] lit where gb_obj holds an object
+ * (a macro, as TINTED: no pointer passed to an inline function) */
+#define SHADE_SAMPLE(i)                                                                     \
+    do {                                                                                    \
+        const int s_ = (i), obj_ = gb_obj[s_];                                              \
+        if (obj_ != NO_OBJECT)                                                              \
+            out[s_] = (float4)(shade_point(gb_pos[s_].xyz, gb_normal[s_].xyz,               \
+                                           TINTED(materials[obj_], out, s_), lights,        \
+                                           ambient.xyz, faces, atlas,                       \
+                                           ROTATION(s_ % width, s_ / width)), 1.0f);        \
+    } while (0)
+
 #if SCALAR_SHADING
 #include "lighting_scalar.h"
 #ifndef SHADE_LANES
@@ -115,12 +127,8 @@ __kernel void shade_pixels(__global const float4 *gb_normal, __global const floa
     if (same == NO_OBJECT)
         return; /* background only */
     if (same == NO_OBJECT - 1) { /* an edge */
-        for (int i = first; i < end; ++i) {
-            const int obj = gb_obj[i];
-            if (obj != NO_OBJECT)
-                out[i] = (float4)(shade_point(gb_pos[i].xyz, gb_normal[i].xyz, materials[obj],
-                                              lights, ambient.xyz, faces, atlas, 0.0f), 1.0f);
-        }
+        for (int i = first; i < end; ++i)
+            SHADE_SAMPLE(i);
         return;
     }
     __global const float *gp = (__global const float *)gb_pos;
@@ -145,14 +153,7 @@ __kernel void shade_pixels(__global const float4 *gb_normal, __global const floa
                            __global const ShadowFace *faces, __global const float *atlas,
                            const int width, __global float4 *out)
 {
-    const int i = get_global_id(0);
-    const int obj = gb_obj[i];
-    if (obj == NO_OBJECT)
-        return;
-    const float3 c = shade_point(gb_pos[i].xyz, gb_normal[i].xyz,
-                                 TINTED(materials[obj], out, i), lights, ambient.xyz,
-                                 faces, atlas, ROTATION(i % width, i / width));
-    out[i] = (float4)(c, 1.0f);
+    SHADE_SAMPLE(get_global_id(0));
 }
 #endif
 

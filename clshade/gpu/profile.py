@@ -119,8 +119,8 @@ class DeviceProfile:
                         (lighting_scalar.h: the same bytes): a CPU, whose driver vectorises
                         no code with vector types in it (the equation's float3s kept it one
                         sample an instruction); 0: a sample a work-item, in vectors (a GPU,
-                        Oclgrind).  Frames whose shading it does not cover (a user pixel
-                        shader, the bilinear, disk and PCSS filters, specular or emission
+                        Oclgrind).  Frames whose shading it does not cover (shadow maps, a
+                        user pixel shader, vertex colours or texels, specular or emission
                         maps) keep that kernel
     small_min_density   a raster pass takes the small-triangle path only where it has at
                         least this many triangles a sample (its keys cost a clear and a
