@@ -35,11 +35,11 @@
  *   width       int                 samples per row;  count  int  vertices or triangles
  * Defines: NUM_LIGHTS, LIGHT_KINDS, TERMS, SPECULAR_MODEL, SHADOW_* (lighting.h, shadow.h);
  * PREFETCH_AHEAD (shade_visible; surface.h, 0 by default: CPUs' caches asked ahead);
- * SCALAR_SHADING 1 (shade_pixels, frames without shadow maps, user shader or VERTEX_TINT):
- * the equation in scalar components (lighting_scalar.h), SHADE_LANES (8) samples of a row a
- * work-item, work-item g taking samples x0 .. x0 + SHADE_LANES - 1 of row y, (y, x0 /
- * SHADE_LANES) = divmod(g, ceil(width / SHADE_LANES)): a CPU's compiler vectorises them;
- * the same bytes as a sample a work-item;
+ * SCALAR_SHADING 1 (shade_pixels; frames without a user shader or VERTEX_TINT, shadowed
+ * only by the hard or PCF filters): the equation in scalar components (lighting_scalar.h),
+ * SHADE_LANES (8) samples of a row a work-item, work-item g taking samples x0 .. x0 +
+ * SHADE_LANES - 1 of row y, (y, x0 / SHADE_LANES) = divmod(g, ceil(width / SHADE_LANES)):
+ * a CPU's compiler vectorises them; the same bytes as a sample a work-item;
  * VERTEX_TINT 1 (shade_pixels, shade_pixels_mapped, light_vertices, light_faces): out holds,
  * on entry, each point's colour (its vertex colour, interpolated by build_gbuffer, or per
  * vertex or face from the mesh; times its base-colour texel, texture.cl), which multiplies
@@ -108,9 +108,11 @@ inline Material tint_material(Material m, const float4 c)
 /* shade_pixels in scalar components (lighting_scalar.h), SHADE_LANES samples of a row a
  * work-item: work-item g takes samples x0 .. x0 + SHADE_LANES - 1 of row y, (y, x0 /
  * SHADE_LANES) = divmod(g, ceil(width / SHADE_LANES)).  A run of one object's samples (as
- * most are) is lit in a loop the compiler vectorises, its material read once for all lanes;
- * a run over an object's edge a sample at a time (shade_point); a run of background not at
- * all.  The same bytes as the kernel below. */
+ * most are) is lit in a loop the compiler vectorises, its material read once for all lanes,
+ * its shadowed lights' receivers found in another such loop first and their taps read lane
+ * by lane; a run over an object's edge, or lit by a light with a cube of shadow maps, a
+ * sample at a time (shade_point); a run of background not at all.  The same bytes as the
+ * kernel below. */
 __kernel void shade_pixels(__global const float4 *gb_normal, __global const float4 *gb_pos,
                            __global const int *gb_obj, __global const Material *materials,
                            __global const Light *lights, const float4 ambient,
@@ -136,15 +138,79 @@ __kernel void shade_pixels(__global const float4 *gb_normal, __global const floa
     __global float *of = (__global float *)out;
     __global const float *m = (__global const float *)(materials + same);
     __global const float *lf = (__global const float *)lights;
+#if SHADOW_MASK
+#pragma unroll
+    for (int k = 0; k < NUM_LIGHTS; ++k)
+        if ((((ulong)(SHADOW_MASK) >> k) & 1UL) && lights[k].kind.z != 1) {
+            /* a cube map's face is each sample's own choice: a sample at a time */
+            for (int i = first; i < end; ++i)
+                SHADE_SAMPLE(i);
+            return;
+        }
+    /* Three steps: each shadowed light's receivers for the whole run, in a vectorised loop;
+     * then each receiver's taps (its own texels), lane by lane; then the equation for the
+     * run with those visibilities, in another vectorised loop.  (Keeping the equation's
+     * terms from the first loop for the last, rather than computing them there, was slower:
+     * the first loop then held more than the registers do.) */
+    const bool receives = m[MF_PARAMS + 1] > 0.5f;
+    float vis[NUM_LIGHTS * SHADE_LANES];
+#pragma unroll
+    for (int k = 0; k < NUM_LIGHTS; ++k) {
+        if (!(((ulong)(SHADOW_MASK) >> k) & 1UL))
+            continue;
+        __global const float *l = lf + LIGHT_FLOATS * k;
+        const int fi = lights[k].kind.y;
+        __global const float *fc = (__global const float *)(faces + fi);
+        __global const int *fm = (__global const int *)(faces + fi);
+        float rx[SHADE_LANES], ry[SHADE_LANES], rz[SHADE_LANES], gx[SHADE_LANES],
+            gy[SHADE_LANES];
+        int need[SHADE_LANES];
+#pragma clang loop vectorize(assume_safety) vectorize_width(SHADE_LANES) interleave_count(1)
+        for (int i = first; i < end; ++i) {
+            const int j = i - first;
+            const S3 P = SAMPLE_P(i), N = SAMPLE_N(i);
+            S3 L;
+            const float factor = s_light(LIGHT_KIND(k), l, P, N, &L);
+            /* where shade_point looks the light up */
+            need[j] = receives && s3_dot(N, L) > 0.0f && (SHADOW_ONLY || factor > 0.0f);
+            s_receiver(l, fc, fm, P, N, L, rx + j, ry + j, rz + j, gx + j, gy + j);
+        }
+        const int4 map = faces[fi].map;
+#pragma clang loop vectorize(disable)
+        for (int j = 0; j < end - first; ++j) {
+            const Receiver rc = {rx[j], ry[j], rz[j], (float2)(gx[j], gy[j])};
+            vis[k * SHADE_LANES + j] = need[j] ? grid_taps(atlas, map, rc) : 1.0f;
+        }
+    }
 #pragma clang loop vectorize(assume_safety) vectorize_width(SHADE_LANES) interleave_count(1)
     for (int i = first; i < end; ++i) {
-        S3 c;
-        s_shade_point(SAMPLE_P(i), SAMPLE_N(i), m, lf, ambient, &c);
+        const int j = i - first;
+        const S3 P = SAMPLE_P(i), N = SAMPLE_N(i), V = s_view(P);
+        S3 c = s_start(m, ambient);
+#pragma unroll
+        for (int k = 0; k < NUM_LIGHTS; ++k) {
+            S3 L;
+            const LightTerms t = s_light_terms(LIGHT_KIND(k), lf + LIGHT_FLOATS * k, P, N, V,
+                                               m, &L);
+            s_add_light(&c, t, (((ulong)(SHADOW_MASK) >> k) & 1UL) ? vis[k * SHADE_LANES + j]
+                                                                    : 1.0f);
+        }
+        c = s_finish(c);
         of[4 * i] = c.x;
         of[4 * i + 1] = c.y;
         of[4 * i + 2] = c.z;
         of[4 * i + 3] = 1.0f;
     }
+#else
+#pragma clang loop vectorize(assume_safety) vectorize_width(SHADE_LANES) interleave_count(1)
+    for (int i = first; i < end; ++i) {
+        const S3 c = s_shade_point(SAMPLE_P(i), SAMPLE_N(i), m, lf, ambient);
+        of[4 * i] = c.x;
+        of[4 * i + 1] = c.y;
+        of[4 * i + 2] = c.z;
+        of[4 * i + 3] = 1.0f;
+    }
+#endif
 }
 #else
 __kernel void shade_pixels(__global const float4 *gb_normal, __global const float4 *gb_pos,

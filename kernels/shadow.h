@@ -91,16 +91,24 @@ inline float sm_bilinear(__global const float *atlas, const int4 map, const floa
     return f_mix(f_mix(a, b, ax), f_mix(c, d, ax), ay);
 }
 
+/* A face's depth conversions, from its near n and far fa planes (ortho: orthographic, else
+ * perspective): z_ndc to linear depth, and back */
+inline float sm_linear_of(const float n, const float fa, const int ortho, const float z)
+{
+    return ortho ? fa - z * (fa - n) : n * fa / (z * (fa - n) + n);
+}
 inline float sm_linear(const ShadowFace f, const float z)
 {
-    const float n = f.range.x, fa = f.range.y;
-    return f.map.w ? fa - z * (fa - n) : n * fa / (z * (fa - n) + n);
+    return sm_linear_of(f.range.x, f.range.y, f.map.w, z);
 }
 
+inline float sm_ndc_of(const float n, const float fa, const int ortho, const float d)
+{
+    return ortho ? (fa - d) / (fa - n) : (n * fa / f_fmax(d, 1e-30f) - n) / (fa - n);
+}
 inline float sm_ndc(const ShadowFace f, const float d)
 {
-    const float n = f.range.x, fa = f.range.y;
-    return f.map.w ? (fa - d) / (fa - n) : (n * fa / f_fmax(d, 1e-30f) - n) / (fa - n);
+    return sm_ndc_of(f.range.x, f.range.y, f.map.w, d);
 }
 
 /* Vogel disk taps: tap i at radius sqrt((i + 0.5) / n), angle i * golden angle + rot.  The
@@ -126,10 +134,13 @@ inline float rp_z(const Receiver r, const float ox, const float oy)
 }
 
 /* d z_ndc / d linear depth at linear depth d (negative: reversed z) */
+inline float sm_ndc_slope_of(const float n, const float fa, const int ortho, const float d)
+{
+    return ortho ? -1.0f / (fa - n) : -n * fa / (f_fmax(d * d, 1e-30f) * (fa - n));
+}
 inline float sm_ndc_slope(const ShadowFace f, const float d)
 {
-    const float n = f.range.x, fa = f.range.y;
-    return f.map.w ? -1.0f / (fa - n) : -n * fa / (f_fmax(d * d, 1e-30f) * (fa - n));
+    return sm_ndc_slope_of(f.range.x, f.range.y, f.map.w, d);
 }
 
 inline float disk_filter(__global const float *atlas, const ShadowFace f, const Receiver rc,
@@ -147,6 +158,55 @@ inline float disk_filter(__global const float *atlas, const ShadowFace f, const 
     }
     return lit / (float)n;
 }
+
+/* The hard and PCF filters' taps for receiver rc in map (its first texel in the atlas, its
+ * width and height): the comparisons on a grid of texels around (rc.x, rc.y), the part of a
+ * lookup that reads the map (shadow_visibility's; and lighting_scalar.h's, which finds the
+ * receivers of a run of samples at once and then takes each one's taps here). */
+#if SHADOW_FILTER == SHADOW_HARD || SHADOW_FILTER == SHADOW_PCF
+CLSHADE_ALWAYS_INLINE float grid_taps(__global const float *atlas, const int4 map,
+                                      const Receiver rc)
+{
+    const float x = rc.x, y = rc.y;
+#if SHADOW_FILTER == SHADOW_HARD
+    return sm_tap(atlas, map, x, y, rp_z(rc, 0.0f, 0.0f));
+#else
+/* excerpt: pcf-grid */
+    /* tap (i, j) is at offset (i - (K-1)/2, j - (K-1)/2): texel (x0 + i, y0 + j) */
+    const float o0 = -0.5f * (SHADOW_TAPS - 1);
+    const int x0 = (int)f_floor(x + o0), y0 = (int)f_floor(y + o0);
+    /* the taps that pass, counted as an integer: the same value as a float sum of ones (exact
+     * below 2^24), in any order, so the compiler may compare a row of taps at once */
+    int lit = 0;
+    if (x0 >= 0 && y0 >= 0 && x0 + SHADOW_TAPS <= map.y && y0 + SHADOW_TAPS <= map.z) {
+        /* the whole footprint inside the map, as it mostly is: no bounds check per tap */
+        __global const float *row = atlas + map.x + y0 * map.y + x0;
+#if PCF_ROWS_4 && SHADOW_TAPS % 4 == 0
+        /* four taps of a row at a time against rp_z's depths, counted in four lanes (-1 a
+         * tap that passes) and added up once: the same count */
+        const float4 ox = (float4)(o0, o0 + 1.0f, o0 + 2.0f, o0 + 3.0f);
+        int4 pass = (int4)(0);
+        for (int j = 0; j < SHADOW_TAPS; ++j, row += map.y)
+            for (int i = 0; i < SHADOW_TAPS; i += 4)
+                pass += ROW4(row + i)
+                        <= rc.z + rc.g.x * (ox + (float)i) + rc.g.y * (o0 + (float)j);
+        lit = -(pass.x + pass.y + pass.z + pass.w);
+#else
+        for (int j = 0; j < SHADOW_TAPS; ++j, row += map.y)
+            for (int i = 0; i < SHADOW_TAPS; ++i)
+                lit += row[i] <= rp_z(rc, o0 + (float)i, o0 + (float)j) ? 1 : 0;
+#endif
+    } else {
+        for (int j = 0; j < SHADOW_TAPS; ++j)
+            for (int i = 0; i < SHADOW_TAPS; ++i)
+                lit += sm_fetch(atlas, map, x0 + i, y0 + j)
+                       <= rp_z(rc, o0 + (float)i, o0 + (float)j) ? 1 : 0;
+    }
+    return (float)lit / (float)(SHADOW_TAPS * SHADOW_TAPS);
+/* end excerpt */
+#endif
+}
+#endif
 
 /* map x, y (texels) and linear depth of eye-space point p in face f */
 inline float3 face_point(const ShadowFace f, const float3 p)
@@ -200,44 +260,11 @@ CLSHADE_ALWAYS_INLINE float shadow_visibility(const float3 P, const float3 N, co
         }
     }
 #endif
-    const float x = rc.x, y = rc.y;
-#if SHADOW_FILTER == SHADOW_HARD
-    return sm_tap(atlas, f.map, x, y, rp_z(rc, 0.0f, 0.0f));
-/* excerpt: pcf-grid */
-#elif SHADOW_FILTER == SHADOW_PCF
-    /* tap (i, j) is at offset (i - (K-1)/2, j - (K-1)/2): texel (x0 + i, y0 + j) */
-    const float o0 = -0.5f * (SHADOW_TAPS - 1);
-    const int x0 = (int)f_floor(x + o0), y0 = (int)f_floor(y + o0);
-    /* the taps that pass, counted as an integer: the same value as a float sum of ones (exact
-     * below 2^24), in any order, so the compiler may compare a row of taps at once */
-    int lit = 0;
-    if (x0 >= 0 && y0 >= 0 && x0 + SHADOW_TAPS <= f.map.y && y0 + SHADOW_TAPS <= f.map.z) {
-        /* the whole footprint inside the map, as it mostly is: no bounds check per tap */
-        __global const float *row = atlas + f.map.x + y0 * f.map.y + x0;
-#if PCF_ROWS_4 && SHADOW_TAPS % 4 == 0
-        /* four taps of a row at a time against rp_z's depths, counted in four lanes (-1 a
-         * tap that passes) and added up once: the same count */
-        const float4 ox = (float4)(o0, o0 + 1.0f, o0 + 2.0f, o0 + 3.0f);
-        int4 pass = (int4)(0);
-        for (int j = 0; j < SHADOW_TAPS; ++j, row += f.map.y)
-            for (int i = 0; i < SHADOW_TAPS; i += 4)
-                pass += ROW4(row + i)
-                        <= rc.z + rc.g.x * (ox + (float)i) + rc.g.y * (o0 + (float)j);
-        lit = -(pass.x + pass.y + pass.z + pass.w);
+#if SHADOW_FILTER == SHADOW_HARD || SHADOW_FILTER == SHADOW_PCF
+    return grid_taps(atlas, f.map, rc);
 #else
-        for (int j = 0; j < SHADOW_TAPS; ++j, row += f.map.y)
-            for (int i = 0; i < SHADOW_TAPS; ++i)
-                lit += row[i] <= rp_z(rc, o0 + (float)i, o0 + (float)j) ? 1 : 0;
-#endif
-    } else {
-        for (int j = 0; j < SHADOW_TAPS; ++j)
-            for (int i = 0; i < SHADOW_TAPS; ++i)
-                lit += sm_fetch(atlas, f.map, x0 + i, y0 + j)
-                       <= rp_z(rc, o0 + (float)i, o0 + (float)j) ? 1 : 0;
-    }
-    return (float)lit / (float)(SHADOW_TAPS * SHADOW_TAPS);
-/* end excerpt */
-#elif SHADOW_FILTER == SHADOW_BILINEAR
+    const float x = rc.x, y = rc.y;
+#if SHADOW_FILTER == SHADOW_BILINEAR
     float lit = 0.0f;
     for (int j = 0; j < SHADOW_TAPS; ++j)
         for (int i = 0; i < SHADOW_TAPS; ++i) {
@@ -276,6 +303,7 @@ CLSHADE_ALWAYS_INLINE float shadow_visibility(const float3 P, const float3 N, co
     const float penumbra = f.map.w ? (q.z - db) * ls : (q.z - db) * ls / f_fmax(db, 1e-30f);
     const float radius = f_clamp(0.5f * penumbra / texel, 1.0f, PCSS_MAX_RADIUS);
     return disk_filter(atlas, f, rc, radius, rot, SHADOW_TAPS);
+#endif
 #endif
 }
 

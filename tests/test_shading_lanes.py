@@ -28,16 +28,24 @@ def gbuffer(renderer):
     renderer.profile = before
 
 
-def scene(lights, materials, shading="phong", size=(203, 61), supersample=2):
+def scene(lights, materials, shading="phong", size=(203, 61), supersample=2, ground=False,
+          **render):
     """Objects with edges and background in every row, in a frame whose width is no
-    multiple of 8 (runs cut short at the row's end)."""
-    objects = [clshade.Object(mesh=clshade.sphere(0.8, 48, 24), translate=(-0.9, 0.0, 0.0),
-                              material=clshade.Material(**materials[0])),
-               clshade.Object(mesh=clshade.cube(1.1), translate=(0.9, 0.0, -0.3),
-                              material=clshade.Material(**materials[1]))]
+    multiple of 8 (runs cut short at the row's end); ``ground``: a floor under them, the
+    third material, for their shadows."""
+    def obj(mesh, at, m):  # a material's "receive_shadows" goes to its object
+        m = dict(m)
+        receive = m.pop("receive_shadows", True)
+        return clshade.Object(mesh=mesh, translate=at, material=clshade.Material(**m),
+                              receive_shadows=receive)
+
+    objects = [obj(clshade.sphere(0.8, 48, 24), (-0.9, 0.0, 0.0), materials[0]),
+               obj(clshade.cube(1.1), (0.9, 0.0, -0.3), materials[1])]
+    if ground:
+        objects.append(obj(clshade.plane(8.0), (0.0, -0.9, 0.0), materials[2]))
     return clshade.Scene(
         render=clshade.RenderSettings(width=size[0], height=size[1], shading=shading,
-                                      supersample=supersample),
+                                      supersample=supersample, **render),
         camera=clshade.Camera(position=(0.3, 0.4, 4.0), target=(0, 0, 0), fov=40.0),
         ambient=(0.15, 0.15, 0.2), lights=[clshade.Light(**lt) for lt in lights],
         objects=objects)
@@ -55,6 +63,53 @@ CASES = {
                 [dict(MAT, specular=(0, 0, 0), ambient=(0, 0, 0), emission=(0, 0, 0))] * 2,
                 "phong"),
 }
+
+
+SHADOWED = [dict(LIGHTS["spot"], position=(0.5, 3.0, 3.0), direction=(-0.1, -0.7, -0.7),
+                 shadows=True),
+            dict(LIGHTS["directional"], direction=(-0.4, -1.0, -0.3), shadows=True),
+            LIGHTS["point"]]
+# shadowed lights, in lanes: the filters the lanes take (hard and PCF, a grid of a multiple
+# of 4 taps a row, compared four at a time, and not), small maps so that footprints reach
+# past a map's edge, a material that receives no shadow; a point light's cube (each
+# sample's own face: a run a sample at a time); the view of the shadows alone
+SHADOW_CASES = {
+    "pcf:4": (SHADOWED, [MAT, dict(SHINY, receive_shadows=False), MAT], "phong",
+              dict(shadow_filter="pcf:4", shadow_map_size=96)),
+    "pcf:3": (SHADOWED, [MAT, SHINY, MAT], "blinn", dict(shadow_filter="pcf:3",
+                                                       shadow_map_size=128)),
+    "hard": (SHADOWED, [SHINY, MAT, MAT], "phong", dict(shadow_filter="hard",
+                                                      shadow_map_size=256)),
+    "pcf:8 alone": (SHADOWED, [MAT, MAT, MAT], "shadow", dict(shadow_filter="pcf:8")),
+    "cube": ([dict(LIGHTS["point"], position=(0.5, 2.5, 1.5), shadows=True),
+              SHADOWED[0]], [MAT, SHINY, MAT], "phong", dict(shadow_filter="pcf:4")),
+}
+
+
+def lanes_and_vector(gbuffer, s):
+    """The frame rendered a sample a work-item and in lanes: both frames, checked to have
+    taken the kernel asked for."""
+    frames = {}
+    for lanes in (0, 8):
+        r = gbuffer(lanes)
+        frames[lanes] = r.render_frame(s)
+        detail = next(p.detail for p in r.plan(s) if p.name == "shade")
+        assert ("scalar, 8 samples a work-item" in detail) == (lanes == 8), detail
+    return frames[0], frames[8]
+
+
+@pytest.mark.parametrize("case", sorted(SHADOW_CASES))
+def test_shadowed_lanes_give_the_bytes_and_values_of_a_sample_a_work_item(gbuffer, case):
+    lights, mats, shading, render = SHADOW_CASES[case]
+    a, b = lanes_and_vector(gbuffer, scene(lights, mats, shading, ground=True, **render))
+    assert a.image.tobytes() == b.image.tobytes()
+    assert a.linear.tobytes() == b.linear.tobytes()
+    grey = a.linear[..., 0]
+    lit = (a.image != a.image[0, 0]).any(-1)
+    assert 0.3 < lit.mean() < 0.98  # the floor, the objects, background above them
+    if shading == "shadow":  # shadowed, lit, and PCF's fractions between
+        assert (grey[lit] < 0.4).any() and (grey[lit] > 0.6).any()
+        assert len(np.unique(grey[lit])) > 8
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
@@ -86,9 +141,23 @@ def test_lanes_follow_the_lighting_equation(gbuffer):
     assert err.mean() < 0.6
 
 
-@pytest.mark.parametrize("why", ["shadows", "shader", "tint"])
+def test_the_analytic_shadow_tests_go_through_the_lanes(gbuffer):
+    """test_shadows.py's analytic shadows and exact PCF fractions (render_float at a sample
+    a pixel) take shade_pixels, so on a device whose profile has lanes they check them."""
+    from test_shadows import sphere_over_plane
+
+    for filt in ("hard", "pcf16", "pcf:3"):
+        s = sphere_over_plane(filt)
+        detail = next(p.detail for p in gbuffer(8).plan(s, outputs=("linear",))
+                      if p.name == "shade")
+        assert "scalar, 8 samples a work-item" in detail, (filt, detail)
+
+
+@pytest.mark.parametrize("why", ["disk", "bilinear", "pcss", "shader", "tint"])
 def test_frames_the_lanes_do_not_cover_keep_the_vector_kernel(gbuffer, root, why):
-    s = scene([dict(LIGHTS["spot"], shadows=why == "shadows")], [MAT, MAT])
+    shadowed = why in ("disk", "bilinear", "pcss")
+    s = scene([dict(LIGHTS["spot"], shadows=shadowed)], [MAT, MAT],
+              shadow_filter={"disk": "disk:8", "bilinear": "bilinear:2"}.get(why, "pcss"))
     if why == "shader":
         s = dataclasses.replace(s, render=dataclasses.replace(
             s.render, pixel_shader=str(root / "scenes" / "shaders" / "toon.cl")))

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..codes import SHADOW_FILTER
 from .common import float4, shader_inserts
 from .lighting import SHADING_UPLOADS, ShadingPass, shading_args, shading_reads
 
@@ -47,9 +48,12 @@ class ShadeVisiblePass(ShadingPass):
 def scalar_lanes(defines: dict, lanes: int) -> int:
     """The samples a work-item shades in scalar components (lighting_scalar.h) for a frame
     with lighting ``defines`` on a device whose profile asks ``lanes``; 0 where that
-    kernel does not cover the frame (shadow maps, a user pixel shader, vertex colours or
-    texels)."""
-    if not lanes or {"USER_PIXEL_SHADER", "SHADOW_MASK", "VERTEX_TINT"} & defines.keys():
+    kernel does not cover the frame (shadows by a filter other than hard or PCF, a user
+    pixel shader, vertex colours or texels)."""
+    if not lanes or {"USER_PIXEL_SHADER", "VERTEX_TINT"} & defines.keys():
+        return 0
+    if "SHADOW_MASK" in defines and defines["SHADOW_FILTER"] not in (
+            SHADOW_FILTER["hard"], SHADOW_FILTER["pcf"]):
         return 0
     return lanes
 
