@@ -119,14 +119,14 @@ CLSHADE_ALWAYS_INLINE float s_light(const int kind, __global const float *l, con
 #define S_ROW(r, x, y, z, w) ((r)[0] * (x) + (r)[1] * (y) + (r)[2] * (z) + (r)[3] * (w))
 
 /* shadow_visibility's receiver (shadow.h) for a one-face light l at P (normal N, L the unit
- * vector to the light) in face fc (its floats; fm its ints): the map position rx, ry, the
- * biased z_ndc rz and its slope per texel gx, gy -- the same operations in the same order */
+ * vector to the light) in face fc (its floats; fm its ints; ortho: its map.w, orthographic):
+ * the map position rx, ry, the biased z_ndc rz and its slope per texel gx, gy -- the same
+ * operations in the same order */
 CLSHADE_ALWAYS_INLINE void s_receiver(__global const float *l, __global const float *fc,
-                                      __global const int *fm, const S3 P, const S3 N,
-                                      const S3 L, float *rx, float *ry, float *rz, float *gx,
-                                      float *gy)
+                                      __global const int *fm, const int ortho, const S3 P,
+                                      const S3 N, const S3 L, float *rx, float *ry, float *rz,
+                                      float *gx, float *gy)
 {
-    const int ortho = fm[FF_MAP + 3];
     const float mw = (float)fm[FF_MAP + 1], mh = (float)fm[FF_MAP + 2];
     const float n = fc[FF_RANGE], fa = fc[FF_RANGE + 1];
     const float w0 = S_ROW(fc + 12, P.x, P.y, P.z, 1.0f);

@@ -165,21 +165,57 @@ __kernel void shade_pixels(__global const float4 *gb_normal, __global const floa
         float rx[SHADE_LANES], ry[SHADE_LANES], rz[SHADE_LANES], gx[SHADE_LANES],
             gy[SHADE_LANES];
         int need[SHADE_LANES];
+#if GRID_ROWS
+        /* a lane's footprint: its first texel in the atlas (-1: no lookup; -2: over the
+         * map's edge, grid_taps then), and the depth each tap of a row compares with
+         * before the row's own term (the receiver's plane across: rz + gx * x) */
+        int tap_at[SHADE_LANES];
+        float across[SHADE_LANES * SHADOW_TAPS];
+        const int mx = fm[FF_MAP], mw = fm[FF_MAP + 1], mh = fm[FF_MAP + 2];
+#endif
+        /* the loop twice, for an orthographic map and a perspective one (o a constant in
+         * each: the other's conversions left out) */
+        const int ortho = fm[FF_MAP + 3] ? 1 : 0;
+#pragma unroll
+        for (int o = 0; o < 2; ++o) {
+            if (o != ortho)
+                continue;
 #pragma clang loop vectorize(assume_safety) vectorize_width(SHADE_LANES) interleave_count(1)
-        for (int i = first; i < end; ++i) {
-            const int j = i - first;
-            const S3 P = SAMPLE_P(i), N = SAMPLE_N(i);
-            S3 L;
-            const float factor = s_light(LIGHT_KIND(k), l, P, N, &L);
-            /* where shade_point looks the light up */
-            need[j] = receives && s3_dot(N, L) > 0.0f && (SHADOW_ONLY || factor > 0.0f);
-            s_receiver(l, fc, fm, P, N, L, rx + j, ry + j, rz + j, gx + j, gy + j);
+            for (int i = first; i < end; ++i) {
+                const int j = i - first;
+                const S3 P = SAMPLE_P(i), N = SAMPLE_N(i);
+                S3 L;
+                const float factor = s_light(LIGHT_KIND(k), l, P, N, &L);
+                /* where shade_point looks the light up */
+                need[j] = receives && s3_dot(N, L) > 0.0f && (SHADOW_ONLY || factor > 0.0f);
+                s_receiver(l, fc, fm, o, P, N, L, rx + j, ry + j, rz + j, gx + j, gy + j);
+#if GRID_ROWS
+                const int x0 = (int)f_floor(rx[j] + GRID_O0);
+                const int y0 = (int)f_floor(ry[j] + GRID_O0);
+                const bool inside = x0 >= 0 && y0 >= 0 && x0 + SHADOW_TAPS <= mw
+                                    && y0 + SHADOW_TAPS <= mh;
+                tap_at[j] = !need[j] ? -1 : inside ? mx + y0 * mw + x0 : -2;
+#pragma unroll
+                for (int a = 0; a < SHADOW_TAPS; ++a)
+                    across[j * SHADOW_TAPS + a] = rz[j] + gx[j] * GRID_X(a);
+#endif
+            }
         }
         const int4 map = faces[fi].map;
 #pragma clang loop vectorize(disable)
         for (int j = 0; j < end - first; ++j) {
             const Receiver rc = {rx[j], ry[j], rz[j], (float2)(gx[j], gy[j])};
+#if GRID_ROWS
+            const int at = tap_at[j];
+            float v = 1.0f;
+            if (at >= 0) /* grid_taps's rows, their depths half found already */
+                v = grid_rows(atlas + at, mw, across + j * SHADOW_TAPS, gy[j]);
+            else if (at == -2)
+                v = grid_taps(atlas, map, rc);
+            vis[k * SHADE_LANES + j] = v;
+#else
             vis[k * SHADE_LANES + j] = need[j] ? grid_taps(atlas, map, rc) : 1.0f;
+#endif
         }
     }
 #pragma clang loop vectorize(assume_safety) vectorize_width(SHADE_LANES) interleave_count(1)

@@ -208,6 +208,36 @@ CLSHADE_ALWAYS_INLINE float grid_taps(__global const float *atlas, const int4 ma
 }
 #endif
 
+/* GRID_ROWS (1 where the PCF filter compares a row's taps four at a time): grid_taps's
+ * inside case split in two for callers that find a run's footprints first (lighting_scalar.h):
+ * GRID_X(a), tap a's offset across a row, as grid_taps forms it, and grid_rows, the rows'
+ * comparisons from a footprint's first texel, given each tap's rz + gx * GRID_X(a) (across)
+ * and the receiver's slope down the rows (gy): grid_taps's count, to the bit. */
+#if SHADOW_FILTER == SHADOW_PCF && PCF_ROWS_4 && SHADOW_TAPS % 4 == 0
+#define GRID_ROWS 1
+#define GRID_O0 (-0.5f * (SHADOW_TAPS - 1))
+#define GRID_X(a) ((GRID_O0 + (float)((a) & 3)) + (float)((a) & ~3))
+#if defined(__clang__)
+typedef float4 float4_private_unaligned __attribute__((aligned(4)));
+#define PRIVATE4(p) (*(const float4_private_unaligned *)(p))
+#else
+#define PRIVATE4(p) vload4(0, (p))
+#endif
+CLSHADE_ALWAYS_INLINE float grid_rows(__global const float *row, const int width,
+                                      const float *across, const float gy)
+{
+    int4 pass = (int4)(0);
+#pragma unroll
+    for (int j = 0; j < SHADOW_TAPS; ++j, row += width)
+#pragma unroll
+        for (int i = 0; i < SHADOW_TAPS; i += 4)
+            pass += ROW4(row + i) <= PRIVATE4(across + i) + gy * (GRID_O0 + (float)j);
+    return (float)(-(pass.x + pass.y + pass.z + pass.w)) / (float)(SHADOW_TAPS * SHADOW_TAPS);
+}
+#else
+#define GRID_ROWS 0
+#endif
+
 /* map x, y (texels) and linear depth of eye-space point p in face f */
 inline float3 face_point(const ShadowFace f, const float3 p)
 {
