@@ -11,9 +11,9 @@ test_floor_shadow_pass times the 2048^2 depth-only shadow pass of the sweep's 1 
 scene (bench/test_raster_sweep.py; its vertices, setup, binning and raster), and
 test_floor_shadow_copy its floor: a kernel that reads the pass's triangles and a vertex
 of each and writes every texel of the map.  test_floor_shade_lanes times the shade pass of
-the demo with its lights unshadowed, a sample a work-item (in vectors) and in the profile's
-scalar lanes (DeviceProfile.shade_lanes, lighting_scalar.h), in turn, round by round (on
-devices whose profile has lanes).
+the demo, with its lights unshadowed and with its two shadowed lights (PCF 4x4), a sample a
+work-item (in vectors) and in the profile's scalar lanes (DeviceProfile.shade_lanes,
+lighting_scalar.h), in turn, round by round (on devices whose profile has lanes).
 """
 
 import dataclasses
@@ -74,21 +74,29 @@ def test_floor_shade(benchmark, gbuffer_path):
         shade.append(next(p.ms for p in r.stages if p.name == "shade"))
 
     benchmark(frame)
-    benchmark.extra_info.update(floor={"pass": "shade", "of": "shade_pixels, PCF 4x4",
+    detail = next(p.detail for p in r.stages if p.name == "shade")
+    lanes = r.profile.shade_lanes if "scalar" in detail else 0
+    benchmark.extra_info.update(floor={"pass": "shade", "of": "shade_pixels"
+                                       + (f" in {lanes} scalar lanes" if lanes else "")
+                                       + ", PCF 4x4",
                                        "size": f"{SIZE[0]}x{SIZE[1]}",
                                        "pass_ms": float(np.median(shade))})
 
 
-def test_floor_shade_lanes(benchmark, gbuffer_path, tmp_path):
+@pytest.mark.parametrize("shadowed", [False, True], ids=["unshadowed", "shadowed"])
+def test_floor_shade_lanes(benchmark, gbuffer_path, tmp_path, shadowed):
     r = gbuffer_path
     lanes = r.profile.shade_lanes
     if not lanes:
         pytest.skip("this device's profile shades a sample a work-item")
-    text = (acc.ROOT / "scenes" / "demo.toml").read_text().replace("shadows = true",
-                                                                     "shadows = false")
-    (tmp_path / "unshadowed.toml").write_text(text)
-    s = clshade.load_scene(tmp_path / "unshadowed.toml")
-    kw = dict(width=SIZE[0], height=SIZE[1], supersample=1)
+    if shadowed:
+        s, of = _scene(), "the demo's two shadowed lights, PCF 4x4"
+    else:
+        text = (acc.ROOT / "scenes" / "demo.toml").read_text().replace("shadows = true",
+                                                                         "shadows = false")
+        (tmp_path / "unshadowed.toml").write_text(text)
+        s, of = clshade.load_scene(tmp_path / "unshadowed.toml"), "the demo's lights unshadowed"
+    kw = dict(width=SIZE[0], height=SIZE[1], supersample=1, shadow_filter="pcf:4")
     before = r.profile
     names = {0: "a sample a work-item", lanes: f"{lanes} scalar lanes"}
     times = {k: [] for k in names}
@@ -109,8 +117,7 @@ def test_floor_shade_lanes(benchmark, gbuffer_path, tmp_path):
     finally:
         r.profile = before
     benchmark.extra_info.update(
-        shade_lanes={"size": f"{SIZE[0]}x{SIZE[1]}", "lanes": lanes,
-                     "of": "the demo's lights unshadowed"},
+        shade_lanes={"size": f"{SIZE[0]}x{SIZE[1]}", "lanes": lanes, "of": of},
         times={names[k]: {"median_ms": float(np.median(v))} for k, v in times.items()})
 
 
