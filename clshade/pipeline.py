@@ -71,7 +71,7 @@ def build_plan(scene, settings, motion: MotionPlan, profile,
     if (profile.direct_shading and outputs - {"shadow_maps"} == {"image"}
             and st.supersample == 1 and shading not in PER_VERTEX and not tint
             and not any(p.name in ("velocity", "blur", "average") for p in plan)):
-        plan = _fuse_direct(plan, {**defines, **ahead}, lit, st)
+        plan = _fuse_direct(plan, {**defines, **ahead}, lit, st, profile.shade_lanes)
     if profile.early_head:  # the order the executor queues them in
         early, late = early_groups(plan)
         plan = early + late
@@ -86,11 +86,12 @@ def prefetch_defines(profile) -> dict:
     return {"PREFETCH_AHEAD": d} if d else {}
 
 
-def _fuse_direct(plan: list[Pass], defines: dict, lit: str, st) -> list[Pass]:
-    """G-buffer, per-pixel shading and resolve as one kernel: the same bytes, less traffic."""
+def _fuse_direct(plan: list[Pass], defines: dict, lit: str, st, lanes: int) -> list[Pass]:
+    """G-buffer, per-pixel shading and resolve as one kernel: the same bytes, less traffic
+    (``lanes``: the profile's shade_lanes)."""
     fused = {"gbuffer", "shade", "resolve"}
     keep = [p for p in plan if p.name not in fused]
-    return keep + [shade_visible_pass(defines, lit, st.srgb, shading_layout)]
+    return keep + [shade_visible_pass(defines, lit, st.srgb, shading_layout, lanes)]
 
 
 def diagram(plan: list[Pass]) -> str:

@@ -35,11 +35,13 @@
  *   width       int                 samples per row;  count  int  vertices or triangles
  * Defines: NUM_LIGHTS, LIGHT_KINDS, TERMS, SPECULAR_MODEL, SHADOW_* (lighting.h, shadow.h);
  * PREFETCH_AHEAD (shade_visible; surface.h, 0 by default: CPUs' caches asked ahead);
- * SCALAR_SHADING 1 (shade_pixels; frames without a user shader or VERTEX_TINT, shadowed
- * only by the hard or PCF filters): the equation in scalar components (lighting_scalar.h),
- * SHADE_LANES (8) samples of a row a work-item, work-item g taking samples x0 .. x0 +
- * SHADE_LANES - 1 of row y, (y, x0 / SHADE_LANES) = divmod(g, ceil(width / SHADE_LANES)):
- * a CPU's compiler vectorises them; the same bytes as a sample a work-item;
+ * SCALAR_SHADING 1 (shade_pixels and shade_visible; frames without a user shader or
+ * VERTEX_TINT, shadowed only by the hard or PCF filters): the equation in scalar components
+ * (lighting_scalar.h), SHADE_LANES (8) samples of a row a work-item, work-item g taking
+ * samples x0 .. x0 + SHADE_LANES - 1 of row y, (y, x0 / SHADE_LANES) = divmod(g,
+ * ceil(width / SHADE_LANES)) (launched over ceil(width / SHADE_LANES) work-items a row,
+ * a band of rows from an offset of whole rows): a CPU's compiler vectorises them; the same
+ * bytes as a sample a work-item;
  * VERTEX_TINT 1 (shade_pixels, shade_pixels_mapped, light_vertices, light_faces): out holds,
  * on entry, each point's colour (its vertex colour, interpolated by build_gbuffer, or per
  * vertex or face from the mesh; times its base-colour texel, texture.cl), which multiplies
@@ -105,53 +107,42 @@ inline Material tint_material(Material m, const float4 c)
 #error "SCALAR_SHADING takes no vertex tint (its colours' loads would leave a gap too)"
 #endif
 
-/* shade_pixels in scalar components (lighting_scalar.h), SHADE_LANES samples of a row a
- * work-item: work-item g takes samples x0 .. x0 + SHADE_LANES - 1 of row y, (y, x0 /
- * SHADE_LANES) = divmod(g, ceil(width / SHADE_LANES)).  A run of one object's samples (as
- * most are) is lit in a loop the compiler vectorises, its material read once for all lanes,
- * its shadowed lights' receivers found in another such loop first and their taps read lane
- * by lane; a run over an object's edge, or lit by a light with a cube of shadow maps, a
- * sample at a time (shade_point); a run of background not at all.  The same bytes as the
- * kernel below. */
-__kernel void shade_pixels(__global const float4 *gb_normal, __global const float4 *gb_pos,
-                           __global const int *gb_obj, __global const Material *materials,
-                           __global const Light *lights, const float4 ambient,
-                           __global const ShadowFace *faces, __global const float *atlas,
-                           const int width, __global float4 *out)
-{
-    const int g = get_global_id(0);
-    const int chunks = (width + SHADE_LANES - 1) / SHADE_LANES;
-    const int y = g / chunks, x0 = (g - y * chunks) * SHADE_LANES;
-    const int first = y * width + x0, end = first + i_min(SHADE_LANES, width - x0);
-    int same = gb_obj[first];
-    for (int i = first + 1; i < end; ++i)
-        same = gb_obj[i] == same ? same : NO_OBJECT - 1;
-    if (same == NO_OBJECT)
-        return; /* background only */
-    if (same == NO_OBJECT - 1) { /* an edge */
-        for (int i = first; i < end; ++i)
-            SHADE_SAMPLE(i);
-        return;
-    }
-    __global const float *gp = (__global const float *)gb_pos;
-    __global const float *gn = (__global const float *)gb_normal;
-    __global float *of = (__global float *)out;
-    __global const float *m = (__global const float *)(materials + same);
-    __global const float *lf = (__global const float *)lights;
+/* Lane j's position and normal in a run's pn[6 * SHADE_LANES] (x, y, z of P, then of N,
+ * SHADE_LANES floats each) */
+#define LANE_P(pn, j) s3((pn)[j], (pn)[SHADE_LANES + (j)], (pn)[2 * SHADE_LANES + (j)])
+#define LANE_N(pn, j) s3((pn)[3 * SHADE_LANES + (j)], (pn)[4 * SHADE_LANES + (j)],            \
+                         (pn)[5 * SHADE_LANES + (j)])
+
 #if SHADOW_MASK
+/* whether a light casts shadows into a cube of maps: each sample's own face, so its runs
+ * are shaded a sample at a time */
+inline bool cube_shadows(__global const Light *lights)
+{
 #pragma unroll
     for (int k = 0; k < NUM_LIGHTS; ++k)
-        if ((((ulong)(SHADOW_MASK) >> k) & 1UL) && lights[k].kind.z != 1) {
-            /* a cube map's face is each sample's own choice: a sample at a time */
-            for (int i = first; i < end; ++i)
-                SHADE_SAMPLE(i);
-            return;
-        }
-    /* Three steps: each shadowed light's receivers for the whole run, in a vectorised loop;
-     * then each receiver's taps (its own texels), lane by lane; then the equation for the
-     * run with those visibilities, in another vectorised loop.  (Keeping the equation's
-     * terms from the first loop for the last, rather than computing them there, was slower:
-     * the first loop then held more than the registers do.) */
+        if ((((ulong)(SHADOW_MASK) >> k) & 1UL) && lights[k].kind.z != 1)
+            return true;
+    return false;
+}
+#else
+#define cube_shadows(lights) false
+#endif
+
+/* The lanes of a run of n samples of one object (its material's floats at m), positions
+ * and normals in pn: each one's colour, clamped, in col (r, g, b, SHADE_LANES floats each);
+ * no light may have a cube of maps (cube_shadows).  Without shadows, one vectorised loop.
+ * With them, three steps: each shadowed light's receivers for the whole run, in a
+ * vectorised loop; then each receiver's taps (its own texels), lane by lane; then the
+ * equation for the run with those visibilities, in another vectorised loop.  (Keeping the
+ * equation's terms from the first loop for the last, rather than computing them there, was
+ * slower: the first loop then held more than the registers do.) */
+CLSHADE_ALWAYS_INLINE void shade_run(const float *pn, const int n, __global const float *m,
+                                     __global const Light *lights, const float4 ambient,
+                                     __global const ShadowFace *faces,
+                                     __global const float *atlas, float *col)
+{
+    __global const float *lf = (__global const float *)lights;
+#if SHADOW_MASK
     const bool receives = m[MF_PARAMS + 1] > 0.5f;
     float vis[NUM_LIGHTS * SHADE_LANES];
 #pragma unroll
@@ -181,9 +172,8 @@ __kernel void shade_pixels(__global const float4 *gb_normal, __global const floa
             if (o != ortho)
                 continue;
 #pragma clang loop vectorize(assume_safety) vectorize_width(SHADE_LANES) interleave_count(1)
-            for (int i = first; i < end; ++i) {
-                const int j = i - first;
-                const S3 P = SAMPLE_P(i), N = SAMPLE_N(i);
+            for (int j = 0; j < n; ++j) {
+                const S3 P = LANE_P(pn, j), N = LANE_N(pn, j);
                 S3 L;
                 const float factor = s_light(LIGHT_KIND(k), l, P, N, &L);
                 /* where shade_point looks the light up */
@@ -203,7 +193,7 @@ __kernel void shade_pixels(__global const float4 *gb_normal, __global const floa
         }
         const int4 map = faces[fi].map;
 #pragma clang loop vectorize(disable)
-        for (int j = 0; j < end - first; ++j) {
+        for (int j = 0; j < n; ++j) {
             const Receiver rc = {rx[j], ry[j], rz[j], (float2)(gx[j], gy[j])};
 #if GRID_ROWS
             const int at = tap_at[j];
@@ -219,9 +209,8 @@ __kernel void shade_pixels(__global const float4 *gb_normal, __global const floa
         }
     }
 #pragma clang loop vectorize(assume_safety) vectorize_width(SHADE_LANES) interleave_count(1)
-    for (int i = first; i < end; ++i) {
-        const int j = i - first;
-        const S3 P = SAMPLE_P(i), N = SAMPLE_N(i), V = s_view(P);
+    for (int j = 0; j < n; ++j) {
+        const S3 P = LANE_P(pn, j), N = LANE_N(pn, j), V = s_view(P);
         S3 c = s_start(m, ambient);
 #pragma unroll
         for (int k = 0; k < NUM_LIGHTS; ++k) {
@@ -232,21 +221,71 @@ __kernel void shade_pixels(__global const float4 *gb_normal, __global const floa
                                                                     : 1.0f);
         }
         c = s_finish(c);
-        of[4 * i] = c.x;
-        of[4 * i + 1] = c.y;
-        of[4 * i + 2] = c.z;
-        of[4 * i + 3] = 1.0f;
+        col[j] = c.x;
+        col[SHADE_LANES + j] = c.y;
+        col[2 * SHADE_LANES + j] = c.z;
     }
 #else
 #pragma clang loop vectorize(assume_safety) vectorize_width(SHADE_LANES) interleave_count(1)
-    for (int i = first; i < end; ++i) {
-        const S3 c = s_shade_point(SAMPLE_P(i), SAMPLE_N(i), m, lf, ambient);
-        of[4 * i] = c.x;
-        of[4 * i + 1] = c.y;
-        of[4 * i + 2] = c.z;
-        of[4 * i + 3] = 1.0f;
+    for (int j = 0; j < n; ++j) {
+        const S3 c = s_shade_point(LANE_P(pn, j), LANE_N(pn, j), m, lf, ambient);
+        col[j] = c.x;
+        col[SHADE_LANES + j] = c.y;
+        col[2 * SHADE_LANES + j] = c.z;
     }
 #endif
+}
+
+/* shade_pixels in scalar components (lighting_scalar.h), SHADE_LANES samples of a row a
+ * work-item: work-item g takes samples x0 .. x0 + SHADE_LANES - 1 of row y, (y, x0 /
+ * SHADE_LANES) = divmod(g, ceil(width / SHADE_LANES)).  A run of one object's samples (as
+ * most are) is lit by shade_run, its material read once for all lanes; a run over an
+ * object's edge, or lit by a light with a cube of shadow maps, a sample at a time
+ * (shade_point); a run of background not at all.  The same bytes as the kernel below. */
+__kernel void shade_pixels(__global const float4 *gb_normal, __global const float4 *gb_pos,
+                           __global const int *gb_obj, __global const Material *materials,
+                           __global const Light *lights, const float4 ambient,
+                           __global const ShadowFace *faces, __global const float *atlas,
+                           const int width, __global float4 *out)
+{
+    const int g = get_global_id(0);
+    const int chunks = (width + SHADE_LANES - 1) / SHADE_LANES;
+    const int y = g / chunks, x0 = (g - y * chunks) * SHADE_LANES;
+    const int first = y * width + x0, end = first + i_min(SHADE_LANES, width - x0);
+    int same = gb_obj[first];
+    for (int i = first + 1; i < end; ++i)
+        same = gb_obj[i] == same ? same : NO_OBJECT - 1;
+    if (same == NO_OBJECT)
+        return; /* background only */
+    if (same == NO_OBJECT - 1 || cube_shadows(lights)) { /* an edge; a cube */
+        for (int i = first; i < end; ++i)
+            SHADE_SAMPLE(i);
+        return;
+    }
+    __global const float *gp = (__global const float *)gb_pos;
+    __global const float *gn = (__global const float *)gb_normal;
+    const int n = end - first;
+    float pn[6 * SHADE_LANES], col[3 * SHADE_LANES];
+#pragma clang loop vectorize(assume_safety) vectorize_width(SHADE_LANES) interleave_count(1)
+    for (int j = 0; j < n; ++j) {
+        const S3 P = SAMPLE_P(first + j), N = SAMPLE_N(first + j);
+        pn[j] = P.x;
+        pn[SHADE_LANES + j] = P.y;
+        pn[2 * SHADE_LANES + j] = P.z;
+        pn[3 * SHADE_LANES + j] = N.x;
+        pn[4 * SHADE_LANES + j] = N.y;
+        pn[5 * SHADE_LANES + j] = N.z;
+    }
+    shade_run(pn, n, (__global const float *)(materials + same), lights, ambient, faces, atlas,
+              col);
+    __global float *of = (__global float *)(out + first);
+#pragma clang loop vectorize(assume_safety) vectorize_width(SHADE_LANES) interleave_count(1)
+    for (int j = 0; j < n; ++j) {
+        of[4 * j] = col[j];
+        of[4 * j + 1] = col[SHADE_LANES + j];
+        of[4 * j + 2] = col[2 * SHADE_LANES + j];
+        of[4 * j + 3] = 1.0f;
+    }
 }
 #else
 __kernel void shade_pixels(__global const float4 *gb_normal, __global const float4 *gb_pos,
@@ -287,6 +326,90 @@ __kernel void shade_pixels_mapped(__global const float4 *gb_normal, __global con
     out[i] = (float4)(c, 1.0f);
 }
 
+#if SCALAR_SHADING
+/* encode_rgb and store_rgb8 of lane j's colour in col into pixel i of out_u8 */
+#define STORE_LANE(col, j, i, srgb, out_u8)                                                 \
+    do {                                                                                    \
+        float e_[3];                                                                        \
+        for (int q_ = 0; q_ < 3; ++q_) {                                                    \
+            const float c_ = (col)[q_ * SHADE_LANES + (j)];                                 \
+            e_[q_] = f_clamp((srgb) ? srgb_encode(c_) : c_, 0.0f, 1.0f);                    \
+            (out_u8)[3 * (i) + q_] = (uchar)f_rint(e_[q_] * 255.0f);                        \
+        }                                                                                   \
+    } while (0)
+
+/* shade_visible in scalar lanes, as shade_pixels: work-item g takes pixels x0 .. x0 +
+ * SHADE_LANES - 1 of row y, (y, x0 / SHADE_LANES) = divmod(g, ceil(width / SHADE_LANES)).
+ * Each pixel's surface is found a pixel at a time (visible_surface: its triangle's loads
+ * are its own); a run of one object's surfaces is then lit by shade_run and encoded in a
+ * vectorised loop; a run with background or an object's edge in it, or lit by a light with
+ * a cube of shadow maps, a pixel at a time (shade_point), from the same surfaces.  The same
+ * bytes as the kernel below. */
+__kernel void shade_visible(__global const uint *vis_id, __global const TriSetup *tris,
+                            __global const uint4 *src_tris, __global const float4 *eye_pos,
+                            __global const float4 *eye_nrm, __global const Material *materials,
+                            __global const Light *lights, const float4 ambient,
+                            __global const ShadowFace *faces, __global const float *atlas,
+                            const float4 background, const int srgb, const int width,
+                            __global uchar *out_u8)
+{
+    const int g = get_global_id(0);
+    const int chunks = (width + SHADE_LANES - 1) / SHADE_LANES;
+    const int y = g / chunks, x0 = (g - y * chunks) * SHADE_LANES;
+    const int first = y * width + x0, n = i_min(SHADE_LANES, width - x0);
+    float pn[6 * SHADE_LANES], col[3 * SHADE_LANES];
+    int obj[SHADE_LANES];
+    int same = -1;
+#if PREFETCH_AHEAD
+    /* the launch's last pixel (its rows'), for prefetch_surfaces */
+    const int end = (int)((get_global_offset(0) + get_global_size(0)) / chunks) * width;
+#endif
+#pragma clang loop vectorize(disable)
+    for (int j = 0; j < n; ++j) {
+#if PREFETCH_AHEAD
+        prefetch_surfaces(vis_id, tris, src_tris, eye_pos, eye_nrm, first + j, end);
+#endif
+        const uint id = vis_id[first + j];
+        obj[j] = NO_OBJECT;
+        if (id != NO_TRIANGLE) {
+            const Surface v = visible_surface(tris[id], src_tris, eye_pos, eye_nrm, x0 + j, y);
+            pn[j] = v.pos.x;
+            pn[SHADE_LANES + j] = v.pos.y;
+            pn[2 * SHADE_LANES + j] = v.pos.z;
+            pn[3 * SHADE_LANES + j] = v.normal.x;
+            pn[4 * SHADE_LANES + j] = v.normal.y;
+            pn[5 * SHADE_LANES + j] = v.normal.z;
+            obj[j] = (int)v.src.w;
+        }
+        same = j == 0 ? obj[j] : (obj[j] == same ? same : NO_OBJECT);
+    }
+    if (same == NO_OBJECT || cube_shadows(lights)) {
+        /* background, an edge, a cube: a pixel at a time */
+#pragma clang loop vectorize(disable)
+        for (int j = 0; j < n; ++j) {
+            float3 c = background.xyz;
+            if (obj[j] != NO_OBJECT)
+                c = f_clamp3(shade_point((float3)(pn[j], pn[SHADE_LANES + j],
+                                                  pn[2 * SHADE_LANES + j]),
+                                         (float3)(pn[3 * SHADE_LANES + j],
+                                                  pn[4 * SHADE_LANES + j],
+                                                  pn[5 * SHADE_LANES + j]),
+                                         materials[obj[j]], lights, ambient.xyz, faces,
+                                         atlas, ROTATION(x0 + j, y)),
+                             0.0f, 1.0f);
+            store_rgb8(encode_rgb(c, srgb), first + j, out_u8);
+        }
+        return;
+    }
+    shade_run(pn, n, (__global const float *)(materials + same), lights, ambient, faces, atlas,
+              col);
+    /* (shade_point's colour is clamped already: clamping it again, as the kernel below
+     * does, changes nothing) */
+#pragma clang loop vectorize(assume_safety) vectorize_width(SHADE_LANES) interleave_count(1)
+    for (int j = 0; j < n; ++j)
+        STORE_LANE(col, j, first + j, srgb, out_u8);
+}
+#else
 __kernel void shade_visible(__global const uint *vis_id, __global const TriSetup *tris,
                             __global const uint4 *src_tris, __global const float4 *eye_pos,
                             __global const float4 *eye_nrm, __global const Material *materials,
@@ -307,6 +430,7 @@ __kernel void shade_visible(__global const uint *vis_id, __global const TriSetup
     }
     store_rgb8(encode_rgb(c, srgb), i, out_u8);
 }
+#endif
 
 __kernel void light_vertices(__global const float4 *eye_pos, __global const float4 *eye_nrm,
                              __global const uint *vertex_obj,

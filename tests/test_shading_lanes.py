@@ -112,6 +112,39 @@ def test_shadowed_lanes_give_the_bytes_and_values_of_a_sample_a_work_item(gbuffe
         assert len(np.unique(grey[lit])) > 8
 
 
+@pytest.mark.parametrize("case", ["kinds", "blinn", "pcf:4", "hard", "cube"])
+@pytest.mark.parametrize("bands", [1, 3])
+def test_shade_visible_in_lanes_gives_the_bytes_of_a_pixel_a_work_item(renderer, case, bands):
+    """The fused kernel (one sample a pixel, visibility buffer to 8-bit image) in lanes:
+    the same bytes, linear and sRGB, whole and in bands of rows (launches with an offset,
+    each band's own end for the caches' prefetches)."""
+    lights, mats, shading, render = SHADOW_CASES.get(case) or (*CASES[case], {})
+    mats = [*mats, MAT][:3]  # the floor's
+    before = renderer.profile
+    images = {}
+    try:
+        for lanes in (0, 8):
+            renderer.profile = dataclasses.replace(before, direct_shading=True,
+                                                   shade_lanes=lanes, read_bands=bands,
+                                                   read_band_pixels=1000)
+            for srgb in (False, True):
+                s = scene(lights, mats, shading, supersample=1, ground=True, srgb=srgb,
+                          **render)
+                # bands only into a page-locked array (the executor's banded_tail)
+                out = renderer.host_array((s.render.height, s.render.width, 3))
+                images[lanes, srgb] = np.array(renderer.render(s, out=out))
+                detail = next(p.detail for p in renderer.plan(s) if p.name == "shade")
+                assert "from the visibility buffer" in detail, detail
+                assert ("scalar, 8 pixels a work-item" in detail) == (lanes == 8), detail
+    finally:
+        renderer.profile = before
+    for srgb in (False, True):
+        assert images[0, srgb].tobytes() == images[8, srgb].tobytes(), srgb
+    assert images[0, False].tobytes() != images[0, True].tobytes()
+    lit = (images[0, True] != images[0, True][0, 0]).any(-1)
+    assert 0.3 < lit.mean() < 0.98
+
+
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_lanes_give_the_bytes_and_values_of_a_sample_a_work_item(gbuffer, case):
     lights, mats, shading = CASES[case]

@@ -114,7 +114,8 @@ class DeviceProfile:
                         the launches and the read the test takes (on a 2-core CPU: some
                         7 ms a pass saved at 1 M triangles, half a millisecond lost at 7 k;
                         within the noise from 30 k to 300 k)
-    shade_lanes         the per-sample shading (shade_pixels) in scalar components, this many
+    shade_lanes         the per-sample shading (shade_pixels, and shade_visible at a sample a
+                        pixel) in scalar components, this many
                         samples of a row a work-item in a loop the compiler vectorises
                         (lighting_scalar.h: the same bytes): a CPU, whose driver vectorises
                         no code with vector types in it (the equation's float3s kept it one

@@ -35,7 +35,9 @@ class ShadeVisiblePass(ShadingPass):
         st, n = fc.settings, fc.n
         out, after = fc.image_target(3 * n)
         fc.check("out_u8")  # the image (image_target picks its buffer)
-        offset, size = fc.rows(fc.w)  # (supersampling 1: a sample a pixel)
+        lanes = self.defines.get("SHADE_LANES")
+        # (supersampling 1: a sample a pixel); lanes: a work-item a run of a row's pixels
+        offset, size = fc.rows(-(-fc.w // lanes) if lanes else fc.w)
         ev = fc.launch("shade.cl", "shade_visible", size, fc.local(size[0]), fc.buf("vis_id"),
                        fc.buf("setup"), fc.buf("tris"), fc.buf("eye_pos"), fc.buf("eye_nrm"),
                        *shading_args(fc), float4(st.background), np.int32(1 if st.srgb else 0),
@@ -74,7 +76,13 @@ def shade_pass(defines: dict, text: str, atlas_layout, maps: bool = False,
                      writes=("color",), uploads=SHADING_UPLOADS, atlas_layout=atlas_layout)
 
 
-def shade_visible_pass(defines: dict, text: str, srgb: bool, atlas_layout) -> ShadeVisiblePass:
+def shade_visible_pass(defines: dict, text: str, srgb: bool, atlas_layout,
+                       lanes: int = 0) -> ShadeVisiblePass:
+    """``lanes``: the profile's shade_lanes (scalar_lanes)."""
+    lanes = scalar_lanes(defines, lanes)
+    if lanes:
+        defines = {**defines, "SCALAR_SHADING": 1, "SHADE_LANES": lanes}
+        text = f"scalar, {lanes} pixels a work-item; {text}"
     return ShadeVisiblePass(
         "shade", "shade.cl", ("shade_visible",),
         "per pixel, from the visibility buffer (no G-buffer), "
