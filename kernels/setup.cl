@@ -61,7 +61,8 @@
  *   depth    int[]         in/out: the fine raster's depth, as int bits (raster_small.cl),
  *                          H x W samples from depth[depth_base] on
  * Defines: GUARD_BAND (default 4.0f, in units of w); SMALL_SIDE (default 0: every triangle
- * gets its records).
+ * gets its records); DEPTH_RECORDS (default 0; 1 for a depth-only pass without alpha masks:
+ * each record's first half alone written, put_record).
  */
 #include "clshade.h"
 
@@ -74,6 +75,9 @@
 #endif
 #ifndef SMALL_SIDE
 #define SMALL_SIDE 0
+#endif
+#ifndef DEPTH_RECORDS
+#define DEPTH_RECORDS 0
 #endif
 
 #define MAX_POLY 9
@@ -200,6 +204,22 @@ inline bool small_record_box(const int px0, const int py0, const int px1, const 
     return SMALL_SIDE > 0 && px1 - px0 < SMALL_SIDE && py1 - py0 < SMALL_SIDE;
 }
 
+/* record r into out[at]: whole, or with DEPTH_RECORDS (a depth-only pass) the half that
+ * the depth alone needs (positions, flags, box, depths and 1 / area: its first 64 bytes,
+ * one cache line), the rest left as it was (the eye-space attributes' 1/w and barycentric
+ * coordinates: written for nothing there, and a second line of memory traffic a record) */
+inline void put_record(__global TriSetup *out, const uint at, const TriSetup r)
+{
+#if DEPTH_RECORDS
+    out[at].xy01 = r.xy01;
+    out[at].xy2f = r.xy2f;
+    out[at].bbox = r.bbox;
+    out[at].depth = r.depth;
+#else
+    out[at] = r;
+#endif
+}
+
 /* Set up a triangle that needs no clipping: its record to out[first] (where out is not
  * null and first is under capacity); returns how many it makes (0 or 1).  With SMALL_SIDE
  * (a depth-only pass with small triangles) a small one makes none: raster_small_source
@@ -217,7 +237,7 @@ CLSHADE_ALWAYS_INLINE uint process_unclipped(const float4 c0, const float4 c1, c
     if (small_record_box(r.bbox.x, r.bbox.y, r.bbox.z, r.bbox.w))
         return 0;
     if (out && first < capacity) {
-        out[first] = r;
+        put_record(out, first, r);
         sides[first] = box_side(r.bbox);
     }
     return 1;
@@ -312,7 +332,7 @@ inline uint process_triangle(__global const float4 *clip, const uint4 tri, const
             r.bary0 = pa[a].b;
             r.bary1 = pa[b].b;
             r.bary2 = pa[c].b;
-            out[first + produced] = r;
+            put_record(out, first + produced, r);
             sides[first + produced] = box_side(r.bbox);
         }
         ++produced;

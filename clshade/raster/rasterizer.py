@@ -329,6 +329,11 @@ class FromFrameBefore:
         pass
 
 
+def from_source_small(job) -> bool:
+    """Whether the job's setup leaves its small triangles to raster_small_source."""
+    return bool(job.setup_defines and job.setup_defines.get("SMALL_SIDE"))
+
+
 class Rasterizer:
     """The rasteriser of one renderer: the room its counted passes need (remembered across
     frames) and the page-locked arrays their totals are read into."""
@@ -349,6 +354,10 @@ class Rasterizer:
         cull = np.int32(CULL[job.cull])
         if job.small and job.depth_only and from_source(enc.profile):
             job.setup_defines = {"SMALL_SIDE": job.small}
+        if job.depth_only and enc.profile.depth_only_shadows and job.alpha is None:
+            # the depth's half of each record alone (the fine raster's DEPTH_ONLY build and
+            # raster_small_depth read no more)
+            job.setup_defines = {**(job.setup_defines or {}), "DEPTH_RECORDS": 1}
         counted = bool(job.ntris and enc.profile.device_counts and enc.checks is not None)
         key = caps = None
         if counted:
@@ -428,7 +437,7 @@ class Rasterizer:
                    (ntiles, split), (lsize[0], 1) if lsize else None, job.setup, *job.lists,
                    np.int32(tiles_x), np.int32(w), np.int32(h), *masks, depth,
                    np.uint32(job.depth_base), job.vis_id, defines=rdef)
-        if job.small and (job.sizing.records or job.setup_defines):
+        if job.small and (job.sizing.records or from_source_small(job)):
             self._small(enc, job, depth, bool(rdef and rdef.get("DEPTH_ONLY")))
         return job.vis_id
 
@@ -444,7 +453,7 @@ class Rasterizer:
                 enc.launch_items("raster_small.cl", "raster_small_depth", records, job.setup,
                                  job.sides, np.uint32(records), np.int32(job.width), depth,
                                  np.uint32(job.depth_base), defines=sdef)
-            if job.setup_defines:  # (DeviceProfile.small_from_source)
+            if from_source_small(job):  # (DeviceProfile.small_from_source)
                 enc.launch_items("setup.cl", "raster_small_source", job.ntris, job.clip,
                                  job.tris, np.uint32(job.ntris), np.int32(job.width),
                                  np.int32(job.height), np.int32(CULL[job.cull]), depth,
