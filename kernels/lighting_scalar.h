@@ -51,7 +51,6 @@ inline float s3_dot(const S3 a, const S3 b) { return a.x * b.x + a.y * b.y + a.z
 #define LF_ATTENUATION 20
 #define LF_SPOT 24
 #define LF_SHADOW 28
-#define LF_KIND 32 /* ints */
 #define LIGHT_FLOATS 36
 #define FF_MAP 16 /* ints */
 #define FF_RANGE 20
@@ -136,7 +135,8 @@ CLSHADE_ALWAYS_INLINE void s_receiver(__global const float *l, __global const fl
     const float k = l[LF_SHADOW + 2] * texel;
     const S3 Q = s3(P.x + N.x * k, P.y + N.y * k, P.z + N.z * k); /* along the normal */
     const float cx = S_ROW(fc, Q.x, Q.y, Q.z, 1.0f), cy = S_ROW(fc + 4, Q.x, Q.y, Q.z, 1.0f);
-    const float cz = S_ROW(fc + 8, Q.x, Q.y, Q.z, 1.0f), cw = S_ROW(fc + 12, Q.x, Q.y, Q.z, 1.0f);
+    const float cz = S_ROW(fc + 8, Q.x, Q.y, Q.z, 1.0f);
+    const float cw = S_ROW(fc + 12, Q.x, Q.y, Q.z, 1.0f);
     *rx = (cx / cw * 0.5f + 0.5f) * mw;
     *ry = (0.5f - cy / cw * 0.5f) * mh;
     const float qz = ortho ? sm_linear_of(n, fa, ortho, cz) : cw;
