@@ -14,8 +14,7 @@
  * s_add_light (the terms added with a visibility), s_shade_point (the whole equation,
  * nothing shadowed), s_receiver (a shadowed light's receiver: map position, biased depth
  * and its slope, for shadow.h's grid_taps to read the map with).  Not covered (shade_pixels
- * keeps lighting.h there): the bilinear, disk and PCSS filters, a user pixel shader, vertex
- * colours or texels (VERTEX_TINT).
+ * keeps lighting.h there): the bilinear, disk and PCSS filters, a user pixel shader.
  *
  * Defines: lighting.h's, and SHININESS_WHOLE 1 where every material's exponent is a whole
  * number under 256 (only spec_pow's squarings then, not its exp2(s log2 x) as well);
@@ -66,6 +65,13 @@ inline float s3_dot(const S3 a, const S3 b) { return a.x * b.x + a.y * b.y + a.z
 #endif
 
 #define S3_AT(p, k) s3((p)[k], (p)[(k) + 1], (p)[(k) + 2])
+
+/* the material's colour at float k times tint, component by component (shade.cl's
+ * tint_material) */
+inline S3 s_tinted(__global const float *mat, const int k, const S3 tint)
+{
+    return s3(mat[k] * tint.x, mat[k + 1] * tint.y, mat[k + 2] * tint.z);
+}
 
 /* spec_pow without its loop: the set bits of a whole exponent below 256 in a fixed eight
  * steps (multiplying by 1 where a bit is clear leaves the product as the loop leaves it) */
@@ -169,12 +175,14 @@ typedef struct {
 #define TERM_FLOATS 8
 
 /* light l (of kind) at P, unit normal N, unit vector to the eye V, for the material at mat
- * (its floats); L: the unit vector to the light */
+ * (its floats) with its ambient and diffuse colours times tint (VERTEX_TINT's colour; 1, 1,
+ * 1 without, which the compiler folds away); L: the unit vector to the light */
 CLSHADE_ALWAYS_INLINE LightTerms s_light_terms(const int kind, __global const float *l,
                                                const S3 P, const S3 N, const S3 V,
-                                               __global const float *mat, S3 *L)
+                                               __global const float *mat, const S3 tint,
+                                               S3 *L)
 {
-    const S3 ma = S3_AT(mat, MF_AMBIENT), md = S3_AT(mat, MF_DIFFUSE);
+    const S3 ma = s_tinted(mat, MF_AMBIENT, tint), md = s_tinted(mat, MF_DIFFUSE, tint);
     const S3 ms = S3_AT(mat, MF_SPECULAR);
     const float s = mat[MF_PARAMS];
     LightTerms t;
@@ -223,11 +231,12 @@ CLSHADE_ALWAYS_INLINE LightTerms s_light_terms(const int kind, __global const fl
 }
 
 /* shade_point's colour before any light: emission and ambient (or 0) */
-CLSHADE_ALWAYS_INLINE S3 s_base(__global const float *mat, const float4 global_ambient)
+CLSHADE_ALWAYS_INLINE S3 s_base(__global const float *mat, const float4 global_ambient,
+                                const S3 tint)
 {
     float cx = 0.0f, cy = 0.0f, cz = 0.0f;
 #if TERMS & TERM_AMBIENT
-    const S3 ma = S3_AT(mat, MF_AMBIENT), me = S3_AT(mat, MF_EMISSION);
+    const S3 ma = s_tinted(mat, MF_AMBIENT, tint), me = S3_AT(mat, MF_EMISSION);
     cx += me.x + ma.x * global_ambient.x;
     cy += me.y + ma.y * global_ambient.y;
     cz += me.z + ma.z * global_ambient.z;
@@ -271,28 +280,29 @@ CLSHADE_ALWAYS_INLINE S3 s_finish(const S3 c)
 }
 
 /* the colour so far, before any light: shade_point's (SHADOW_ONLY: no visibility yet) */
-CLSHADE_ALWAYS_INLINE S3 s_start(__global const float *mat, const float4 global_ambient)
+CLSHADE_ALWAYS_INLINE S3 s_start(__global const float *mat, const float4 global_ambient,
+                                 const S3 tint)
 {
 #if SHADOW_ONLY
     return s3(0.0f, 0.0f, 0.0f);
 #else
-    return s_base(mat, global_ambient);
+    return s_base(mat, global_ambient, tint);
 #endif
 }
 
-/* shade_point of lighting.h at P with unit normal N for the material at mat (its floats),
- * no light shadowed: the clamped colour */
+/* shade_point of lighting.h at P with unit normal N for the material at mat (its floats;
+ * its ambient and diffuse colours times tint), no light shadowed: the clamped colour */
 CLSHADE_ALWAYS_INLINE S3 s_shade_point(const S3 P, const S3 N, __global const float *mat,
                                        __global const float *lights,
-                                       const float4 global_ambient)
+                                       const float4 global_ambient, const S3 tint)
 {
-    S3 c = s_start(mat, global_ambient);
+    S3 c = s_start(mat, global_ambient, tint);
     const S3 V = s_view(P);
 #pragma unroll
     for (int i = 0; i < NUM_LIGHTS; ++i) {
         S3 L;
         s_add_light(&c, s_light_terms(LIGHT_KIND(i), lights + LIGHT_FLOATS * i, P, N, V, mat,
-                                      &L), 1.0f);
+                                      tint, &L), 1.0f);
     }
     return s_finish(c);
 }

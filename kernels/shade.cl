@@ -35,8 +35,8 @@
  *   width       int                 samples per row;  count  int  vertices or triangles
  * Defines: NUM_LIGHTS, LIGHT_KINDS, TERMS, SPECULAR_MODEL, SHADOW_* (lighting.h, shadow.h);
  * PREFETCH_AHEAD (shade_visible; surface.h, 0 by default: CPUs' caches asked ahead);
- * SCALAR_SHADING 1 (shade_pixels and shade_visible; frames without a user shader or
- * VERTEX_TINT, shadowed only by the hard or PCF filters): the equation in scalar components
+ * SCALAR_SHADING 1 (shade_pixels and shade_visible; frames without a user shader,
+ * shadowed only by the hard or PCF filters): the equation in scalar components
  * (lighting_scalar.h), SHADE_LANES (8) samples of a row a work-item, work-item g taking
  * samples x0 .. x0 + SHADE_LANES - 1 of row y, (y, x0 / SHADE_LANES) = divmod(g,
  * ceil(width / SHADE_LANES)) (launched over ceil(width / SHADE_LANES) work-items a row,
@@ -103,15 +103,23 @@ inline Material tint_material(Material m, const float4 c)
                        gp[4 * (i) + 2] - (gp[4 * (i) + 3] - 1.0f))
 #define SAMPLE_N(i) s3(gn[4 * (i)] - gn[4 * (i) + 3], gn[4 * (i) + 1] - gn[4 * (i) + 3],       \
                        gn[4 * (i) + 2] - gn[4 * (i) + 3])
-#if VERTEX_TINT
-#error "SCALAR_SHADING takes no vertex tint (its colours' loads would leave a gap too)"
-#endif
+/* a sample's tinting colour (VERTEX_TINT: out[i] on entry), its w read too and taken
+ * away (w - w is +0 for the finite alpha every colour holds), as SAMPLE_P's */
+#define SAMPLE_TINT(i) s3(of[4 * (i)] - (of[4 * (i) + 3] - of[4 * (i) + 3]),                  \
+                          of[4 * (i) + 1] - (of[4 * (i) + 3] - of[4 * (i) + 3]),              \
+                          of[4 * (i) + 2] - (of[4 * (i) + 3] - of[4 * (i) + 3]))
 
 /* Lane j's position and normal in a run's pn[6 * SHADE_LANES] (x, y, z of P, then of N,
  * SHADE_LANES floats each) */
 #define LANE_P(pn, j) s3((pn)[j], (pn)[SHADE_LANES + (j)], (pn)[2 * SHADE_LANES + (j)])
 #define LANE_N(pn, j) s3((pn)[3 * SHADE_LANES + (j)], (pn)[4 * SHADE_LANES + (j)],            \
                          (pn)[5 * SHADE_LANES + (j)])
+/* lane j's tinting colour in tn[3 * SHADE_LANES] (VERTEX_TINT; else none, 1) */
+#if VERTEX_TINT
+#define LANE_TINT(tn, j) s3((tn)[j], (tn)[SHADE_LANES + (j)], (tn)[2 * SHADE_LANES + (j)])
+#else
+#define LANE_TINT(tn, j) s3(1.0f, 1.0f, 1.0f)
+#endif
 
 #if SHADOW_MASK
 /* whether a light casts shadows into a cube of maps: each sample's own face, so its runs
@@ -129,14 +137,16 @@ inline bool cube_shadows(__global const Light *lights)
 #endif
 
 /* The lanes of a run of n samples of one object (its material's floats at m), positions
- * and normals in pn: each one's colour, clamped, in col (r, g, b, SHADE_LANES floats each);
+ * and normals in pn (with VERTEX_TINT, their tinting colours in tn): each one's colour,
+ * clamped, in col (r, g, b, SHADE_LANES floats each);
  * no light may have a cube of maps (cube_shadows).  Without shadows, one vectorised loop.
  * With them, three steps: each shadowed light's receivers for the whole run, in a
  * vectorised loop; then each receiver's taps (its own texels), lane by lane; then the
  * equation for the run with those visibilities, in another vectorised loop.  (Keeping the
  * equation's terms from the first loop for the last, rather than computing them there, was
  * slower: the first loop then held more than the registers do.) */
-CLSHADE_ALWAYS_INLINE void shade_run(const float *pn, const int n, __global const float *m,
+CLSHADE_ALWAYS_INLINE void shade_run(const float *pn, const float *tn, const int n,
+                                     __global const float *m,
                                      __global const Light *lights, const float4 ambient,
                                      __global const ShadowFace *faces,
                                      __global const float *atlas, float *col)
@@ -211,12 +221,13 @@ CLSHADE_ALWAYS_INLINE void shade_run(const float *pn, const int n, __global cons
 #pragma clang loop vectorize(assume_safety) vectorize_width(SHADE_LANES) interleave_count(1)
     for (int j = 0; j < n; ++j) {
         const S3 P = LANE_P(pn, j), N = LANE_N(pn, j), V = s_view(P);
-        S3 c = s_start(m, ambient);
+        const S3 tint = LANE_TINT(tn, j);
+        S3 c = s_start(m, ambient, tint);
 #pragma unroll
         for (int k = 0; k < NUM_LIGHTS; ++k) {
             S3 L;
             const LightTerms t = s_light_terms(LIGHT_KIND(k), lf + LIGHT_FLOATS * k, P, N, V,
-                                               m, &L);
+                                               m, tint, &L);
             s_add_light(&c, t, (((ulong)(SHADOW_MASK) >> k) & 1UL) ? vis[k * SHADE_LANES + j]
                                                                     : 1.0f);
         }
@@ -228,7 +239,8 @@ CLSHADE_ALWAYS_INLINE void shade_run(const float *pn, const int n, __global cons
 #else
 #pragma clang loop vectorize(assume_safety) vectorize_width(SHADE_LANES) interleave_count(1)
     for (int j = 0; j < n; ++j) {
-        const S3 c = s_shade_point(LANE_P(pn, j), LANE_N(pn, j), m, lf, ambient);
+        const S3 c = s_shade_point(LANE_P(pn, j), LANE_N(pn, j), m, lf, ambient,
+                                   LANE_TINT(tn, j));
         col[j] = c.x;
         col[SHADE_LANES + j] = c.y;
         col[2 * SHADE_LANES + j] = c.z;
@@ -264,8 +276,9 @@ __kernel void shade_pixels(__global const float4 *gb_normal, __global const floa
     }
     __global const float *gp = (__global const float *)gb_pos;
     __global const float *gn = (__global const float *)gb_normal;
+    __global float *of = (__global float *)out;
     const int n = end - first;
-    float pn[6 * SHADE_LANES], col[3 * SHADE_LANES];
+    float pn[6 * SHADE_LANES], tn[3 * SHADE_LANES], col[3 * SHADE_LANES];
 #pragma clang loop vectorize(assume_safety) vectorize_width(SHADE_LANES) interleave_count(1)
     for (int j = 0; j < n; ++j) {
         const S3 P = SAMPLE_P(first + j), N = SAMPLE_N(first + j);
@@ -275,10 +288,16 @@ __kernel void shade_pixels(__global const float4 *gb_normal, __global const floa
         pn[3 * SHADE_LANES + j] = N.x;
         pn[4 * SHADE_LANES + j] = N.y;
         pn[5 * SHADE_LANES + j] = N.z;
+#if VERTEX_TINT
+        const S3 c = SAMPLE_TINT(first + j);
+        tn[j] = c.x;
+        tn[SHADE_LANES + j] = c.y;
+        tn[2 * SHADE_LANES + j] = c.z;
+#endif
     }
-    shade_run(pn, n, (__global const float *)(materials + same), lights, ambient, faces, atlas,
-              col);
-    __global float *of = (__global float *)(out + first);
+    shade_run(pn, tn, n, (__global const float *)(materials + same), lights, ambient, faces,
+              atlas, col);
+    of += 4 * first;
 #pragma clang loop vectorize(assume_safety) vectorize_width(SHADE_LANES) interleave_count(1)
     for (int j = 0; j < n; ++j) {
         of[4 * j] = col[j];
@@ -401,8 +420,17 @@ __kernel void shade_visible(__global const uint *vis_id, __global const TriSetup
         }
         return;
     }
-    shade_run(pn, n, (__global const float *)(materials + same), lights, ambient, faces, atlas,
-              col);
+#if VERTEX_TINT
+    /* (shade.cl built for a tinted frame's shade_pixels: shade_visible, which takes no
+     * tint, is not launched there, but is built; its lanes tinted by ones) */
+    float tn[3 * SHADE_LANES];
+    for (int q = 0; q < 3 * SHADE_LANES; ++q)
+        tn[q] = 1.0f;
+#else
+    const float *tn = col; /* (unread) */
+#endif
+    shade_run(pn, tn, n, (__global const float *)(materials + same), lights, ambient, faces,
+              atlas, col);
     /* (shade_point's colour is clamped already: clamping it again, as the kernel below
      * does, changes nothing) */
 #pragma clang loop vectorize(assume_safety) vectorize_width(SHADE_LANES) interleave_count(1)

@@ -186,7 +186,39 @@ def test_the_analytic_shadow_tests_go_through_the_lanes(gbuffer):
         assert "scalar, 8 samples a work-item" in detail, (filt, detail)
 
 
-@pytest.mark.parametrize("why", ["disk", "bilinear", "pcss", "shader", "tint"])
+def tinted(s):
+    """``s`` with vertex colours on its first object (VERTEX_TINT): a gradient, so that no
+    two lanes of a run share a tint."""
+    mesh = s.objects[0].mesh
+    y = mesh.positions[:, 1:2]
+    colors = np.concatenate([0.5 + 0.5 * np.tanh(y), 0.8 - 0.3 * np.tanh(y),
+                             np.full_like(y, 0.6)], axis=1).astype(np.float32)
+    return dataclasses.replace(s, objects=[dataclasses.replace(
+        s.objects[0], mesh=dataclasses.replace(mesh, colors=colors)), *s.objects[1:]])
+
+
+@pytest.mark.parametrize("case", ["kinds", "pcf:4", "hard"])
+def test_tinted_lanes_give_the_bytes_of_a_sample_a_work_item(gbuffer, case):
+    """Vertex colours tinting the materials (VERTEX_TINT), shadowed and not."""
+    lights, mats, shading, render = SHADOW_CASES.get(case) or (*CASES[case], {})
+    mats = [*mats, MAT][:3]
+    a, b = lanes_and_vector(gbuffer, tinted(scene(lights, mats, shading, ground=True,
+                                                  **render)))
+    assert a.image.tobytes() == b.image.tobytes()
+    assert a.linear.tobytes() == b.linear.tobytes()
+
+
+def test_textured_lanes_give_the_bytes_of_a_sample_a_work_item(gbuffer):
+    """The bundled textured scene (base-colour texels tint the materials)."""
+    s = clshade.load_scene("textures")
+    s = dataclasses.replace(s, render=dataclasses.replace(s.render, width=203, height=61))
+    a, b = lanes_and_vector(gbuffer, s)
+    assert a.image.tobytes() == b.image.tobytes()
+    assert a.linear.tobytes() == b.linear.tobytes()
+    assert len(np.unique(a.image.reshape(-1, 3), axis=0)) > 100  # texels, not flat colour
+
+
+@pytest.mark.parametrize("why", ["disk", "bilinear", "pcss", "shader"])
 def test_frames_the_lanes_do_not_cover_keep_the_vector_kernel(gbuffer, root, why):
     shadowed = why in ("disk", "bilinear", "pcss")
     s = scene([dict(LIGHTS["spot"], shadows=shadowed)], [MAT, MAT],
@@ -194,12 +226,6 @@ def test_frames_the_lanes_do_not_cover_keep_the_vector_kernel(gbuffer, root, why
     if why == "shader":
         s = dataclasses.replace(s, render=dataclasses.replace(
             s.render, pixel_shader=str(root / "scenes" / "shaders" / "toon.cl")))
-    if why == "tint":
-        mesh = s.objects[0].mesh
-        tinted = dataclasses.replace(mesh, colors=np.full((len(mesh.positions), 3), 0.5,
-                                                          np.float32))
-        s = dataclasses.replace(s, objects=[dataclasses.replace(s.objects[0], mesh=tinted),
-                                            s.objects[1]])
     detail = next(p.detail for p in gbuffer(8).plan(s) if p.name == "shade")
     assert "scalar" not in detail
 

@@ -121,8 +121,8 @@ class DeviceProfile:
                         no code with vector types in it (the equation's float3s kept it one
                         sample an instruction); 0: a sample a work-item, in vectors (a GPU,
                         Oclgrind).  Frames whose shading it does not cover (shadows by the
-                        bilinear, disk or PCSS filters, a user pixel shader, vertex colours
-                        or texels, specular or emission maps) keep that kernel
+                        bilinear, disk or PCSS filters, a user pixel shader, specular or
+                        emission maps) keep that kernel
     small_min_density   a raster pass takes the small-triangle path only where it has at
                         least this many triangles a sample (its keys cost a clear and a
                         merge per sample; measured on a 2-core CPU: 0.2, under which the

@@ -51,8 +51,8 @@ def scalar_lanes(defines: dict, lanes: int) -> int:
     """The samples a work-item shades in scalar components (lighting_scalar.h) for a frame
     with lighting ``defines`` on a device whose profile asks ``lanes``; 0 where that
     kernel does not cover the frame (shadows by a filter other than hard or PCF, a user
-    pixel shader, vertex colours or texels)."""
-    if not lanes or {"USER_PIXEL_SHADER", "VERTEX_TINT"} & defines.keys():
+    pixel shader)."""
+    if not lanes or "USER_PIXEL_SHADER" in defines:
         return 0
     if "SHADOW_MASK" in defines and defines["SHADOW_FILTER"] not in (
             SHADOW_FILTER["hard"], SHADOW_FILTER["pcf"]):
