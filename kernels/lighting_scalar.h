@@ -174,19 +174,20 @@ typedef struct {
 } LightTerms;
 #define TERM_FLOATS 8
 
-/* light l (of kind) at P, unit normal N, unit vector to the eye V, for the material at mat
- * (its floats) with its ambient and diffuse colours times tint (VERTEX_TINT's colour; 1, 1,
- * 1 without, which the compiler folds away); L: the unit vector to the light */
-CLSHADE_ALWAYS_INLINE LightTerms s_light_terms(const int kind, __global const float *l,
-                                               const S3 P, const S3 N, const S3 V,
-                                               __global const float *mat, const S3 tint,
-                                               S3 *L)
+/* light l's terms, its att * spot factor and unit vector L found (s_light), at a point
+ * with unit normal N and unit vector to the eye V, for the material at mat (its floats)
+ * with its ambient and diffuse colours times tint (VERTEX_TINT's colour; 1, 1, 1 without,
+ * which the compiler folds away) */
+CLSHADE_ALWAYS_INLINE LightTerms s_terms(const float factor, const S3 L0,
+                                         __global const float *l, const S3 N, const S3 V,
+                                         __global const float *mat, const S3 tint)
 {
+    const S3 *L = &L0;
     const S3 ma = s_tinted(mat, MF_AMBIENT, tint), md = s_tinted(mat, MF_DIFFUSE, tint);
     const S3 ms = S3_AT(mat, MF_SPECULAR);
     const float s = mat[MF_PARAMS];
     LightTerms t;
-    t.factor = s_light(kind, l, P, N, L);
+    t.factor = factor;
     const float ndl = s3_dot(N, *L);
     t.ndl = ndl;
     float tx = 0.0f, ty = 0.0f, tz = 0.0f;
@@ -228,6 +229,16 @@ CLSHADE_ALWAYS_INLINE LightTerms s_light_terms(const int kind, __global const fl
     t.ly = ly;
     t.lz = lz;
     return t;
+}
+
+/* light l (of kind) at P: s_light, then s_terms; L: the unit vector to the light */
+CLSHADE_ALWAYS_INLINE LightTerms s_light_terms(const int kind, __global const float *l,
+                                               const S3 P, const S3 N, const S3 V,
+                                               __global const float *mat, const S3 tint,
+                                               S3 *L)
+{
+    const float factor = s_light(kind, l, P, N, L);
+    return s_terms(factor, *L, l, N, V, mat, tint);
 }
 
 /* shade_point's colour before any light: emission and ambient (or 0) */

@@ -154,7 +154,10 @@ CLSHADE_ALWAYS_INLINE void shade_run(const float *pn, const float *tn, const int
     __global const float *lf = (__global const float *)lights;
 #if SHADOW_MASK
     const bool receives = m[MF_PARAMS + 1] > 0.5f;
-    float vis[NUM_LIGHTS * SHADE_LANES];
+    /* each shadowed light's visibility, and its att * spot and direction (the first loop's,
+     * kept for the last) */
+    float vis[NUM_LIGHTS * SHADE_LANES], fl[NUM_LIGHTS * 4 * SHADE_LANES];
+#define FL(k, f, j) fl[((k) * 4 + (f)) * SHADE_LANES + (j)]
 #pragma unroll
     for (int k = 0; k < NUM_LIGHTS; ++k) {
         if (!(((ulong)(SHADOW_MASK) >> k) & 1UL))
@@ -186,6 +189,10 @@ CLSHADE_ALWAYS_INLINE void shade_run(const float *pn, const float *tn, const int
                 const S3 P = LANE_P(pn, j), N = LANE_N(pn, j);
                 S3 L;
                 const float factor = s_light(LIGHT_KIND(k), l, P, N, &L);
+                FL(k, 0, j) = factor;
+                FL(k, 1, j) = L.x;
+                FL(k, 2, j) = L.y;
+                FL(k, 3, j) = L.z;
                 /* where shade_point looks the light up */
                 need[j] = receives && s3_dot(N, L) > 0.0f && (SHADOW_ONLY || factor > 0.0f);
                 s_receiver(l, fc, fm, o, P, N, L, rx + j, ry + j, rz + j, gx + j, gy + j);
@@ -225,13 +232,16 @@ CLSHADE_ALWAYS_INLINE void shade_run(const float *pn, const float *tn, const int
         S3 c = s_start(m, ambient, tint);
 #pragma unroll
         for (int k = 0; k < NUM_LIGHTS; ++k) {
+            __global const float *l = lf + LIGHT_FLOATS * k;
             S3 L;
-            const LightTerms t = s_light_terms(LIGHT_KIND(k), lf + LIGHT_FLOATS * k, P, N, V,
-                                               m, tint, &L);
-            s_add_light(&c, t, (((ulong)(SHADOW_MASK) >> k) & 1UL) ? vis[k * SHADE_LANES + j]
-                                                                    : 1.0f);
+            if ((((ulong)(SHADOW_MASK) >> k) & 1UL))
+                s_add_light(&c, s_terms(FL(k, 0, j), s3(FL(k, 1, j), FL(k, 2, j), FL(k, 3, j)),
+                                        l, N, V, m, tint), vis[k * SHADE_LANES + j]);
+            else
+                s_add_light(&c, s_light_terms(LIGHT_KIND(k), l, P, N, V, m, tint, &L), 1.0f);
         }
         c = s_finish(c);
+#undef FL
         col[j] = c.x;
         col[SHADE_LANES + j] = c.y;
         col[2 * SHADE_LANES + j] = c.z;
