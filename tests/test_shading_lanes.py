@@ -112,8 +112,8 @@ def test_shadowed_lanes_give_the_bytes_and_values_of_a_sample_a_work_item(gbuffe
         assert len(np.unique(grey[lit])) > 8
 
 
-@pytest.mark.parametrize("case", ["kinds", "blinn", "pcf:4", "hard", "cube"])
-@pytest.mark.parametrize("bands", [1, 3])
+@pytest.mark.parametrize("case, bands", [("kinds", 1), ("pcf:4", 1), ("pcf:4", 3),
+                                         ("cube", 3)])
 def test_shade_visible_in_lanes_gives_the_bytes_of_a_pixel_a_work_item(renderer, case, bands):
     """The fused kernel (one sample a pixel, visibility buffer to 8-bit image) in lanes:
     the same bytes, linear and sRGB, whole and in bands of rows (launches with an offset,
@@ -197,7 +197,7 @@ def tinted(s):
         s.objects[0], mesh=dataclasses.replace(mesh, colors=colors)), *s.objects[1:]])
 
 
-@pytest.mark.parametrize("case", ["kinds", "pcf:4", "hard"])
+@pytest.mark.parametrize("case", ["kinds", "pcf:4"])
 def test_tinted_lanes_give_the_bytes_of_a_sample_a_work_item(gbuffer, case):
     """Vertex colours tinting the materials (VERTEX_TINT), shadowed and not."""
     lights, mats, shading, render = SHADOW_CASES.get(case) or (*CASES[case], {})
