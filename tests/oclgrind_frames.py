@@ -89,6 +89,18 @@ def main() -> None:
     # a slot a triangle) rather than one a triangle
     r.setup_slots = 0
     r.render(s, shadow_filter="hard")
+    # a CPU's scalar lanes (shade_lanes, lighting_scalar.h): shade_pixels unshadowed,
+    # shadowed by PCF's rows (a spot and a directional light), tinted; shade_visible
+    # (the point light's cube unshadowed, or every run would go a sample at a time)
+    r.profile = dataclasses.replace(r.profile, shade_lanes=8)
+    no_cube = dataclasses.replace(s, lights=[dataclasses.replace(lt, shadows=lt.type != "point")
+                                             for lt in s.lights])
+    r.render(no_cube, shadow_filter="pcf:4", supersample=2)
+    r.render(dataclasses.replace(tinted, lights=no_cube.lights), shadow_filter="hard",
+             supersample=2)
+    r.render(no_cube, shadow_filter="pcf:4", srgb=True)
+    r.render(dataclasses.replace(s, lights=[dataclasses.replace(lt, shadows=False)
+                                            for lt in s.lights]), supersample=2)
     # a GPU's paths: prefix sums on the device (blocks of 16, so three levels run), binning
     # and fine raster split over several work-items per triangle and tile
     g = clshade.Renderer()
