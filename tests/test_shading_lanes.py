@@ -227,7 +227,12 @@ def test_frames_the_lanes_do_not_cover_keep_the_vector_kernel(gbuffer, root, why
         s = dataclasses.replace(s, render=dataclasses.replace(
             s.render, pixel_shader=str(root / "scenes" / "shaders" / "toon.cl")))
     detail = next(p.detail for p in gbuffer(8).plan(s) if p.name == "shade")
-    assert "scalar" not in detail
+    assert "scalar, 8 samples" not in detail
+    # --explain says why: the kernel a sample a work-item, and what keeps the lanes out
+    reason = {"shader": "a user pixel shader"}.get(why, f"the {why} shadow filter")
+    assert f"a sample a work-item, not in the profile's 8 scalar lanes: {reason}" in detail, \
+        detail
+    assert "scalar lanes" not in next(p.detail for p in gbuffer(0).plan(s) if p.name == "shade")
 
 
 @pytest.mark.parametrize("bad", [3, 32, True, -8, 8.0])

@@ -47,17 +47,36 @@ class ShadeVisiblePass(ShadingPass):
         fc.set_image(out, ev)
 
 
-def scalar_lanes(defines: dict, lanes: int) -> int:
-    """The samples a work-item shades in scalar components (lighting_scalar.h) for a frame
-    with lighting ``defines`` on a device whose profile asks ``lanes``; 0 where that
-    kernel does not cover the frame (shadows by a filter other than hard or PCF, a user
-    pixel shader)."""
-    if not lanes or "USER_PIXEL_SHADER" in defines:
-        return 0
+def lanes_refused(defines: dict, maps: bool = False) -> str | None:
+    """Why the scalar lanes (lighting_scalar.h) do not cover a frame with lighting
+    ``defines`` (``maps``: specular or emission maps), for --explain; None where they do."""
+    if "USER_PIXEL_SHADER" in defines:
+        return "a user pixel shader"
     if "SHADOW_MASK" in defines and defines["SHADOW_FILTER"] not in (
             SHADOW_FILTER["hard"], SHADOW_FILTER["pcf"]):
-        return 0
-    return lanes
+        kind = {v: k for k, v in SHADOW_FILTER.items()}[defines["SHADOW_FILTER"]]
+        return f"the {kind} shadow filter (hard and PCF only)"
+    if maps:
+        return "specular or emission maps"
+    return None
+
+
+def scalar_lanes(defines: dict, lanes: int, maps: bool = False) -> int:
+    """The samples a work-item shades in scalar components (lighting_scalar.h) for a frame
+    with lighting ``defines`` on a device whose profile asks ``lanes``; 0 where that
+    kernel does not cover the frame (lanes_refused)."""
+    return 0 if not lanes or lanes_refused(defines, maps) else lanes
+
+
+def _lanes_text(defines: dict, lanes: int, maps: bool, what: str) -> str:
+    """--explain's words for the kernel variant: lanes and where they come from, or why a
+    device with lanes shades this frame a sample at a time (nothing where it has none)."""
+    if not lanes:
+        return ""
+    why = lanes_refused(defines, maps)
+    if why:
+        return f"a {what} a work-item, not in the profile's {lanes} scalar lanes: {why}; "
+    return f"scalar, {lanes} {what}s a work-item (the profile's shade_lanes); "
 
 
 def shade_pass(defines: dict, text: str, atlas_layout, maps: bool = False,
@@ -66,10 +85,10 @@ def shade_pass(defines: dict, text: str, atlas_layout, maps: bool = False,
     ``lanes``: the profile's shade_lanes (scalar_lanes)."""
     tint = ("color",) if "VERTEX_TINT" in defines else ()  # the tinting colours, in 'color'
     entry, extra = ("shade_pixels_mapped", ("gb_maps",)) if maps else ("shade_pixels", ())
-    lanes = 0 if maps else scalar_lanes(defines, lanes)
+    text = _lanes_text(defines, lanes, maps, "sample") + text
+    lanes = scalar_lanes(defines, lanes, maps)
     if lanes:
         defines = {**defines, "SCALAR_SHADING": 1, "SHADE_LANES": lanes}
-        text = f"scalar, {lanes} samples a work-item; {text}"
     return ShadePass("shade", "shade.cl", (entry,), "per pixel; " + text, defines,
                      reads=("gb_normal", "gb_pos", "gb_obj") + tint + extra
                      + shading_reads(defines),
@@ -79,10 +98,10 @@ def shade_pass(defines: dict, text: str, atlas_layout, maps: bool = False,
 def shade_visible_pass(defines: dict, text: str, srgb: bool, atlas_layout,
                        lanes: int = 0) -> ShadeVisiblePass:
     """``lanes``: the profile's shade_lanes (scalar_lanes)."""
+    text = _lanes_text(defines, lanes, False, "pixel") + text
     lanes = scalar_lanes(defines, lanes)
     if lanes:
         defines = {**defines, "SCALAR_SHADING": 1, "SHADE_LANES": lanes}
-        text = f"scalar, {lanes} pixels a work-item; {text}"
     return ShadeVisiblePass(
         "shade", "shade.cl", ("shade_visible",),
         "per pixel, from the visibility buffer (no G-buffer), "
