@@ -121,31 +121,18 @@ inline Material tint_material(Material m, const float4 c)
 #define LANE_TINT(tn, j) s3(1.0f, 1.0f, 1.0f)
 #endif
 
-#if SHADOW_MASK
-/* whether a light casts shadows into a cube of maps: each sample's own face, so its runs
- * are shaded a sample at a time */
-inline bool cube_shadows(__global const Light *lights)
-{
-#pragma unroll
-    for (int k = 0; k < NUM_LIGHTS; ++k)
-        if ((((ulong)(SHADOW_MASK) >> k) & 1UL) && lights[k].kind.z != 1)
-            return true;
-    return false;
-}
-#else
-#define cube_shadows(lights) false
-#endif
 
 /* The lanes of a run of n samples of one object (its material's floats at m), positions
  * and normals in pn (with VERTEX_TINT, their tinting colours in tn): each one's colour,
- * clamped, in col (r, g, b, SHADE_LANES floats each);
- * no light may have a cube of maps (cube_shadows).  Without shadows, one vectorised loop.
+ * clamped, in col (r, g, b, SHADE_LANES floats each); false (nothing written) where a
+ * light's cube of maps gives the run's samples different faces, for the caller to shade
+ * them a sample at a time.  Without shadows, one vectorised loop.
  * With them, three steps: each shadowed light's receivers for the whole run, in a
  * vectorised loop; then each receiver's taps (its own texels), lane by lane; then the
  * equation for the run with those visibilities, in another vectorised loop.  (Keeping the
  * equation's terms from the first loop for the last, rather than computing them there, was
  * slower: the first loop then held more than the registers do.) */
-CLSHADE_ALWAYS_INLINE void shade_run(const float *pn, const float *tn, const int n,
+CLSHADE_ALWAYS_INLINE bool shade_run(const float *pn, const float *tn, const int n,
                                      __global const float *m,
                                      __global const Light *lights, const float4 ambient,
                                      __global const ShadowFace *faces,
@@ -163,7 +150,36 @@ CLSHADE_ALWAYS_INLINE void shade_run(const float *pn, const float *tn, const int
         if (!(((ulong)(SHADOW_MASK) >> k) & 1UL))
             continue;
         __global const float *l = lf + LIGHT_FLOATS * k;
-        const int fi = lights[k].kind.y;
+        int fi = lights[k].kind.y;
+        const int nf = lights[k].kind.z;
+        if (nf == 6) {
+            /* a cube: each lane's face, shadow_visibility's choice (the one whose axis is
+             * nearest the direction to P: the largest w, the first of equals), and the
+             * run's face where every lane chose it */
+            int face[SHADE_LANES];
+#pragma clang loop vectorize(assume_safety) vectorize_width(SHADE_LANES) interleave_count(1)
+            for (int j = 0; j < n; ++j) {
+                const S3 P = LANE_P(pn, j);
+                float best = -INFINITY;
+                int chosen = fi;
+#pragma unroll
+                for (int q = 0; q < 6; ++q) {
+                    __global const float *r3 = (__global const float *)(faces + fi + q) + 12;
+                    const float w = S_ROW(r3, P.x, P.y, P.z, 1.0f);
+                    chosen = w > best ? fi + q : chosen;
+                    best = w > best ? w : best;
+                }
+                face[j] = chosen;
+            }
+            bool one = true;
+            for (int j = 1; j < n; ++j)
+                one = one && face[j] == face[0];
+            if (!one)
+                return false;
+            fi = face[0];
+        } else if (nf != 1) {
+            return false;
+        }
         __global const float *fc = (__global const float *)(faces + fi);
         __global const int *fm = (__global const int *)(faces + fi);
         float rx[SHADE_LANES], ry[SHADE_LANES], rz[SHADE_LANES], gx[SHADE_LANES],
@@ -246,6 +262,7 @@ CLSHADE_ALWAYS_INLINE void shade_run(const float *pn, const float *tn, const int
         col[SHADE_LANES + j] = c.y;
         col[2 * SHADE_LANES + j] = c.z;
     }
+    return true;
 #else
 #pragma clang loop vectorize(assume_safety) vectorize_width(SHADE_LANES) interleave_count(1)
     for (int j = 0; j < n; ++j) {
@@ -255,6 +272,7 @@ CLSHADE_ALWAYS_INLINE void shade_run(const float *pn, const float *tn, const int
         col[SHADE_LANES + j] = c.y;
         col[2 * SHADE_LANES + j] = c.z;
     }
+    return true;
 #endif
 }
 
@@ -262,7 +280,7 @@ CLSHADE_ALWAYS_INLINE void shade_run(const float *pn, const float *tn, const int
  * work-item: work-item g takes samples x0 .. x0 + SHADE_LANES - 1 of row y, (y, x0 /
  * SHADE_LANES) = divmod(g, ceil(width / SHADE_LANES)).  A run of one object's samples (as
  * most are) is lit by shade_run, its material read once for all lanes; a run over an
- * object's edge, or lit by a light with a cube of shadow maps, a sample at a time
+ * object's edge, or over two faces of a light's cube of shadow maps, a sample at a time
  * (shade_point); a run of background not at all.  The same bytes as the kernel below. */
 __kernel void shade_pixels(__global const float4 *gb_normal, __global const float4 *gb_pos,
                            __global const int *gb_obj, __global const Material *materials,
@@ -279,7 +297,7 @@ __kernel void shade_pixels(__global const float4 *gb_normal, __global const floa
         same = gb_obj[i] == same ? same : NO_OBJECT - 1;
     if (same == NO_OBJECT)
         return; /* background only */
-    if (same == NO_OBJECT - 1 || cube_shadows(lights)) { /* an edge; a cube */
+    if (same == NO_OBJECT - 1) { /* an edge */
         for (int i = first; i < end; ++i)
             SHADE_SAMPLE(i);
         return;
@@ -305,8 +323,12 @@ __kernel void shade_pixels(__global const float4 *gb_normal, __global const floa
         tn[2 * SHADE_LANES + j] = c.z;
 #endif
     }
-    shade_run(pn, tn, n, (__global const float *)(materials + same), lights, ambient, faces,
-              atlas, col);
+    if (!shade_run(pn, tn, n, (__global const float *)(materials + same), lights, ambient,
+                   faces, atlas, col)) { /* a cube's faces differ across the run */
+        for (int i = first; i < end; ++i)
+            SHADE_SAMPLE(i);
+        return;
+    }
     of += 4 * first;
 #pragma clang loop vectorize(assume_safety) vectorize_width(SHADE_LANES) interleave_count(1)
     for (int j = 0; j < n; ++j) {
@@ -371,9 +393,9 @@ __kernel void shade_pixels_mapped(__global const float4 *gb_normal, __global con
  * SHADE_LANES - 1 of row y, (y, x0 / SHADE_LANES) = divmod(g, ceil(width / SHADE_LANES)).
  * Each pixel's surface is found a pixel at a time (visible_surface: its triangle's loads
  * are its own); a run of one object's surfaces is then lit by shade_run and encoded in a
- * vectorised loop; a run with background or an object's edge in it, or lit by a light with
- * a cube of shadow maps, a pixel at a time (shade_point), from the same surfaces.  The same
- * bytes as the kernel below. */
+ * vectorised loop; a run with background or an object's edge in it, or over two faces of
+ * a light's cube of shadow maps, a pixel at a time (shade_point), from the same surfaces.
+ * The same bytes as the kernel below. */
 __kernel void shade_visible(__global const uint *vis_id, __global const TriSetup *tris,
                             __global const uint4 *src_tris, __global const float4 *eye_pos,
                             __global const float4 *eye_nrm, __global const Material *materials,
@@ -412,8 +434,19 @@ __kernel void shade_visible(__global const uint *vis_id, __global const TriSetup
         }
         same = j == 0 ? obj[j] : (obj[j] == same ? same : NO_OBJECT);
     }
-    if (same == NO_OBJECT || cube_shadows(lights)) {
-        /* background, an edge, a cube: a pixel at a time */
+#if VERTEX_TINT
+    /* (shade.cl built for a tinted frame's shade_pixels: shade_visible, which takes no
+     * tint, is not launched there, but is built; its lanes tinted by ones) */
+    float tn[3 * SHADE_LANES];
+    for (int q = 0; q < 3 * SHADE_LANES; ++q)
+        tn[q] = 1.0f;
+#else
+    const float *tn = col; /* (unread) */
+#endif
+    if (same == NO_OBJECT
+        || !shade_run(pn, tn, n, (__global const float *)(materials + same), lights, ambient,
+                      faces, atlas, col)) {
+        /* background, an edge, a cube's faces differing: a pixel at a time */
 #pragma clang loop vectorize(disable)
         for (int j = 0; j < n; ++j) {
             float3 c = background.xyz;
@@ -430,17 +463,6 @@ __kernel void shade_visible(__global const uint *vis_id, __global const TriSetup
         }
         return;
     }
-#if VERTEX_TINT
-    /* (shade.cl built for a tinted frame's shade_pixels: shade_visible, which takes no
-     * tint, is not launched there, but is built; its lanes tinted by ones) */
-    float tn[3 * SHADE_LANES];
-    for (int q = 0; q < 3 * SHADE_LANES; ++q)
-        tn[q] = 1.0f;
-#else
-    const float *tn = col; /* (unread) */
-#endif
-    shade_run(pn, tn, n, (__global const float *)(materials + same), lights, ambient, faces,
-              atlas, col);
     /* (shade_point's colour is clamped already: clamping it again, as the kernel below
      * does, changes nothing) */
 #pragma clang loop vectorize(assume_safety) vectorize_width(SHADE_LANES) interleave_count(1)

@@ -91,7 +91,8 @@ def main() -> None:
     r.render(s, shadow_filter="hard")
     # a CPU's scalar lanes (shade_lanes, lighting_scalar.h): shade_pixels unshadowed,
     # shadowed by PCF's rows (a spot and a directional light), tinted; shade_visible
-    # (the point light's cube unshadowed, or every run would go a sample at a time)
+    # (the point light's cube unshadowed too: runs whose samples see different faces of it
+    # go a sample at a time)
     r.profile = dataclasses.replace(r.profile, shade_lanes=8)
     no_cube = dataclasses.replace(s, lights=[dataclasses.replace(lt, shadows=lt.type != "point")
                                              for lt in s.lights])
@@ -99,6 +100,7 @@ def main() -> None:
     r.render(dataclasses.replace(tinted, lights=no_cube.lights), shadow_filter="hard",
              supersample=2)
     r.render(no_cube, shadow_filter="pcf:4", srgb=True)
+    r.render(s, shadow_filter="pcf:4", supersample=2)  # the point light's cube in lanes
     r.render(dataclasses.replace(s, lights=[dataclasses.replace(lt, shadows=False)
                                             for lt in s.lights]), supersample=2)
     # a GPU's paths: prefix sums on the device (blocks of 16, so three levels run), binning
