@@ -161,8 +161,9 @@ inline float disk_filter(__global const float *atlas, const ShadowFace f, const 
 
 /* The hard and PCF filters' taps for receiver rc in map (its first texel in the atlas, its
  * width and height): the comparisons on a grid of texels around (rc.x, rc.y), the part of a
- * lookup that reads the map (shadow_visibility's; and lighting_scalar.h's, which finds the
- * receivers of a run of samples at once and then takes each one's taps here). */
+ * lookup that reads the map (shadow_visibility's; and shade.cl's scalar lanes', which find
+ * a run's receivers at once, lighting_scalar.h's s_receiver, and then take each one's taps
+ * here). */
 #if SHADOW_FILTER == SHADOW_HARD || SHADOW_FILTER == SHADOW_PCF
 CLSHADE_ALWAYS_INLINE float grid_taps(__global const float *atlas, const int4 map,
                                       const Receiver rc)
@@ -209,7 +210,7 @@ CLSHADE_ALWAYS_INLINE float grid_taps(__global const float *atlas, const int4 ma
 #endif
 
 /* GRID_ROWS (1 where the PCF filter compares a row's taps four at a time): grid_taps's
- * inside case split in two for callers that find a run's footprints first (lighting_scalar.h):
+ * inside case split in two for callers that find a run's footprints first (shade.cl's lanes):
  * GRID_X(a), tap a's offset across a row, as grid_taps forms it, and grid_rows, the rows'
  * comparisons from a footprint's first texel, given each tap's rz + gx * GRID_X(a) (across)
  * and the receiver's slope down the rows (gy): grid_taps's count, to the bit. */
