@@ -71,8 +71,8 @@ SHADOWED = [dict(LIGHTS["spot"], position=(0.5, 3.0, 3.0), direction=(-0.1, -0.7
             LIGHTS["point"]]
 # shadowed lights, in lanes: the filters the lanes take (hard and PCF, a grid of a multiple
 # of 4 taps a row, compared four at a time, and not), small maps so that footprints reach
-# past a map's edge, a material that receives no shadow; a point light's cube (each
-# sample's own face: a run a sample at a time); the view of the shadows alone
+# past a map's edge, a material that receives no shadow; a point light's cube (runs on one
+# face of it in lanes, runs over two faces a sample at a time); the view of the shadows alone
 SHADOW_CASES = {
     "pcf:4": (SHADOWED, [MAT, dict(SHINY, receive_shadows=False), MAT], "phong",
               dict(shadow_filter="pcf:4", shadow_map_size=96)),
