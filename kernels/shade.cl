@@ -276,22 +276,31 @@ CLSHADE_ALWAYS_INLINE bool shade_run(const float *pn, const float *tn, const int
 #endif
 }
 
-/* shade_pixels in scalar components (lighting_scalar.h), SHADE_LANES samples of a row a
- * work-item: work-item g takes samples x0 .. x0 + SHADE_LANES - 1 of row y, (y, x0 /
- * SHADE_LANES) = divmod(g, ceil(width / SHADE_LANES)).  A run of one object's samples (as
- * most are) is lit by shade_run, its material read once for all lanes; a run over an
- * object's edge, or over two faces of a light's cube of shadow maps, a sample at a time
- * (shade_point); a run of background not at all.  The same bytes as the kernel below. */
+/* work-item g's run of lanes (SCALAR_SHADING): samples x0 .. x0 + n - 1 of row y, the
+ * first of them first = y * width + x0, (y, x0 / SHADE_LANES) = divmod(g, chunks) with
+ * chunks = ceil(width / SHADE_LANES) */
+#define LANE_RUN(width)                                                                     \
+    const int g_ = get_global_id(0);                                                        \
+    const int chunks = ((width) + SHADE_LANES - 1) / SHADE_LANES;                           \
+    const int y = g_ / chunks, x0 = (g_ - y * chunks) * SHADE_LANES;                        \
+    const int first = y * (width) + x0, n = i_min(SHADE_LANES, (width) - x0)
+#endif
+
+/* shade_pixels: a sample a work-item (SHADE_SAMPLE, lighting.h).  With SCALAR_SHADING, in
+ * scalar components (lighting_scalar.h), work-item g a run of SHADE_LANES samples of a row
+ * (LANE_RUN): a run of one object's samples (as most are) is lit by shade_run, its material
+ * read once for all lanes; a run over an object's edge, or over two faces of a light's cube
+ * of shadow maps, a sample at a time; a run of background not at all.  The same bytes
+ * either way. */
 __kernel void shade_pixels(__global const float4 *gb_normal, __global const float4 *gb_pos,
                            __global const int *gb_obj, __global const Material *materials,
                            __global const Light *lights, const float4 ambient,
                            __global const ShadowFace *faces, __global const float *atlas,
                            const int width, __global float4 *out)
 {
-    const int g = get_global_id(0);
-    const int chunks = (width + SHADE_LANES - 1) / SHADE_LANES;
-    const int y = g / chunks, x0 = (g - y * chunks) * SHADE_LANES;
-    const int first = y * width + x0, end = first + i_min(SHADE_LANES, width - x0);
+#if SCALAR_SHADING
+    LANE_RUN(width);
+    const int end = first + n;
     int same = gb_obj[first];
     for (int i = first + 1; i < end; ++i)
         same = gb_obj[i] == same ? same : NO_OBJECT - 1;
@@ -305,7 +314,6 @@ __kernel void shade_pixels(__global const float4 *gb_normal, __global const floa
     __global const float *gp = (__global const float *)gb_pos;
     __global const float *gn = (__global const float *)gb_normal;
     __global float *of = (__global float *)out;
-    const int n = end - first;
     float pn[6 * SHADE_LANES], tn[3 * SHADE_LANES], col[3 * SHADE_LANES];
 #pragma clang loop vectorize(assume_safety) vectorize_width(SHADE_LANES) interleave_count(1)
     for (int j = 0; j < n; ++j) {
@@ -337,17 +345,10 @@ __kernel void shade_pixels(__global const float4 *gb_normal, __global const floa
         of[4 * j + 2] = col[2 * SHADE_LANES + j];
         of[4 * j + 3] = 1.0f;
     }
-}
 #else
-__kernel void shade_pixels(__global const float4 *gb_normal, __global const float4 *gb_pos,
-                           __global const int *gb_obj, __global const Material *materials,
-                           __global const Light *lights, const float4 ambient,
-                           __global const ShadowFace *faces, __global const float *atlas,
-                           const int width, __global float4 *out)
-{
     SHADE_SAMPLE(get_global_id(0));
-}
 #endif
+}
 
 /* the material with its specular and emission colours times the specular and emission
  * maps' texels at the point (texture.cl's maps_out) */
@@ -388,14 +389,14 @@ __kernel void shade_pixels_mapped(__global const float4 *gb_normal, __global con
             (out_u8)[3 * (i) + q_] = (uchar)f_rint(e_[q_] * 255.0f);                        \
         }                                                                                   \
     } while (0)
+#endif
 
-/* shade_visible in scalar lanes, as shade_pixels: work-item g takes pixels x0 .. x0 +
- * SHADE_LANES - 1 of row y, (y, x0 / SHADE_LANES) = divmod(g, ceil(width / SHADE_LANES)).
- * Each pixel's surface is found a pixel at a time (visible_surface: its triangle's loads
- * are its own); a run of one object's surfaces is then lit by shade_run and encoded in a
- * vectorised loop; a run with background or an object's edge in it, or over two faces of
- * a light's cube of shadow maps, a pixel at a time (shade_point), from the same surfaces.
- * The same bytes as the kernel below. */
+/* shade_visible: a pixel a work-item.  With SCALAR_SHADING, work-item g a run of a row's
+ * pixels (LANE_RUN), as shade_pixels: each pixel's surface is found a pixel at a time
+ * (visible_surface: its triangle's loads are its own); a run of one object's surfaces is
+ * then lit by shade_run and encoded in a vectorised loop; a run with background or an
+ * object's edge in it, or over two faces of a light's cube of shadow maps, a pixel at a
+ * time (shade_point), from the same surfaces.  The same bytes either way. */
 __kernel void shade_visible(__global const uint *vis_id, __global const TriSetup *tris,
                             __global const uint4 *src_tris, __global const float4 *eye_pos,
                             __global const float4 *eye_nrm, __global const Material *materials,
@@ -404,10 +405,8 @@ __kernel void shade_visible(__global const uint *vis_id, __global const TriSetup
                             const float4 background, const int srgb, const int width,
                             __global uchar *out_u8)
 {
-    const int g = get_global_id(0);
-    const int chunks = (width + SHADE_LANES - 1) / SHADE_LANES;
-    const int y = g / chunks, x0 = (g - y * chunks) * SHADE_LANES;
-    const int first = y * width + x0, n = i_min(SHADE_LANES, width - x0);
+#if SCALAR_SHADING
+    LANE_RUN(width);
     float pn[6 * SHADE_LANES], col[3 * SHADE_LANES];
     int obj[SHADE_LANES];
     int same = -1;
@@ -468,16 +467,7 @@ __kernel void shade_visible(__global const uint *vis_id, __global const TriSetup
 #pragma clang loop vectorize(assume_safety) vectorize_width(SHADE_LANES) interleave_count(1)
     for (int j = 0; j < n; ++j)
         STORE_LANE(col, j, first + j, srgb, out_u8);
-}
 #else
-__kernel void shade_visible(__global const uint *vis_id, __global const TriSetup *tris,
-                            __global const uint4 *src_tris, __global const float4 *eye_pos,
-                            __global const float4 *eye_nrm, __global const Material *materials,
-                            __global const Light *lights, const float4 ambient,
-                            __global const ShadowFace *faces, __global const float *atlas,
-                            const float4 background, const int srgb, const int width,
-                            __global uchar *out_u8)
-{
     const int i = get_global_id(0);
     PREFETCH_SURFACES(vis_id, tris, src_tris, eye_pos, eye_nrm, i);
     const uint id = vis_id[i];
@@ -489,8 +479,8 @@ __kernel void shade_visible(__global const uint *vis_id, __global const TriSetup
                                  faces, atlas, ROTATION(i % width, i / width)), 0.0f, 1.0f);
     }
     store_rgb8(encode_rgb(c, srgb), i, out_u8);
-}
 #endif
+}
 
 __kernel void light_vertices(__global const float4 *eye_pos, __global const float4 *eye_nrm,
                              __global const uint *vertex_obj,

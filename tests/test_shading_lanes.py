@@ -148,14 +148,7 @@ def test_shade_visible_in_lanes_gives_the_bytes_of_a_pixel_a_work_item(renderer,
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_lanes_give_the_bytes_and_values_of_a_sample_a_work_item(gbuffer, case):
     lights, mats, shading = CASES[case]
-    s = scene(lights, mats, shading)
-    frames = {}
-    for lanes in (0, 8):
-        r = gbuffer(lanes)
-        frames[lanes] = r.render_frame(s)
-        detail = next(p.detail for p in r.plan(s) if p.name == "shade")
-        assert ("scalar, 8 samples a work-item" in detail) == (lanes == 8), detail
-    a, b = frames[0], frames[8]
+    a, b = lanes_and_vector(gbuffer, scene(lights, mats, shading))
     assert a.image.tobytes() == b.image.tobytes()
     assert a.linear.tobytes() == b.linear.tobytes()  # every float, to the bit
     lit = (a.image != a.image[0, 0]).any(-1)
