@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -17,7 +19,7 @@ def scale(s) -> np.ndarray:
 
 def rotate_xyz(degrees) -> np.ndarray:
     """Rotation about X, then Y, then Z (so R = Rz @ Ry @ Rx), angles in degrees."""
-    ax, ay, az = np.radians(np.asarray(degrees, dtype=np.float64))
+    ax, ay, az = (np.float64(math.radians(float(a))) for a in degrees)
     cx, sx, cy, sy, cz, sz = np.cos(ax), np.sin(ax), np.cos(ay), np.sin(ay), np.cos(az), np.sin(az)
     rx = np.array([[1, 0, 0, 0], [0, cx, -sx, 0], [0, sx, cx, 0], [0, 0, 0, 1]])
     ry = np.array([[cy, 0, sy, 0], [0, 1, 0, 0], [-sy, 0, cy, 0], [0, 0, 0, 1]])
@@ -32,17 +34,21 @@ def cross3(a, b) -> np.ndarray:
 
 
 def look_at(eye, target, up) -> np.ndarray:
-    """The view matrix of gluLookAt: eye at the origin looking down -z, ``up`` towards +y."""
-    eye, target, up = (np.asarray(v, dtype=np.float64) for v in (eye, target, up))
-    f = target - eye
-    f /= np.linalg.norm(f)
-    s = cross3(f, up)
-    s /= np.linalg.norm(s)
-    u = cross3(s, f)
-    m = np.eye(4)
-    m[0, :3], m[1, :3], m[2, :3] = s, u, -f
-    m[:3, 3] = -m[:3, :3] @ eye
-    return m
+    """The view matrix of gluLookAt: eye at the origin looking down -z, ``up`` towards +y.
+    (In Python floats: a frame builds a handful, and numpy costs more on 3-vectors.)"""
+    ex, ey, ez = (float(c) for c in eye)
+    ux, uy, uz = (float(c) for c in up)
+    fx, fy, fz = (float(t) - e for t, e in zip(target, (ex, ey, ez), strict=True))
+    n = math.sqrt(fx * fx + fy * fy + fz * fz)
+    fx, fy, fz = fx / n, fy / n, fz / n
+    sx, sy, sz = fy * uz - fz * uy, fz * ux - fx * uz, fx * uy - fy * ux
+    n = math.sqrt(sx * sx + sy * sy + sz * sz)
+    sx, sy, sz = sx / n, sy / n, sz / n
+    vx, vy, vz = sy * fz - sz * fy, sz * fx - sx * fz, sx * fy - sy * fx
+    return np.array([[sx, sy, sz, -(sx * ex + sy * ey + sz * ez)],
+                     [vx, vy, vz, -(vx * ex + vy * ey + vz * ez)],
+                     [-fx, -fy, -fz, fx * ex + fy * ey + fz * ez],
+                     [0.0, 0.0, 0.0, 1.0]])
 
 
 def perspective(fov_y_deg: float, aspect: float, near: float, far: float) -> np.ndarray:

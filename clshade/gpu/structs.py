@@ -59,29 +59,40 @@ def pack_lights(lights, view: np.ndarray, faces: dict | None = None) -> np.ndarr
     out["position"][:n, 3] = 1.0
     d = np.array([light.direction for light in lights], float) @ view[:3, :3].T
     out["direction"][:n, :3] = d / np.linalg.norm(d, axis=1, keepdims=True)
+    kind, shadow = out["kind"], out["shadow"]  # (field views: a record's own is slower)
     for i, (first, count, size_term) in (faces or {}).items():
         light = lights[i]
-        out[i]["kind"][1], out[i]["kind"][2] = first, count
-        out[i]["shadow"] = [light.shadow_bias, light.shadow_slope_bias,
-                            light.shadow_normal_offset, size_term]
+        kind[i, 1], kind[i, 2] = first, count
+        shadow[i] = (light.shadow_bias, light.shadow_slope_bias, light.shadow_normal_offset,
+                     size_term)
     return out
 
 
-def pack_materials(materials) -> np.ndarray:
-    out = np.zeros(max(1, len(materials)), MATERIAL)
-    for i, m in enumerate(materials):
-        r = out[i]
+def _material_record(m) -> np.ndarray:
+    """A material's Material record, receiving shadows (kept on the material, which never
+    changes)."""
+    r = m.__dict__.get("_record")
+    if r is None:
+        r = np.zeros((), MATERIAL)
         r["ambient"][:3], r["diffuse"][:3] = m.ambient, m.diffuse
         r["specular"][:3], r["emission"][:3] = m.specular, m.emission
         r["params"][0] = m.shininess
         r["params"][1] = 1.0
+        object.__setattr__(m, "_record", r)
+    return r
+
+
+def pack_materials(materials) -> np.ndarray:
+    out = np.zeros(max(1, len(materials)), MATERIAL)
+    if materials:
+        out[:len(materials)] = [_material_record(m) for m in materials]
     return out
 
 
 def pack_receive(materials: np.ndarray, receive: list[bool]) -> np.ndarray:
     """Set each material's receive-shadows flag (Material.params.y)."""
-    for i, flag in enumerate(receive):
-        materials[i]["params"][1] = 1.0 if flag else 0.0
+    if receive:
+        materials["params"][:len(receive), 1] = np.array(receive, bool)
     return materials
 
 
@@ -103,12 +114,14 @@ def pack_shadow_faces(face_lists, inv_view: np.ndarray):
             flat.append((f, offset))
             offset += f.width * f.height
     rec = np.zeros(max(1, len(flat)), SHADOW_FACE)
+    # (field views: a record's own is slower)
+    e2c, p2c, maps, ranges = (rec[k] for k in ("eye_to_clip", "plane_to_clip", "map", "range"))
     for i, (f, off) in enumerate(flat):
         m = f.proj @ f.view @ inv_view
-        rec[i]["eye_to_clip"] = m.reshape(16)
-        rec[i]["plane_to_clip"] = np.linalg.inv(m).T.reshape(16)  # planes go by M^-T
-        rec[i]["map"] = [off, f.width, f.height, 1 if f.ortho else 0]
-        rec[i]["range"] = [f.near, f.far, f.texel_scale(), 0.0]
+        e2c[i] = m.reshape(16)
+        p2c[i] = np.linalg.inv(m).T.reshape(16)  # planes go by M^-T
+        maps[i] = (off, f.width, f.height, 1 if f.ortho else 0)
+        ranges[i] = (f.near, f.far, f.texel_scale(), 0.0)
     return rec, spans
 
 

@@ -45,10 +45,13 @@ class VelocityPass(Pass):
         _stage_reprojection(fc)
         a, e = _ends(fc)
         vp_a, vp_e = fc.proj @ a.camera.view(), fc.proj @ e.camera.view()
-        motions = np.zeros(max(1, len(fc.scene.objects)), structs.OBJECT_MOTION)
-        for i, (oa, oe) in enumerate(zip(a.objects, e.objects, strict=True)):
-            motions[i]["clip_start"] = (vp_a @ oa.model_matrix()).reshape(16)
-            motions[i]["clip_end"] = (vp_e @ oe.model_matrix()).reshape(16)
+        n = len(fc.scene.objects)
+        motions = np.zeros(max(1, n), structs.OBJECT_MOTION)
+        if n:
+            motions["clip_start"][:n] = (vp_a @ np.stack([o.model_matrix() for o in a.objects])
+                                         ).reshape(n, 16)
+            motions["clip_end"][:n] = (vp_e @ np.stack([o.model_matrix() for o in e.objects])
+                                       ).reshape(n, 16)
         fc.stage("motions", motions)
 
     def encode(self, fc) -> None:

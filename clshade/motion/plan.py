@@ -4,8 +4,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numpy as np
-
 from ..scene.animation import Exposure
 
 
@@ -28,8 +26,10 @@ class MotionPlan:
         return self.camera_moves or bool(self.moving)
 
 
-def _differs(a: np.ndarray, b: np.ndarray) -> bool:
-    return bool(np.abs(a - b).max() > 1e-12)  # np.allclose(rtol=0), at a tenth of its cost
+def _differs(a: tuple, b: tuple) -> bool:
+    """Whether two poses (tuples of float 3-vectors) differ by more than 1e-12 anywhere."""
+    return any(abs(x - y) > 1e-12 for va, vb in zip(a, b, strict=True)
+               for x, y in zip(va, vb, strict=True))
 
 
 def motion_plan(scene, settings) -> MotionPlan:
@@ -40,9 +40,14 @@ def motion_plan(scene, settings) -> MotionPlan:
     a = b = None
     if scene.animated and ex.length > 0.0:
         a, b = scene.at(ex.start), scene.at(ex.end)
-        camera_moves = _differs(a.camera.view(), b.camera.view())
+        # (a pose is all that at() changes: the camera's position and target, an object's
+        # translate and rotate; compared as numbers, not as matrices, and only where moved)
+        ca, cb = a.camera, b.camera
+        camera_moves = ca is not cb and _differs((ca.position, ca.target),
+                                                 (cb.position, cb.target))
         moving = tuple(i for i, (oa, ob) in enumerate(zip(a.objects, b.objects, strict=True))
-                       if _differs(oa.model_matrix(), ob.model_matrix()))
+                       if oa is not ob and _differs((oa.translate, oa.rotate),
+                                                    (ob.translate, ob.rotate)))
     method = None
     if settings.motion_blur > 0 and (camera_moves or moving):
         method = settings.motion_blur_method

@@ -420,8 +420,8 @@ class Object:
                                     for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
                 corners.setflags(write=False)
                 object.__setattr__(self.mesh, "_box_corners", corners)
-            w = (self.model_matrix() @ corners.T).T[:, :3]
-            b = np.stack([w.min(0), w.max(0)])
+            w = (self.model_matrix() @ corners.T)[:3].tolist()  # (rows x, y, z of 8 corners)
+            b = np.array([[min(r) for r in w], [max(r) for r in w]])
         b.setflags(write=False)
         object.__setattr__(self, "_world_bounds", b)  # an Object never changes: keep it
         return b
@@ -431,11 +431,14 @@ class Object:
         if m is None:
             # translate @ rotate_xyz @ scale, composed directly (the same values: each entry
             # of those products is one term plus zeros)
-            m = np.eye(4)
-            if any(self.rotate):
-                m[:3, :3] = mu.rotate_xyz(self.rotate)[:3, :3]
-            m[:3, :3] *= self.scale
-            m[:3, 3] = self.translate
+            # (in Python floats from the rotation's rows: the same products, without numpy's
+            # cost on a 4 x 4)
+            r = (mu.rotate_xyz(self.rotate)[:3, :3].tolist() if any(self.rotate)
+                 else ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)))
+            s = self.scale if isinstance(self.scale, tuple) else (self.scale,) * 3
+            m = np.array([[row[0] * s[0], row[1] * s[1], row[2] * s[2], t]
+                          for row, t in zip(r, self.translate, strict=True)]
+                         + [[0.0, 0.0, 0.0, 1.0]])
             m.setflags(write=False)
             object.__setattr__(self, "_model_matrix", m)
         return m

@@ -42,6 +42,37 @@ def scene_bounds(objects) -> np.ndarray | None:
     return np.stack([b[:, 0].min(0), b[:, 1].max(0)])
 
 
+@dataclass
+class SceneBoxes:
+    """A frame's world-space boxes, made once for all its lights: every object's with
+    triangles (``boxes``, (n, 2, 3)), which of them receive and cast shadows, and the box
+    around them all (``everything``, None if there are none)."""
+
+    boxes: np.ndarray
+    receive: np.ndarray
+    cast: np.ndarray
+    everything: np.ndarray | None
+
+    @classmethod
+    def of(cls, objects) -> SceneBoxes:
+        objs = [o for o in objects if o.mesh.triangle_count]
+        if not objs:
+            return cls(np.zeros((0, 2, 3)), np.zeros(0, bool), np.zeros(0, bool), None)
+        b = np.stack([o.world_bounds() for o in objs])
+        return cls(b, np.array([o.receive_shadows for o in objs]),
+                   np.array([o.cast_shadows for o in objs]),
+                   np.stack([b[:, 0].min(0), b[:, 1].max(0)]))
+
+    def around(self, mask) -> np.ndarray | None:
+        """The box around the objects of ``mask`` (None if none)."""
+        if mask.all():
+            return self.everything
+        if not mask.any():
+            return None
+        b = self.boxes[mask]
+        return np.stack([b[:, 0].min(0), b[:, 1].max(0)])
+
+
 _CORNER_SIDES = np.array([[i >> 2 & 1, i >> 1 & 1, i & 1] for i in range(8)])
 
 
@@ -50,8 +81,8 @@ def _corners(b: np.ndarray) -> np.ndarray:
     return b[_CORNER_SIDES, (0, 1, 2)]
 
 
-def _up_for(d: np.ndarray) -> np.ndarray:
-    return np.array([0.0, 1.0, 0.0]) if abs(d[1]) < 0.99 else np.array([1.0, 0.0, 0.0])
+def _up_for(d: np.ndarray) -> tuple:
+    return (0.0, 1.0, 0.0) if abs(d[1]) < 0.99 else (1.0, 0.0, 0.0)
 
 
 def _depth_range(origin, corners, forward) -> tuple[float, float]:
@@ -64,10 +95,11 @@ _CUBE = [((1, 0, 0), (0, -1, 0)), ((-1, 0, 0), (0, -1, 0)), ((0, 1, 0), (0, 0, 1
 
 
 def light_faces(scene, light, size: tuple[int, int], reach: float, aspect: float,
-                bounds=False) -> list[ShadowFace]:
+                boxes: SceneBoxes | None = None) -> list[ShadowFace]:
     """The shadow frusta of ``light`` for ``scene`` (an empty list if nothing can cast);
-    ``bounds``: scene_bounds(scene.objects), if the caller has it."""
-    everything = scene_bounds(scene.objects) if bounds is False else bounds
+    ``boxes``: SceneBoxes.of(scene.objects), if the caller has it."""
+    boxes = SceneBoxes.of(scene.objects) if boxes is None else boxes
+    everything = boxes.everything
     if everything is None:
         return []
     corners = _corners(everything)
@@ -80,64 +112,66 @@ def light_faces(scene, light, size: tuple[int, int], reach: float, aspect: float
         near = max(dist * 1e-4, 1e-5)
         faces = []
         for fwd, up in _CUBE:
-            view = mu.look_at(pos, pos + np.asarray(fwd, float), up)
+            view = mu.look_at(light.position, (pos + np.asarray(fwd, float)).tolist(), up)
             faces.append(ShadowFace(view, mu.perspective(2 * half, 1.0, near, dist), n, n,
                                     False, near, dist))
         return faces
     if light.type == "spot":
         d = np.asarray(light.direction, float)
-        view = mu.look_at(pos, pos + d, _up_for(d))
+        view = mu.look_at(light.position, (pos + d).tolist(), _up_for(d))
         near, far = _depth_range(pos, corners, d)
         w, h = size
         half = light.outer_cone + math.degrees(math.atan(reach * 2.0 / min(w, h)))
         half = min(half, 75.0)
         return [ShadowFace(view, mu.perspective(2 * half, w / h, near, far), w, h, False,
                            near, far)]
-    return [_directional_face(scene, light, size, everything, aspect)]
+    return [_directional_face(scene, light, size, boxes, corners, aspect)]
 
 
 #: the corners of normalised device coordinates' view volume (z from 0 to 1), homogeneous
 _NDC_CORNERS = np.array([[x, y, z, 1.0] for x in (-1, 1) for y in (-1, 1) for z in (0.0, 1.0)])
 
 
-def _directional_face(scene, light, size, everything, aspect) -> ShadowFace:
+def _directional_face(scene, light, size, boxes: SceneBoxes, corners, aspect) -> ShadowFace:
+    everything = boxes.everything
     d = np.asarray(light.direction, float)
-    centre = everything.mean(0)
-    radius = float(np.linalg.norm(everything[1] - everything[0])) / 2 + 1e-3
+    centre = (everything[0] + everything[1]) * 0.5
+    span = everything[1] - everything[0]
+    radius = math.sqrt(span.dot(span)) / 2 + 1e-3
     origin = centre - d * radius * 2.0
-    view = mu.look_at(origin, centre, _up_for(d))
+    view = mu.look_at(origin.tolist(), centre.tolist(), _up_for(d))
     rot, shift = view[:3, :3].T, view[:3, 3]
-
-    def to_light(p):  # points (..., 3) into the light's view
-        return np.asarray(p, float) @ rot + shift
 
     # what the camera sees: its frustum, cut off where the scene ends
     cam = scene.camera
-    cam_pos = np.asarray(cam.position, float)
-    far = min(cam.far, float(np.linalg.norm(_corners(everything) - cam_pos, axis=1).max()))
+    rel = corners - np.asarray(cam.position, float)
+    far = min(cam.far, math.sqrt(float((rel * rel).sum(1).max())))
     inv = np.linalg.inv(mu.perspective(cam.fov, aspect, cam.near, max(far, cam.near * 1.01))
                         @ cam.view())
     fr = _NDC_CORNERS @ inv.T
-    frustum = to_light(fr[:, :3] / fr[:, 3:])
-    receivers = scene_bounds([o for o in scene.objects if o.receive_shadows])
+    receivers = boxes.around(boxes.receive)
     if receivers is None:
         receivers = everything
-    rl = to_light(_corners(receivers))
-    lo = np.maximum(frustum.min(0), rl.min(0))
-    hi = np.minimum(frustum.max(0), rl.max(0))
-    if (lo[:2] >= hi[:2]).any():  # the camera sees no receiver: any small box will do
-        lo, hi = rl.min(0), rl.max(0)
+    # the frustum's corners and the receivers' box's, into the light's view at once
+    pts = np.concatenate([fr[:, :3] / fr[:, 3:], _corners(receivers)]) @ rot + shift
+    frustum, rl = pts[:8], pts[8:]
+    rlo, rhi = rl.min(0), rl.max(0)
+    lo = np.maximum(frustum.min(0), rlo)
+    hi = np.minimum(frustum.max(0), rhi)
+    if lo[0] >= hi[0] or lo[1] >= hi[1]:  # the camera sees no receiver: any small box will do
+        lo, hi = rlo, rhi
     # what can cast into that box: every caster overlapping it in x, y, whatever its depth
-    z_near = hi[2]
-    casters = [o.world_bounds() for o in scene.objects if o.cast_shadows and o.mesh.triangle_count]
-    if casters:
-        c = to_light(np.stack(casters)[:, _CORNER_SIDES, (0, 1, 2)])  # (casters, 8, 3)
+    z_near = float(hi[2])
+    if boxes.cast.any():
+        c = boxes.boxes[boxes.cast][:, _CORNER_SIDES, (0, 1, 2)] @ rot + shift  # (casters, 8, 3)
         cmin, cmax = c.min(1), c.max(1)
-        over = (cmin[:, :2] <= hi[:2]).all(1) & (cmax[:, :2] >= lo[:2]).all(1)
+        over = ((cmin[:, 0] <= hi[0]) & (cmin[:, 1] <= hi[1])
+                & (cmax[:, 0] >= lo[0]) & (cmax[:, 1] >= lo[1]))
         if over.any():
-            z_near = max(z_near, cmax[over, 2].max())
-    pad = 1e-3 * max(float((hi - lo).max()), 1e-3)
-    lo, hi = lo - pad, hi + pad
+            z_near = max(z_near, float(cmax[over, 2].max()))
+    lo, hi = lo.tolist(), hi.tolist()
+    pad = 1e-3 * max(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2], 1e-3)
+    lo, hi = [v - pad for v in lo], [v + pad for v in hi]
     near, farz = -(z_near + pad), -lo[2]
     w, h = size
     return ShadowFace(view, mu.orthographic(lo[0], hi[0], lo[1], hi[1], near, farz), w, h, True,

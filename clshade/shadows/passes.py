@@ -31,7 +31,7 @@ from ..raster.rasterizer import (
 from ..raster.scan import SCAN_ENTRIES
 from ..scene.lights import active_lights
 from .filters import filter_of
-from .frusta import light_faces, scene_bounds
+from .frusta import SceneBoxes, light_faces
 
 
 @dataclass(eq=False)
@@ -100,10 +100,10 @@ def _layout(fc) -> AtlasLayout:
     lights = active_lights(scene)
     reach = filter_of(st.shadow_filter).reach(st.shadow_radius)
     aspect = st.width / st.height
-    bounds = scene_bounds(scene.objects)  # once for all the lights
+    boxes = SceneBoxes.of(scene.objects)  # once for all the lights
     face_lists = [light_faces(scene, lights[s.light],
                               lights[s.light].shadow_map_size or st.shadow_map_size,
-                              reach, aspect, bounds) for s in passes]
+                              reach, aspect, boxes) for s in passes]
     rec, spans = structs.pack_shadow_faces(face_lists, np.linalg.inv(fc.view))
     faces, info = [], {}
     for s, fl, (first, count, off) in zip(passes, face_lists, spans, strict=True):
