@@ -37,10 +37,11 @@ class Encoder:
 
     def launch(self, file: str, entry: str, global_size, local_size, *args,
                defines: dict | None = None, inserts: dict | None = None, wait_for=None,
-               offset=None):
+               offset=None, kernel=None):
         """Queue kernel ``entry`` of kernels/``file`` (from global id ``offset``, where
-        given); its event is the current pass's."""
-        k = self.gpu.kernel(file, entry, defines, inserts)
+        given); its event is the current pass's.  ``kernel``: that kernel, where the caller
+        fetched it already."""
+        k = self.gpu.kernel(file, entry, defines, inserts) if kernel is None else kernel
         if wait_for is None and offset is None:  # (on the host's critical path: no keywords)
             ev = k(self.gpu.queue, global_size, local_size, *args)
         else:
@@ -57,12 +58,14 @@ class Encoder:
         the profile has one (a GPU driver left to choose must take a divisor of ``n``, one
         work-item for a prime), else over exactly ``n`` with the driver's local size."""
         g = self.profile.item_group
+        k = self.gpu.kernel(file, entry, defines, inserts)
         if g:  # (no larger than the kernel allows: a register-heavy kernel may take fewer)
-            g = min(g, self.gpu.group_limit(file, entry, defines, inserts))
+            g = min(g, self.gpu.kernel_limit(k))
         if g:
             return self.launch(file, entry, (-(-n // g) * g,), (g,), *args, defines=defines,
-                               inserts=inserts)
-        return self.launch(file, entry, (n,), None, *args, defines=defines, inserts=inserts)
+                               inserts=inserts, kernel=k)
+        return self.launch(file, entry, (n,), None, *args, defines=defines, inserts=inserts,
+                           kernel=k)
 
     def copy(self, dst, src, byte_count: int):
         """A device-side copy, charged to the current pass."""

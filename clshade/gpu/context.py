@@ -37,6 +37,7 @@ class GpuContext:
         self.max_mem_alloc_size = d.max_mem_alloc_size
         self.mem_base_addr_align = d.mem_base_addr_align
         self._kernels: dict = {}
+        self._recent: dict = {}  # (file, entry, id(defines)): (a copy of defines, kernel)
         self._group_limits: dict = {}  # id(kernel): its largest power-of-two work-group
         self._read_queue = None
         self._profiling = True
@@ -74,22 +75,36 @@ class GpuContext:
         """The kernel ``entry`` of kernels/``name`` built with ``defines`` (and a user's
         shader files ``inserts``), built once per context; its scalar argument types are
         set from the source, so a launch packs its scalars directly."""
+        # (a frame fetches some 80 kernels: first by the defines dict's identity, checked
+        # by equality, which costs less than the sorted key it stands for)
+        fast = None if inserts else (name, entry, id(defines))
+        if fast is not None:
+            hit = self._recent.get(fast)
+            if hit is not None and hit[0] == defines:
+                return hit[1]
         key = (name, entry, tuple(sorted(defines.items())) if defines else (),
                fingerprint(inserts) if inserts else ())
-        k = self._kernels.get(key)  # (a frame fetches ~50 kernels: this is all it costs)
+        k = self._kernels.get(key)
         if k is None:
             k = self.cl.Kernel(self.programs.get(name, defines, inserts), entry)
             dtypes = scalar_arg_dtypes((kernel_dir() / name).read_text(), entry)
             if dtypes is not None:
                 k.set_scalar_arg_dtypes(dtypes)
             self._kernels[key] = k
+        if fast is not None:
+            if len(self._recent) > 4096:  # (ids of dicts long gone)
+                self._recent.clear()
+            self._recent[fast] = (dict(defines) if defines else defines, k)
         return k
 
     def group_limit(self, name: str, entry: str, defines: dict | None = None,
                     inserts: dict | None = None) -> int:
         """The largest power-of-two work-group the kernel can run with on this device
         (CL_KERNEL_WORK_GROUP_SIZE, at most the device's), asked once per kernel."""
-        k = self.kernel(name, entry, defines, inserts)
+        return self.kernel_limit(self.kernel(name, entry, defines, inserts))
+
+    def kernel_limit(self, k) -> int:
+        """group_limit() of a kernel from kernel()."""
         limit = self._group_limits.get(id(k))  # (kernels live as long as the context)
         if limit is None:
             n = min(k.get_work_group_info(self.cl.kernel_work_group_info.WORK_GROUP_SIZE,
