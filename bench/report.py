@@ -491,6 +491,10 @@ def headlines(data) -> list[tuple[str, str]]:
             untimed = _med(rows, f"test_full_frame_1m[{size}-untimed]")
             if untimed:
                 text += f"; **{_ms(untimed)} ms** with pass times off (`pass_times = False`)"
+                host = rows[f"test_full_frame_1m[{size}-untimed]"].get(
+                    "extra_info", {}).get("host_queue_ms")
+                if host:
+                    text += f", of which the host queues it in {_ms(host)} ms"
             tris = big["extra_info"].get("triangles")
             out.append((f"the full frame with {_tris(tris) if tris else '1 M'} triangles, "
                         f"{size.replace('x', '×')}", text))

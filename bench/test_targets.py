@@ -5,9 +5,13 @@ new numpy array each frame ("new"), or into one page-locked array from Renderer.
 reused frame after frame ("host_array", what a program rendering a sequence would do).
 test_full_frame_1m is the same frame with the ball tessellated into 1.05 M triangles (the
 GPU target: a 3840x2160 frame alone, read back, under 5 ms), also with the renderer's pass
-times off ("untimed": queues without profiling, Renderer.pass_times)."""
+times off ("untimed": queues without profiling, Renderer.pass_times), where the host's part
+is timed too on a device that reads no count back within a frame (a GPU): how long
+render_async() takes to queue the frame (extra_info host_queue_ms)."""
 
 import dataclasses
+import statistics
+import time
 from pathlib import Path
 
 import accuracy as acc
@@ -52,6 +56,16 @@ def _frame_alone(benchmark, renderer, scene, size, into):
     try:
         renderer.render(scene, **kw)
         benchmark(renderer.render, scene, **kw)
+        if into == "untimed" and renderer.profile.device_counts:
+            # the host's part: render_async() returns once it is queued (where no count is
+            # read back within the frame: device_counts, a GPU's)
+            host = []
+            for _ in range(9):
+                t0 = time.perf_counter()
+                pending = renderer.render_async(scene, **kw)
+                host.append((time.perf_counter() - t0) * 1e3)
+                pending.result()
+            benchmark.extra_info["host_queue_ms"] = round(statistics.median(host), 3)
     finally:
         renderer.pass_times = True
     if into == "untimed":
