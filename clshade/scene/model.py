@@ -29,11 +29,19 @@ MAX_LIGHTS = 32
 MAX_SUPERSAMPLE = 8
 
 
+_FIELD_NAMES: dict = {}  # dataclass: its fields' names, in order
+
+
 def _check(obj, checks: dict) -> None:
     """Run ``checks[name](value, name)`` for each field and store the normalised value."""
-    for f in fields(obj):
-        if f.name in checks:
-            object.__setattr__(obj, f.name, checks[f.name](getattr(obj, f.name), f.name))
+    names = _FIELD_NAMES.get(type(obj))
+    if names is None:
+        names = _FIELD_NAMES[type(obj)] = tuple(f.name for f in fields(obj))
+    d = obj.__dict__
+    for name in names:
+        check = checks.get(name)
+        if check is not None:
+            object.__setattr__(obj, name, check(d[name], name))
 
 
 def _shader_file(x, key):
@@ -45,6 +53,29 @@ def _shader_file(x, key):
     if not path.is_file():
         raise SceneError(f"no such shader file: {path}", key)
     return str(path.resolve())
+
+
+#: RenderSettings's checks of each field (made once)
+_RENDER_CHECKS = {
+    "width": lambda x, k: v.integer(x, k, lo=1, hi=MAX_SIZE),
+    "height": lambda x, k: v.integer(x, k, lo=1, hi=MAX_SIZE),
+    "background": v.color,
+    "shading": lambda x, k: v.choice(x, k, SHADING_MODES),
+    "supersample": lambda x, k: v.integer(x, k, lo=1, hi=MAX_SUPERSAMPLE),
+    "srgb": v.boolean,
+    "cull": lambda x, k: v.choice(x, k, CULL_MODES),
+    "shadow_filter": parse_filter,
+    "shadow_map_size": parse_map_size,
+    "shadow_radius": lambda x, k: v.number(x, k, lo=0.0, hi=64.0, lo_open=True),
+    "time": v.number,
+    "motion_blur": lambda x, k: v.integer(x, k, lo=0, hi=MAX_MOTION_SAMPLES),
+    "shutter": lambda x, k: v.number(x, k, lo=0.0, hi=1.0),
+    "fps": lambda x, k: v.number(x, k, lo=0.0, hi=100000.0, lo_open=True),
+    "motion_blur_method": parse_method,
+    "pixel_shader": _shader_file,
+    "vertex_shader": _shader_file,
+    "texture_filter": parse_texture_filter,
+}
 
 
 @dataclass(frozen=True)
@@ -100,27 +131,7 @@ class RenderSettings:
     texture_filter: str = "trilinear"
 
     def __post_init__(self) -> None:
-
-        _check(self, {
-            "width": lambda x, k: v.integer(x, k, lo=1, hi=MAX_SIZE),
-            "height": lambda x, k: v.integer(x, k, lo=1, hi=MAX_SIZE),
-            "background": v.color,
-            "shading": lambda x, k: v.choice(x, k, SHADING_MODES),
-            "supersample": lambda x, k: v.integer(x, k, lo=1, hi=MAX_SUPERSAMPLE),
-            "srgb": v.boolean,
-            "cull": lambda x, k: v.choice(x, k, CULL_MODES),
-            "shadow_filter": parse_filter,
-            "shadow_map_size": parse_map_size,
-            "shadow_radius": lambda x, k: v.number(x, k, lo=0.0, hi=64.0, lo_open=True),
-            "time": v.number,
-            "motion_blur": lambda x, k: v.integer(x, k, lo=0, hi=MAX_MOTION_SAMPLES),
-            "shutter": lambda x, k: v.number(x, k, lo=0.0, hi=1.0),
-            "fps": lambda x, k: v.number(x, k, lo=0.0, hi=100000.0, lo_open=True),
-            "motion_blur_method": parse_method,
-            "pixel_shader": _shader_file,
-            "vertex_shader": _shader_file,
-            "texture_filter": parse_texture_filter,
-        })
+        _check(self, _RENDER_CHECKS)
         for name, n in (("width", self.width), ("height", self.height)):
             if n * self.supersample > MAX_SIZE:
                 raise SceneError(f"{n} x supersample {self.supersample} exceeds the largest "
@@ -202,8 +213,8 @@ class Camera:
         # one's, checked already (a frame asks for three poses of a moving camera)
         moved = object.__new__(Camera)
         moved.__dict__.update({k: self.__dict__[k] for k in _CAMERA_FIELDS})
-        moved.__dict__.update(position=v.vec(pos, "position"),
-                              target=v.vec(tgt, "target"), motion=None)
+        moved.__dict__.update(position=_finite3(pos, "position"),
+                              target=_finite3(tgt, "target"), motion=None)
         moved._check_pose()
         return moved
 
@@ -454,15 +465,24 @@ class Object:
         # one's, checked already (a frame asks for three placements of every moving object)
         moved = object.__new__(Object)
         moved.__dict__.update({k: self.__dict__[k] for k in _OBJECT_FIELDS})
-        moved.__dict__.update(translate=v.vec(tr, "translate"),
-                              rotate=v.vec(rot, "rotate"), motion=None)
+        moved.__dict__.update(translate=_finite3(tr, "translate"),
+                              rotate=_finite3(rot, "rotate"), motion=None)
         return moved
 
 
 def _moved(value, rate, t: float) -> tuple:
     """value + rate * t, each component (numpy's float64 arithmetic, in Python floats)."""
     t = float(t)
-    return tuple(float(a) + float(r) * t for a, r in zip(value, rate, strict=True))
+    (a0, a1, a2), (r0, r1, r2) = value, rate
+    return (float(a0) + float(r0) * t, float(a1) + float(r1) * t, float(a2) + float(r2) * t)
+
+
+def _finite3(x: tuple, key: str) -> tuple:
+    """A pose's 3-vector of Python floats as v.vec would give it (its error where one is not
+    finite: a motion over a long time can overflow)."""
+    if math.isfinite(x[0]) and math.isfinite(x[1]) and math.isfinite(x[2]):
+        return x
+    return v.vec(x, key)
 
 
 def _motion(m, key: str) -> Motion:
