@@ -116,10 +116,13 @@ def pack_shadow_faces(face_lists, inv_view: np.ndarray):
     rec = np.zeros(max(1, len(flat)), SHADOW_FACE)
     # (field views: a record's own is slower)
     e2c, p2c, maps, ranges = (rec[k] for k in ("eye_to_clip", "plane_to_clip", "map", "range"))
+    if not flat:
+        return rec, spans
+    m = np.stack([f.proj @ f.view @ inv_view for f, _ in flat])
+    n = len(flat)
+    e2c[:n] = m.reshape(n, 16)
+    p2c[:n] = np.linalg.inv(m).transpose(0, 2, 1).reshape(n, 16)  # planes go by M^-T
     for i, (f, off) in enumerate(flat):
-        m = f.proj @ f.view @ inv_view
-        e2c[i] = m.reshape(16)
-        p2c[i] = np.linalg.inv(m).T.reshape(16)  # planes go by M^-T
         maps[i] = (off, f.width, f.height, 1 if f.ortho else 0)
         ranges[i] = (f.near, f.far, f.texel_scale(), 0.0)
     return rec, spans
