@@ -35,14 +35,13 @@
  *     few steps each (a lone work-item walking 10^5 tiles takes 100 ms on a GPU).
  *     bin_write_wide writes only the entries that fit tile_tris[0..capacity).
  *   bin_write_capped(tris, sides, ntris, tiles_x, tile_cursor, tile_tris, wide_tiles,
- *                    capacity)
+ *                    capacity, tile_counts, ntiles, total, stats, slot)
  *     bin_write writing only the entries that fit tile_tris[0..capacity): for a host that
- *     sizes the lists from an earlier frame instead of reading the total back
- *   check_bins(tile_counts, ntiles, capacity, total, stats, slot)
- *     after the device-side scan of tile_counts (total[0] = their sum): stats[slot] =
- *     total[0] for the host, and where the lists did not fit (total[0] > capacity) every
- *     count is cleared, so the fine raster reads no entry that was not written (the host
- *     renders the frame again with more room)
+ *     sizes the lists from an earlier frame instead of reading the total back.  total[0]
+ *     is the device-side scan's sum of tile_counts: stats[slot] = total[0] for the host,
+ *     and where the lists did not fit (total[0] > capacity) every count of the ntiles is
+ *     cleared, so the fine raster reads no entry that was not written (the host renders
+ *     the frame again with more room)
  *   clear_counts(counts, n)                             counts[0..n) = 0 (one per item)
  *   place_map(vis_depth, atlas, offset, n)              atlas[offset + i] = vis_depth[i],
  *     i < n: a shadow map's depth into its place in the atlas (shadow.h), for a map
@@ -296,9 +295,18 @@ __kernel void bin_write(__global const TriSetup *tris, __global const uchar *sid
 __kernel void bin_write_capped(__global const TriSetup *tris, __global const uchar *sides,
                                const uint ntris, const int tiles_x,
                                volatile __global uint *tile_cursor, __global uint *tile_tris,
-                               const uint wide_tiles, const uint capacity)
+                               const uint wide_tiles, const uint capacity,
+                               __global uint *tile_counts, const uint ntiles,
+                               __global const ulong *total, __global ulong *stats,
+                               const uint slot)
 {
     const uint i = get_global_id(0);
+    const ulong n = total[0];
+    if (i == 0)
+        stats[slot] = n;
+    if (n > capacity)  /* the lists did not fit: the fine raster reads none of them */
+        for (uint k = i; k < ntiles; k += get_global_size(0))
+            tile_counts[k] = 0u;
     if (i >= ntris || NOT_BINNED(sides[i]))
         return;
     const int4 bb = tris[i].bbox;
@@ -365,17 +373,6 @@ __kernel void bin_write_wide(__global const TriSetup *tris, const uint ntris,
                 tile_tris[at] = i;
         }
     });
-}
-
-__kernel void check_bins(__global uint *tile_counts, const uint ntiles, const uint capacity,
-                         __global const ulong *total, __global ulong *stats, const uint slot)
-{
-    const uint i = get_global_id(0);
-    const ulong n = total[0];
-    if (i == 0)
-        stats[slot] = n;
-    if (n > capacity && i < ntiles)
-        tile_counts[i] = 0u;
 }
 
 /* Alpha mask: clear the samples of row r of tile (ox, oy) where triangle t's base-colour

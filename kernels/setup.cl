@@ -31,13 +31,15 @@
  *     computed from a run's counts (uploaded to given from 0: offsets is written by kernels
  *     alone, which Oclgrind's uninitialised-value check follows)
  *   setup_triangles_capped(clip, tris, ntris, width, height, cull, offsets, out, sides,
- *                          capacity, total, stats, slot)
+ *                          capacity, total, stats, slot, clear, nclear)
  *     the same after a device-side scan (scan.cl) whose total is total[0], for a host that
  *     sizes out from an earlier frame instead of reading the count back (it reads the total
  *     with the image, and renders again with more room if the records did not fit): writes
  *     only the records that fit out[0..capacity), gives out[total[0]..capacity) an empty
  *     bounding box (so binning launched over all capacity records skips the unused ones)
- *     and stats[slot] = total[0].  Global size: at least max(ntris, capacity).
+ *     and stats[slot] = total[0].  It also zeroes clear[0..nclear) (the bin counts of
+ *     raster.cl, which bin_count adds to next: a launch fewer than clear_counts of its own).
+ *     Global size: at least max(ntris, capacity).
  *   raster_small_source(clip, tris, ntris, width, height, cull, depth, depth_base)
  *     with SMALL_SIDE > 0, for depth-only passes (shadow maps): the kernels above then make
  *     no record for an unclipped triangle whose box is under SMALL_SIDE pixels a side; this
@@ -416,12 +418,14 @@ __kernel void setup_triangles_capped(__global const float4 *clip, __global const
                                      __global TriSetup *out, __global uchar *sides,
                                      const uint capacity,
                                      __global const ulong *total, __global ulong *stats,
-                                     const uint slot)
+                                     const uint slot, __global uint *clear, const uint nclear)
 {
     const uint t = get_global_id(0);
     const ulong n = total[0];
     if (t == 0)
         stats[slot] = n;
+    for (uint i = t; i < nclear; i += get_global_size(0))
+        clear[i] = 0u;  /* the bin counts, for the binning that follows */
     if (t < capacity && t >= n)
         empty_record(out, sides, t);  /* no tiles: binning returns at once */
     if (t < ntris)

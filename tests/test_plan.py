@@ -89,8 +89,10 @@ def test_the_gpu_profile_runs_its_plan_too(renderer):
         frame = g.render_frame(s, want_linear=False, **SIZE, motion_blur=4, time=0.1 * i)
         _check(plan, frame)
         assert [p.name for p in plan][4:6] == ["gbuffer", "velocity"]
-    entries = {e for _, _, e, _ in frame.launches}
-    assert {"setup_triangles_capped", "bin_write_capped", "check_bins"} <= entries
+    entries = [e for _, _, e, _ in frame.launches]
+    assert {"setup_triangles_capped", "bin_write_capped"} <= set(entries)
+    # (the counted passes' bin counts are zeroed by their setup: no clear_counts of their own)
+    assert "clear_counts" not in entries
     assert "tiles of 16x16" in next(p for p in plan if p.name == "bin").detail
 
 

@@ -194,6 +194,7 @@ class ReadBack:
 
     def __init__(self, remember=None) -> None:
         self.nsetup = self.pairs = 0
+        self.cleared = 0  # (the bin counts are cleared by Rasterizer.bin)
         self.remember = remember  # (rasterizer, key): the room later frames get
 
     def setup(self, enc, job, cull) -> None:
@@ -295,6 +296,7 @@ class FromFrameBefore:
 
     def __init__(self, key, caps: tuple[int, int], slot: int) -> None:
         self.key, self.caps, self.slot = key, caps, slot
+        self.cleared = 0  # the bin counts setup zeroed (tile_counts[0..cleared))
 
     def setup(self, enc, job, cull) -> None:
         pool, nt = enc.pool, job.ntris
@@ -306,12 +308,17 @@ class FromFrameBefore:
         offsets, total = device_scan(enc, counts, nt, "tri_offsets")
         job.setup = pool.get(job.buffer("setup"), structs.TRI_SETUP.itemsize * cap_s)
         job.sides = pool.get(job.buffer("sides"), max(cap_s, 4))
-        # over the room too: the records past the triangles' get empty boxes
+        # over the room too: the records past the triangles' get empty boxes; and the bin
+        # counts zeroed for the binning (a launch fewer: Rasterizer.bin's clear_counts)
+        counted = bin_counted(enc.profile, job)
+        tile_counts = pool.get("tile_counts", 4 * (tile_grid(job.width, job.height,
+                                                             job.tile)[2] + 2))
         enc.launch_items("setup.cl", "setup_triangles_capped", max(nt, cap_s), job.clip,
                          job.tris, np.uint32(nt), np.int32(job.width), np.int32(job.height), cull,
                          offsets, job.setup, job.sides, np.uint32(cap_s), total,
-                         pool["count_stats"],
-                         np.uint32(self.slot), defines=job.setup_defines)
+                         pool["count_stats"], np.uint32(self.slot), tile_counts,
+                         np.uint32(counted), defines=job.setup_defines)
+        self.cleared = counted
 
     @property
     def records(self) -> int:
@@ -320,13 +327,19 @@ class FromFrameBefore:
     def lists(self, enc, job, tile_counts, ntiles):
         cap_p = self.caps[1]
         offsets, total = device_scan(enc, tile_counts, ntiles, "tile_offsets")
-        enc.launch("raster.cl", "check_bins", (ntiles,), None, tile_counts, np.uint32(ntiles),
-                   np.uint32(cap_p), total, enc.pool["count_stats"], np.uint32(self.slot + 1),
-                   defines=raster_defines(job.tile))
-        return offsets, cap_p, "bin_write_capped", (np.uint32(cap_p),)
+        # (bin_write_capped checks the total: stats, and the counts cleared if over the room)
+        return offsets, cap_p, "bin_write_capped", (
+            np.uint32(cap_p), tile_counts, np.uint32(ntiles), total, enc.pool["count_stats"],
+            np.uint32(self.slot + 1))
 
     def done(self, enc) -> None:
         pass
+
+
+def bin_counted(profile, job) -> int:
+    """How many bin counts a pass clears: its tiles', and after them the wide lists' two
+    lengths (a GPU, bin_split over 1); their buffer, 'tile_counts', holds ntiles + 2."""
+    return tile_grid(job.width, job.height, job.tile)[2] + (2 if profile.bin_split > 1 else 0)
 
 
 def from_source_small(job) -> bool:
@@ -339,7 +352,7 @@ class Rasterizer:
     frames) and the page-locked arrays their totals are read into."""
 
     #: the entry points a pass of the rasteriser may launch beyond its stages' own
-    VARIANTS = ("setup_triangles_capped", "check_bins", "bin_write_capped", "count_slots",
+    VARIANTS = ("setup_triangles_capped", "bin_write_capped", "count_slots",
                 "setup_slots", "slot_offsets", "bin_count_wide", "bin_write_wide")
 
     def __init__(self) -> None:
@@ -383,10 +396,11 @@ class Rasterizer:
         tiles_x, _, ntiles = tile_grid(job.width, job.height, job.tile)
         n, split = sizing.records, profile.bin_split
         # the tile counts, and after them the wide lists' two lengths (GPUs)
-        counted = ntiles + (2 if split > 1 and n else 0)
+        counted = bin_counted(profile, job)
         tile_counts = pool.get("tile_counts", 4 * (ntiles + 2))
-        enc.launch("raster.cl", "clear_counts", (counted,), None, tile_counts,
-                   np.uint32(counted), defines=rdef)
+        if sizing.cleared < counted:  # (else the setup zeroed them)
+            enc.launch("raster.cl", "clear_counts", (counted,), None, tile_counts,
+                       np.uint32(counted), defines=rdef)
         if n:
             wide_tiles = np.uint32(NONE_WIDE if split == 1 else profile.bin_direct_tiles)
             huge_tiles = np.uint32(NONE_WIDE if split == 1 else
