@@ -13,7 +13,7 @@ import numpy as np
 
 from ..errors import DeviceError
 from .context import FrameContext
-from .graph import early_groups
+from .graph import head_groups
 from .results import Frame, GBuffer, PendingFrame
 
 
@@ -140,9 +140,10 @@ class Executor:
         if fc.checks is not None:  # two totals a rasteriser pass, room for the most a frame has
             self.pool.get("count_stats", 16 * MAX_RASTER_PASSES)
         # what a frame's passes upload goes before their kernels, in one copy; with
-        # early_head, the passes that need no shadow map go first with their own copy, and
-        # the device starts on them while the host prepares the rest
-        groups = [g for g in (early_groups(plan) if profile.early_head else (plan,)) if g]
+        # early_head, the view's rasteriser, then the other passes that need no shadow map,
+        # go first, each group with its own copy, and the device starts on them while the
+        # host prepares the rest
+        groups = head_groups(plan) if profile.early_head else [plan]
         end = 0
         for k, group in enumerate(groups):
             fc.staged = []

@@ -107,3 +107,13 @@ def early_groups(plan: list) -> tuple[list, list]:
         else:
             early.append(p)
     return (early, late) if early and late else (plan, [])
+
+
+def head_groups(plan: list) -> list[list]:
+    """The groups the executor queues ``plan`` in with DeviceProfile.early_head, each after
+    its own copy of what its passes staged: early_groups' first split after the view's
+    rasteriser (the passes up to the last that writes 'vis_id'), so the device rasterises
+    while the host prepares the rest of the early passes (velocities), then the rest."""
+    early, late = early_groups(plan)
+    cut = max((i + 1 for i, p in enumerate(early) if "vis_id" in p.writes), default=0)
+    return [g for g in (early[:cut], early[cut:], late) if g]
