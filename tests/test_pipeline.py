@@ -75,6 +75,26 @@ def test_one_light_scene_builds_a_one_light_kernel(renderer):
     assert "1 light(s): spot" in shade.detail
 
 
+def test_kernels_are_fetched_by_their_defines_whatever_the_dict(renderer):
+    """GpuContext.kernel looks a kernel up by its defines dict's identity first: a dict
+    changed after a fetch, or a new dict of the same defines, must still get the kernel
+    built for what the defines say."""
+    import gc
+
+    gpu = renderer.gpu
+    d = {}
+    plain = gpu.kernel("raster.cl", "clear_counts", d)
+    d["TILE_SIZE"] = 16
+    wide = gpu.kernel("raster.cl", "clear_counts", d)
+    assert wide is not plain
+    assert gpu.kernel("raster.cl", "clear_counts", {"TILE_SIZE": 16}) is wide
+    assert gpu.kernel("raster.cl", "clear_counts", None) is plain
+    del d
+    gc.collect()
+    for _ in range(200):  # a new dict that may take the freed one's id
+        assert gpu.kernel("raster.cl", "clear_counts", {"TILE_SIZE": 4}) is not wide
+
+
 def test_zero_terms_are_compiled_out(renderer):
     mat = clshade.Material(specular=(0, 0, 0))
     scene = clshade.Scene(

@@ -94,7 +94,7 @@ class GpuContext:
         if fast is not None:
             if len(self._recent) > 4096:  # (ids of dicts long gone)
                 self._recent.clear()
-            self._recent[fast] = (dict(defines) if defines else defines, k)
+            self._recent[fast] = (None if defines is None else dict(defines), k)
         return k
 
     def group_limit(self, name: str, entry: str, defines: dict | None = None,
