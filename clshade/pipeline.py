@@ -4,14 +4,16 @@ caller asks for.  ``--explain``, ``Renderer.plan()`` and the executor all use it
 Candidates are added for everything the scene could call for (a shadow pass per light with
 ``shadows = true``, velocities wherever something moves); ``cull`` then drops every pass whose
 writes nobody reads (no receiver, no velocity blur, no velocity asked for); where nothing
-reads the G-buffer, G-buffer, shading and resolve fuse into one kernel (shade_visible).
+reads the G-buffer, G-buffer, shading and resolve fuse into one kernel (shade_visible); where
+the velocity blur runs at a sample a pixel for the 8-bit image alone, the resolve fuses into
+its reconstruction (motion.passes.fuse_resolve).
 """
 
 from __future__ import annotations
 
 from .frame.graph import Pass, check_order, cull, early_groups
 from .frame.resources import INPUTS, OUTPUTS
-from .motion.passes import blur_passes, velocity_pass
+from .motion.passes import blur_passes, fuse_resolve, velocity_pass
 from .motion.plan import MotionPlan
 from .motion.reference import average_pass
 from .passes.gbuffer import gbuffer_pass
@@ -72,6 +74,9 @@ def build_plan(scene, settings, motion: MotionPlan, profile,
             and st.supersample == 1 and shading not in PER_VERTEX and not tint
             and not any(p.name in ("velocity", "blur", "average") for p in plan)):
         plan = _fuse_direct(plan, {**defines, **ahead}, lit, st, profile.shade_lanes)
+    if (outputs - {"shadow_maps"} == {"image"} and st.supersample == 1
+            and mp.method == "velocity"):
+        plan = fuse_resolve(plan, st)
     if profile.early_head:  # the order the executor queues them in
         early, late = early_groups(plan)
         plan = early + late

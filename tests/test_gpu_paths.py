@@ -222,6 +222,9 @@ def test_image_read_in_bands_is_the_same_bytes(r, case):
     }[case]
     kw.update(width=203, height=117)
     want = r.render(scene, **kw)
+    # (and the same bytes as a frame that reads its float image too: the velocity blur with
+    # the resolve fused in, at one sample a pixel, against the two kernels)
+    assert np.array_equal(r.render_frame(scene, **kw).image, want)
     g = clshade.Renderer()
     g.profile = dataclasses.replace(g.profile, read_bands=3, read_band_pixels=5000,
                                     async_readback=True)

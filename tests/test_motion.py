@@ -283,3 +283,22 @@ def test_reference_is_the_mean_of_sub_frames(renderer):
     lin = np.mean(subs, axis=0)
     enc = np.where(lin <= 0.0031308, 12.92 * lin, 1.055 * lin ** (1 / 2.4) - 0.055)
     assert np.abs(srgb.astype(int) - np.rint(enc * 255)).max() <= 1
+
+
+@pytest.mark.parametrize("srgb", [False, True])
+def test_the_blur_with_the_resolve_fused_in_gives_the_resolves_bytes(renderer, root, srgb):
+    """At one sample a pixel, a frame that reads its 8-bit image alone has the velocity
+    blur write it (reconstruct's RESOLVE_U8): the bytes of the blur, then the resolve (what
+    a frame that also reads the float image runs); supersampled, the resolve stays."""
+    s = clshade.load_scene(root / "scenes" / "motion.toml")
+    kw = dict(width=161, height=67, motion_blur=8, srgb=srgb)
+    fused = renderer.render(s, **kw)
+    names = [p.name for p in renderer.stages]
+    blur = next(p for p in renderer.stages if p.name == "blur")
+    assert "resolve" not in names and blur.defines.get("RESOLVE_U8") == 1
+    assert "resolved into the 8-bit image" in blur.detail
+    f = renderer.render_frame(s, **kw)  # (the float image too: blur, then resolve)
+    assert "resolve" in [p.name for p in f.stages]
+    assert np.array_equal(fused, f.image) and fused.std() > 5
+    renderer.render(s, **kw, supersample=2)
+    assert "resolve" in [p.name for p in renderer.stages]

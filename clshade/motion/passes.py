@@ -90,18 +90,27 @@ class ReconstructPass(Pass):
         st, w, h, n, pool = fc.settings, fc.w, fc.h, fc.n, fc.pool
         tile = blur_tile(w, h)
         tx = -(-w // tile)
-        out = fc.buf("blurred", 16 * n)
+        resolved = "out_u8" in self.writes  # (resolve fused in: fuse_resolve)
+        if resolved:  # (the float output unused: a token buffer)
+            out_u8, after = fc.image_target(3 * n)
+            fc.check("out_u8")  # the image (image_target picks its buffer)
+            out = pool.get("unused_blurred", 16)
+        else:
+            out, out_u8, after = fc.buf("blurred", 16 * n), pool.get("unused_u8", 16), None
         packed, speed = pool.get("packed", 16 * n), pool.get("speed", 4 * n)
         if fc.band is None or fc.band[0] == 0:
             fc.launch("motion.cl", "pack_samples", (n,), fc.local(n), fc.buf("color"),
                       fc.buf("gb_obj"), fc.buf("gb_pos"), fc.buf("gb_vel"),
                       float4(st.background), np.float32(2.0 * fc.scene.camera.far),
-                      np.int32(tile), packed, speed)
+                      np.int32(tile), packed, speed, defines=self.defines or None)
         offset, size = fc.rows(w, fc.ss)
-        fc.launch("motion.cl", "reconstruct", size, fc.local(size[0]), packed, speed,
-                  fc.buf("neighbor_max"), np.int32(w), np.int32(h), np.int32(tile),
-                  np.int32(tx), np.int32(st.motion_blur), out,
-                  offset=offset if fc.band else None)
+        ev = fc.launch("motion.cl", "reconstruct", size, fc.local(size[0]), packed, speed,
+                       fc.buf("neighbor_max"), np.int32(w), np.int32(h), np.int32(tile),
+                       np.int32(tx), np.int32(st.motion_blur), out, out_u8,
+                       np.int32(1 if st.srgb else 0), defines=self.defines or None,
+                       wait_for=after, offset=offset if fc.band else None)
+        if resolved:
+            fc.set_image(out_u8, ev)
 
 
 @dataclass(eq=False)
@@ -154,3 +163,19 @@ def blur_passes(mp, settings) -> list[Pass]:
                            f"{taps} taps, rendered at t = {mp.render_time:.4g} s",
                            reads=("color", "gb_obj", "gb_depth"), writes=("blurred",),
                            uploads=("reproject",))]
+
+
+def fuse_resolve(plan: list[Pass], settings) -> list[Pass]:
+    """The velocity blur and the resolve as one kernel where the frame has one sample a
+    pixel and reads its 8-bit image alone (reconstruct's RESOLVE_U8): the same bytes,
+    without the blurred and float images between them, and a launch fewer a band."""
+    blur = next((p for p in plan if isinstance(p, ReconstructPass)), None)
+    resolve = next((p for p in plan if p.name == "resolve"), None)
+    if blur is None or resolve is None or settings.supersample != 1:
+        return plan
+    enc = "sRGB" if settings.srgb else "linear"
+    fused = ReconstructPass(
+        "blur", "motion.cl", blur.entry,
+        f"{blur.detail}; resolved into the 8-bit image ({enc}), no float image",
+        {**blur.defines, "RESOLVE_U8": 1}, reads=blur.reads, writes=("out_u8",))
+    return [fused if p is blur else p for p in plan if p is not resolve]
