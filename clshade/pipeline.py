@@ -5,8 +5,8 @@ Candidates are added for everything the scene could call for (a shadow pass per 
 ``shadows = true``, velocities wherever something moves); ``cull`` then drops every pass whose
 writes nobody reads (no receiver, no velocity blur, no velocity asked for); where nothing
 reads the G-buffer, G-buffer, shading and resolve fuse into one kernel (shade_visible); where
-the velocity blur runs at a sample a pixel for the 8-bit image alone, the resolve fuses into
-its reconstruction (motion.passes.fuse_resolve).
+a blur runs at a sample a pixel for the 8-bit image alone, the resolve fuses into it
+(motion.passes.fuse_resolve).
 """
 
 from __future__ import annotations
@@ -74,8 +74,7 @@ def build_plan(scene, settings, motion: MotionPlan, profile,
             and st.supersample == 1 and shading not in PER_VERTEX and not tint
             and not any(p.name in ("velocity", "blur", "average") for p in plan)):
         plan = _fuse_direct(plan, {**defines, **ahead}, lit, st, profile.shade_lanes)
-    if (outputs - {"shadow_maps"} == {"image"} and st.supersample == 1
-            and mp.method == "velocity"):
+    if outputs - {"shadow_maps"} == {"image"} and st.supersample == 1 and blurred:
         plan = fuse_resolve(plan, st)
     if profile.early_head:  # the order the executor queues them in
         early, late = early_groups(plan)

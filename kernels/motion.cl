@@ -59,27 +59,29 @@
  *   tile_max(rows, height, tile, tiles_x, tmax)
  *   neighbor_max(tmax, tiles_x, tiles_y, nmax)
  *   pack_samples(color, gb_obj, gb_pos, gb_vel, background, far, tile, packed, speed)
- *   reconstruct(packed, speed, nmax, width, height, tile, tiles_x, samples, out, out_u8,
- *               srgb)
- *     writes out; with RESOLVE_U8 out_u8 instead (out unused): resolve.cl's resolve fused
- *     in, for a frame of one sample a pixel whose 8-bit image is all it reads, each
- *     blurred colour clamped, encoded (sRGB if srgb) and stored as resolve stores it
- *     (uchar3, packed rgb), with no float image between the two (the same bytes as
- *     reconstruct, then resolve); without it out_u8 and srgb are unused
- * Defines: RESOLVE_U8 (above).  The maths is clshade.h's inline functions (f_clamp, f_mix3,
- * length2, ...): PoCL kept OpenCL's clamp, mix, smoothstep and distance as calls in the
- * taps' loop.
+ *   reconstruct(packed, speed, nmax, width, height, tile, tiles_x, samples, out)
+ * With RESOLVE_U8 defined, camera_blur and reconstruct take resolve.cl's resolve in, for a
+ * frame of one sample a pixel whose 8-bit image is all it reads: out is then that image
+ * (uchar3 per pixel, packed rgb, though typed float4 *), each blurred colour clamped,
+ * encoded (sRGB where RESOLVE_SRGB is 1) and stored as resolve stores it, with no float
+ * image between the two: the same bytes as the blur, then resolve.
+ * Defines: RESOLVE_U8, RESOLVE_SRGB (above).  The maths is clshade.h's inline functions
+ * (f_clamp, f_mix3, length2, ...): PoCL kept OpenCL's clamp, mix, smoothstep and distance as
+ * calls in the taps' loop.
  */
 #include "clshade.h"
 #ifdef RESOLVE_U8
 #include "encode.h"
 /* resolve's arithmetic at one sample a pixel over a composited colour: clamped, the sum of
  * that one sample (0 + c) over one, encoded */
-#define RECONSTRUCT_STORE(i, c)                                                               \
-    store_rgb8(encode_rgb(((float3)(0.0f) + f_clamp3((c), 0.0f, 1.0f)) / 1.0f, srgb), (i),    \
-               out_u8)
+#ifndef RESOLVE_SRGB
+#define RESOLVE_SRGB 0
+#endif
+#define BLUR_STORE(i, c)                                                                      \
+    store_rgb8(encode_rgb(((float3)(0.0f) + f_clamp3((c), 0.0f, 1.0f)) / 1.0f, RESOLVE_SRGB), \
+               (i), (__global uchar *)out)
 #else
-#define RECONSTRUCT_STORE(i, c) (out[(i)] = (float4)((c), 1.0f))
+#define BLUR_STORE(i, c) (out[(i)] = (float4)((c), 1.0f))
 #endif
 
 inline float3 sample_color(__global const float4 *color, __global const int *gb_obj,
@@ -124,8 +126,8 @@ __kernel void camera_blur(__global const float4 *color, __global const int *gb_o
         const float t = samples > 1 ? (float)k / (float)(samples - 1) - 0.5f : 0.0f;
         sum += bilinear(color, gb_obj, background, p + v * t, width, height);
     }
-    out[i] = (float4)(sum / (float)samples, 1.0f);
     /* end excerpt */
+    BLUR_STORE(i, sum / (float)samples);  /* out[i] = (sum / samples, 1), or its 8 bits */
 }
 
 /* ------------------------------------------------------------------ McGuire et al. 2012 */
@@ -232,7 +234,7 @@ __kernel void pack_samples(__global const float4 *color, __global const int *gb_
 __kernel void reconstruct(__global const float4 *packed, __global const float *speed,
                           __global const float2 *nmax, const int width, const int height,
                           const int tile, const int tiles_x, const int samples,
-                          __global float4 *out, __global uchar *out_u8, const int srgb)
+                          __global float4 *out)
 {
     const int i = get_global_id(0);
     const int x = i % width, y = i / width;
@@ -240,7 +242,7 @@ __kernel void reconstruct(__global const float4 *packed, __global const float *s
     const float3 cx = px4.xyz;
     const float2 vn = nmax[(y / tile) * tiles_x + x / tile];
     if (length2(vn) <= 0.5f) {
-        RECONSTRUCT_STORE(i, cx);
+        BLUR_STORE(i, cx);
         return;
     }
     const float lx = speed[i];
@@ -293,6 +295,6 @@ __kernel void reconstruct(__global const float4 *packed, __global const float *s
     const float3 cb = w_behind > 0.0f ? behind / w_behind : cs;
     const float af = f_fmin(a_front, 1.0f), as = f_fmin(a_same, 1.0f);
     const float3 c = af * cf + (1.0f - af) * (as * cs + (1.0f - as) * cb);
-    RECONSTRUCT_STORE(i, c);
         /* end excerpt */
+    BLUR_STORE(i, c);  /* out[i] = (c, 1), or its 8 bits */
 }

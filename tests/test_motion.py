@@ -302,3 +302,20 @@ def test_the_blur_with_the_resolve_fused_in_gives_the_resolves_bytes(renderer, r
     assert np.array_equal(fused, f.image) and fused.std() > 5
     renderer.render(s, **kw, supersample=2)
     assert "resolve" in [p.name for p in renderer.stages]
+
+
+def test_the_camera_blur_with_the_resolve_fused_in_gives_the_resolves_bytes(renderer, root):
+    """The thesis's camera blur takes the resolve in the same way (camera_blur's
+    RESOLVE_U8), banded or not."""
+    import clshade.scene.animation as anim
+
+    s = clshade.load_scene(root / "scenes" / "demo.toml")
+    s = dataclasses.replace(s, camera=dataclasses.replace(
+        s.camera, motion=anim.Motion(velocity=(1.0, 0.0, 0.0))))
+    kw = dict(width=160, height=90, motion_blur=8, motion_blur_method="camera", srgb=True,
+              supersample=1)
+    fused = renderer.render(s, **kw)
+    blur = next(p for p in renderer.stages if p.name == "blur")
+    assert blur.defines.get("RESOLVE_U8") == 1 and blur.entry == ("camera_blur",)
+    assert "resolve" not in [p.name for p in renderer.stages]
+    assert np.array_equal(fused, renderer.render_frame(s, **kw).image) and fused.std() > 5

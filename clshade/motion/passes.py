@@ -82,6 +82,17 @@ class TilesPass(Pass):
                   np.int32(ty), nmax)
 
 
+def _blur_outputs(p, fc):
+    """(out, events to wait for) of a blur's kernel: the blurred image, or with the resolve
+    fused in (fuse_resolve: the pass writes 'out_u8') the 8-bit image and what its writing
+    waits for (a list, or None; False: not the image)."""
+    if "out_u8" not in p.writes:
+        return fc.buf("blurred", 16 * fc.n), False
+    out_u8, after = fc.image_target(3 * fc.n)
+    fc.check("out_u8")  # the image (image_target picks its buffer)
+    return out_u8, after
+
+
 @dataclass(eq=False)
 class ReconstructPass(Pass):
     banded = True  # (the packing, which every band reads around its rows, with the first)
@@ -90,13 +101,7 @@ class ReconstructPass(Pass):
         st, w, h, n, pool = fc.settings, fc.w, fc.h, fc.n, fc.pool
         tile = blur_tile(w, h)
         tx = -(-w // tile)
-        resolved = "out_u8" in self.writes  # (resolve fused in: fuse_resolve)
-        if resolved:  # (the float output unused: a token buffer)
-            out_u8, after = fc.image_target(3 * n)
-            fc.check("out_u8")  # the image (image_target picks its buffer)
-            out = pool.get("unused_blurred", 16)
-        else:
-            out, out_u8, after = fc.buf("blurred", 16 * n), pool.get("unused_u8", 16), None
+        out, after = _blur_outputs(self, fc)
         packed, speed = pool.get("packed", 16 * n), pool.get("speed", 4 * n)
         if fc.band is None or fc.band[0] == 0:
             fc.launch("motion.cl", "pack_samples", (n,), fc.local(n), fc.buf("color"),
@@ -106,11 +111,11 @@ class ReconstructPass(Pass):
         offset, size = fc.rows(w, fc.ss)
         ev = fc.launch("motion.cl", "reconstruct", size, fc.local(size[0]), packed, speed,
                        fc.buf("neighbor_max"), np.int32(w), np.int32(h), np.int32(tile),
-                       np.int32(tx), np.int32(st.motion_blur), out, out_u8,
-                       np.int32(1 if st.srgb else 0), defines=self.defines or None,
-                       wait_for=after, offset=offset if fc.band else None)
-        if resolved:
-            fc.set_image(out_u8, ev)
+                       np.int32(tx), np.int32(st.motion_blur), out,
+                       defines=self.defines or None, wait_for=after or None,
+                       offset=offset if fc.band else None)
+        if after is not False:
+            fc.set_image(out, ev)
 
 
 @dataclass(eq=False)
@@ -121,13 +126,16 @@ class CameraBlurPass(Pass):
         _stage_reprojection(fc)
 
     def encode(self, fc) -> None:
-        st, w, h, n = fc.settings, fc.w, fc.h, fc.n
+        st, w, h = fc.settings, fc.w, fc.h
         offset, size = fc.rows(w, fc.ss)
-        fc.launch("motion.cl", "camera_blur", size, fc.local(size[0]), fc.buf("color"),
-                  fc.buf("gb_obj"), fc.buf("gb_depth"), float4(st.background),
-                  fc.buf("reproject"), np.int32(w), np.int32(h), np.int32(st.motion_blur),
-                  np.float32(2 * blur_tile(w, h)), fc.buf("blurred", 16 * n),
-                  offset=offset if fc.band else None)
+        out, after = _blur_outputs(self, fc)
+        ev = fc.launch("motion.cl", "camera_blur", size, fc.local(size[0]), fc.buf("color"),
+                       fc.buf("gb_obj"), fc.buf("gb_depth"), float4(st.background),
+                       fc.buf("reproject"), np.int32(w), np.int32(h), np.int32(st.motion_blur),
+                       np.float32(2 * blur_tile(w, h)), out, defines=self.defines or None,
+                       wait_for=after or None, offset=offset if fc.band else None)
+        if after is not False:
+            fc.set_image(out, ev)
 
 
 def _span(mp) -> str:
@@ -166,16 +174,19 @@ def blur_passes(mp, settings) -> list[Pass]:
 
 
 def fuse_resolve(plan: list[Pass], settings) -> list[Pass]:
-    """The velocity blur and the resolve as one kernel where the frame has one sample a
-    pixel and reads its 8-bit image alone (reconstruct's RESOLVE_U8): the same bytes,
-    without the blurred and float images between them, and a launch fewer a band."""
-    blur = next((p for p in plan if isinstance(p, ReconstructPass)), None)
+    """The blur (reconstruct or camera_blur) and the resolve as one kernel where the frame
+    has one sample a pixel and reads its 8-bit image alone (motion.cl's RESOLVE_U8): the
+    same bytes, without the blurred and float images between them, and a launch fewer a
+    band."""
+    blur = next((p for p in plan if isinstance(p, (ReconstructPass, CameraBlurPass))), None)
     resolve = next((p for p in plan if p.name == "resolve"), None)
     if blur is None or resolve is None or settings.supersample != 1:
         return plan
     enc = "sRGB" if settings.srgb else "linear"
-    fused = ReconstructPass(
+    fused = type(blur)(
         "blur", "motion.cl", blur.entry,
         f"{blur.detail}; resolved into the 8-bit image ({enc}), no float image",
-        {**blur.defines, "RESOLVE_U8": 1}, reads=blur.reads, writes=("out_u8",))
+        {**blur.defines, "RESOLVE_U8": 1, **({"RESOLVE_SRGB": 1} if settings.srgb else {})},
+        reads=blur.reads, writes=("out_u8",),
+        uploads=blur.uploads, variants=blur.variants)
     return [fused if p is blur else p for p in plan if p is not resolve]
