@@ -83,14 +83,13 @@ class TilesPass(Pass):
 
 
 def _blur_outputs(p, fc):
-    """(out, events to wait for) of a blur's kernel: the blurred image, or with the resolve
-    fused in (fuse_resolve: the pass writes 'out_u8') the 8-bit image and what its writing
-    waits for (a list, or None; False: not the image)."""
+    """(out, events to wait for) of a blur's kernel: the blurred image; or, with the resolve
+    fused in (fuse_resolve: the pass writes 'out_u8'), the 8-bit image and what its writing
+    waits for."""
     if "out_u8" not in p.writes:
-        return fc.buf("blurred", 16 * fc.n), False
-    out_u8, after = fc.image_target(3 * fc.n)
+        return fc.buf("blurred", 16 * fc.n), None
     fc.check("out_u8")  # the image (image_target picks its buffer)
-    return out_u8, after
+    return fc.image_target(3 * fc.n)
 
 
 @dataclass(eq=False)
@@ -112,9 +111,9 @@ class ReconstructPass(Pass):
         ev = fc.launch("motion.cl", "reconstruct", size, fc.local(size[0]), packed, speed,
                        fc.buf("neighbor_max"), np.int32(w), np.int32(h), np.int32(tile),
                        np.int32(tx), np.int32(st.motion_blur), out,
-                       defines=self.defines or None, wait_for=after or None,
+                       defines=self.defines or None, wait_for=after,
                        offset=offset if fc.band else None)
-        if after is not False:
+        if "out_u8" in self.writes:
             fc.set_image(out, ev)
 
 
@@ -133,8 +132,8 @@ class CameraBlurPass(Pass):
                        fc.buf("gb_obj"), fc.buf("gb_depth"), float4(st.background),
                        fc.buf("reproject"), np.int32(w), np.int32(h), np.int32(st.motion_blur),
                        np.float32(2 * blur_tile(w, h)), out, defines=self.defines or None,
-                       wait_for=after or None, offset=offset if fc.band else None)
-        if after is not False:
+                       wait_for=after, offset=offset if fc.band else None)
+        if "out_u8" in self.writes:
             fc.set_image(out, ev)
 
 

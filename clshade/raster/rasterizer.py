@@ -310,9 +310,7 @@ class FromFrameBefore:
         job.sides = pool.get(job.buffer("sides"), max(cap_s, 4))
         # over the room too: the records past the triangles' get empty boxes; and the bin
         # counts zeroed for the binning (a launch fewer: Rasterizer.bin's clear_counts)
-        counted = bin_counted(enc.profile, job)
-        tile_counts = pool.get("tile_counts", 4 * (tile_grid(job.width, job.height,
-                                                             job.tile)[2] + 2))
+        counted, tile_counts = bin_counts(enc, job)
         enc.launch_items("setup.cl", "setup_triangles_capped", max(nt, cap_s), job.clip,
                          job.tris, np.uint32(nt), np.int32(job.width), np.int32(job.height), cull,
                          offsets, job.setup, job.sides, np.uint32(cap_s), total,
@@ -336,10 +334,13 @@ class FromFrameBefore:
         pass
 
 
-def bin_counted(profile, job) -> int:
-    """How many bin counts a pass clears: its tiles', and after them the wide lists' two
-    lengths (a GPU, bin_split over 1); their buffer, 'tile_counts', holds ntiles + 2."""
-    return tile_grid(job.width, job.height, job.tile)[2] + (2 if profile.bin_split > 1 else 0)
+def bin_counts(enc, job):
+    """(how many bin counts a pass clears, their buffer 'tile_counts'): its tiles', and
+    after them the wide lists' two lengths (a GPU, bin_split over 1); the buffer holds
+    ntiles + 2."""
+    ntiles = tile_grid(job.width, job.height, job.tile)[2]
+    return (ntiles + (2 if enc.profile.bin_split > 1 else 0),
+            enc.pool.get("tile_counts", 4 * (ntiles + 2)))
 
 
 def from_source_small(job) -> bool:
@@ -396,8 +397,7 @@ class Rasterizer:
         tiles_x, _, ntiles = tile_grid(job.width, job.height, job.tile)
         n, split = sizing.records, profile.bin_split
         # the tile counts, and after them the wide lists' two lengths (GPUs)
-        counted = bin_counted(profile, job)
-        tile_counts = pool.get("tile_counts", 4 * (ntiles + 2))
+        counted, tile_counts = bin_counts(enc, job)
         if sizing.cleared < counted:  # (else the setup zeroed them)
             enc.launch("raster.cl", "clear_counts", (counted,), None, tile_counts,
                        np.uint32(counted), defines=rdef)

@@ -33,15 +33,6 @@ class ShadowFace:
         return max(2.0 / (self.proj[0, 0] * self.width), 2.0 / (self.proj[1, 1] * self.height))
 
 
-def scene_bounds(objects) -> np.ndarray | None:
-    """(2, 3) world-space box around the objects with triangles (None if there are none)."""
-    b = [o.world_bounds() for o in objects if o.mesh.triangle_count]
-    if not b:
-        return None
-    b = np.stack(b)
-    return np.stack([b[:, 0].min(0), b[:, 1].max(0)])
-
-
 @dataclass
 class SceneBoxes:
     """A frame's world-space boxes, made once for all its lights: every object's with
