@@ -11,7 +11,7 @@ a blur runs at a sample a pixel for the 8-bit image alone, the resolve fuses int
 
 from __future__ import annotations
 
-from .frame.graph import Pass, check_order, cull, early_groups
+from .frame.graph import Pass, check_order, cull, head_groups
 from .frame.resources import INPUTS, OUTPUTS
 from .motion.passes import blur_passes, fuse_resolve, velocity_pass
 from .motion.plan import MotionPlan
@@ -77,8 +77,7 @@ def build_plan(scene, settings, motion: MotionPlan, profile,
     if outputs - {"shadow_maps"} == {"image"} and st.supersample == 1 and blurred:
         plan = fuse_resolve(plan, st)
     if profile.early_head:  # the order the executor queues them in
-        early, late = early_groups(plan)
-        plan = early + late
+        plan = [p for group in head_groups(plan) for p in group]
     check_order(plan, INPUTS)
     return plan
 

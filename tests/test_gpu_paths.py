@@ -245,28 +245,31 @@ def test_image_read_in_bands_is_the_same_bytes(r, case):
 
 
 def test_early_head_and_untimed_queues_render_the_same_bytes(r):
-    """The passes that need no shadow map queued first with their own upload (early_head:
-    vertex, rasteriser, G-buffer, velocities; then shadow maps, shading, blur), and queues
-    without profiling (Renderer.pass_times off: each pass's ms its host time alone), give
-    the same image; timing comes back when switched on again."""
-    from clshade.frame.graph import early_groups
+    """The passes queued in early_head's groups, each with its own upload (the view's
+    rasteriser; the G-buffer; the shadow maps and the shading; then the velocities, their
+    tiles and the blur), and queues without profiling (Renderer.pass_times off: each pass's
+    ms its host time alone), give the same image; timing comes back when switched on
+    again."""
+    from clshade.frame.graph import head_groups
 
     s = clshade.load_scene(ROOT / "scenes" / "motion.toml")
     s = dataclasses.replace(s, lights=[dataclasses.replace(lt, shadows=True) for lt in s.lights])
     kw = dict(width=160, height=90, shadow_filter="pcf:2", motion_blur=8)
     want = r.render(s, **kw)
-    early, late = early_groups(r.plan(s, **kw))
-    assert [p.name for p in early] == ["vertex", "setup", "bin", "raster", "gbuffer",
-                                       "velocity", "tiles"]
-    assert [p.name for p in late][:2] == ["shadow[0]", "shadow[1]"]
+    groups = [[p.name for p in grp] for grp in head_groups(r.plan(s, **kw))]
+    assert groups == [["vertex", "setup", "bin", "raster"], ["gbuffer"],
+                      ["shadow[0]", "shadow[1]", "shade"], ["velocity", "tiles", "blur"]]
     g = clshade.Renderer()
     g.profile = dataclasses.replace(g.profile, early_head=True, read_bands=2,
                                     read_band_pixels=5000, async_readback=True)
     f = g.render_frame(s, want_linear=False, **kw)
-    assert [p.name for p in g.plan(s, **kw)] == [p.name for p in early + late]  # as queued
+    plan = g.plan(s, **kw)
+    assert [p.name for p in plan] == sum(groups, [])  # as queued
+    assert [[p.name for p in grp] for grp in head_groups(plan)] == groups  # the same again
     entries = [e for _, _, e, _ in f.launches]
-    assert entries.index("build_gbuffer") < entries.index("build_velocity") < min(
-        i for i, e in enumerate(entries) if e == "transform_vertices" and i > 0)
+    shadows = [i for i, e in enumerate(entries) if e == "transform_vertices" and i > 0]
+    assert entries.index("build_gbuffer") < min(shadows)
+    assert max(shadows) < entries.index("shade_pixels") < entries.index("build_velocity")
     assert np.array_equal(f.image, want)
     g.pass_times = False
     assert np.array_equal(g.render(s, **kw), want)

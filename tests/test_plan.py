@@ -76,9 +76,11 @@ def test_the_plan_printed_is_the_plan_run(renderer, case):
 
 
 def test_the_gpu_profile_runs_its_plan_too(renderer):
-    """Device scan and counted passes (sized from the frame before), the shadow-free passes
-    queued first (early_head: the plan lists them in that order): the same passes, their
-    variants launched from the second frame on."""
+    """Device scan and counted passes (sized from the frame before), the passes queued in
+    early_head's groups (the plan lists them in that order): the same passes, their variants
+    launched from the second frame on."""
+    from clshade.frame.graph import head_groups
+
     g = clshade.Renderer()
     g.profile = dataclasses.replace(g.profile, device_scan=True, device_counts=True,
                                     bin_split=256, raster_split=8, tile_size=16,
@@ -88,7 +90,12 @@ def test_the_gpu_profile_runs_its_plan_too(renderer):
         plan = g.plan(s, **SIZE, motion_blur=4, time=0.1 * i)
         frame = g.render_frame(s, want_linear=False, **SIZE, motion_blur=4, time=0.1 * i)
         _check(plan, frame)
-        assert [p.name for p in plan][4:6] == ["gbuffer", "velocity"]
+        # the view's rasteriser, the G-buffer, the shadow map and the shading, then the
+        # velocities (which the shading does not read) while the device shades, the blur
+        assert [p.name for p in plan][4:] == ["gbuffer", "shadow[0]", "shade", "velocity",
+                                              "tiles", "blur"]
+        assert [[p.name for p in grp] for grp in head_groups(plan)][1:] == [
+            ["gbuffer"], ["shadow[0]", "shade"], ["velocity", "tiles", "blur"]]
     entries = [e for _, _, e, _ in frame.launches]
     assert {"setup_triangles_capped", "bin_write_capped"} <= set(entries)
     # (the counted passes' bin counts are zeroed by their setup: no clear_counts of their own)
@@ -149,3 +156,30 @@ def test_a_pass_touching_an_undeclared_buffer_fails(renderer, monkeypatch):
     monkeypatch.setattr(pipeline, "vertex_pass", sloppy)
     with pytest.raises(AssertionError, match="vertex_obj"):
         renderer.render(_scene("demo.toml"), **SIZE)
+
+
+def test_head_groups_defer_only_what_the_shading_does_not_touch():
+    """early_head's groups: a pass after the view's rasteriser moves behind the shading
+    only where neither the shading nor a pass kept after it reads what it writes or writes
+    what it reads or writes; the order of what stays is the plan's."""
+    from clshade.frame.graph import Pass, head_groups
+
+    def p(name, reads=(), writes=(), light=-1):
+        return Pass(name, "k.cl", ("k",), reads=reads, writes=writes, light=light)
+
+    plan = [p("raster", ("tris",), ("vis_id",)), p("gbuffer", ("vis_id",), ("gb",)),
+            p("vel", ("vis_id",), ("gb_vel",)), p("scratch", ("vis_id",), ("tmp",)),
+            p("prep", ("tmp",), ("shade_in",)), p("clobber", ("vis_id",), ("color",)),
+            p("shadow", ("tris",), ("atlas",), light=0),
+            p("shade", ("gb", "atlas", "shade_in"), ("color",)),
+            p("blur", ("color", "gb_vel"), ("out",))]
+    names = [[q.name for q in grp] for grp in head_groups(plan)]
+    # scratch feeds what the shading reads, clobber writes what it writes: both stay
+    assert names == [["raster"], ["gbuffer", "scratch", "prep", "clobber"],
+                     ["shadow", "shade"], ["vel", "blur"]]
+    flat = [q for grp in head_groups(plan) for q in grp]
+    assert [[q.name for q in grp] for grp in head_groups(flat)] == names
+    # no shadow pass: the rasteriser, then the rest as it is
+    plain = [q for q in plan if q.light < 0 and q.name != "shade"]
+    assert [[q.name for q in grp] for grp in head_groups(plain)] == [
+        ["raster"], [q.name for q in plain[1:]]]

@@ -140,9 +140,9 @@ class Executor:
         if fc.checks is not None:  # two totals a rasteriser pass, room for the most a frame has
             self.pool.get("count_stats", 16 * MAX_RASTER_PASSES)
         # what a frame's passes upload goes before their kernels, in one copy; with
-        # early_head, the view's rasteriser, then the other passes that need no shadow map,
-        # go first, each group with its own copy, and the device starts on them while the
-        # host prepares the rest
+        # early_head, a copy a group (graph.head_groups: the view's rasteriser, the G-buffer,
+        # the shadow maps and shading, the rest), the device starting on each group while
+        # the host prepares the next
         groups = head_groups(plan) if profile.early_head else [plan]
         end = 0
         for k, group in enumerate(groups):

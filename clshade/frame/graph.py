@@ -111,9 +111,35 @@ def early_groups(plan: list) -> tuple[list, list]:
 
 def head_groups(plan: list) -> list[list]:
     """The groups the executor queues ``plan`` in with DeviceProfile.early_head, each after
-    its own copy of what its passes staged: early_groups' first split after the view's
-    rasteriser (the passes up to the last that writes 'vis_id'), so the device rasterises
-    while the host prepares the rest of the early passes (velocities), then the rest."""
+    its own copy of what its passes staged (build_plan lists the plan in this order):
+
+    1. the view's rasteriser (early_groups' passes up to the last that writes 'vis_id'), so
+       the device rasterises while the host prepares the rest;
+    2. the other early passes that the shadow maps' first reader (the shading) needs (the
+       G-buffer);
+    3. the shadow passes and that reader;
+    4. the rest: the early passes nothing in 3 needs (the velocities and their tiles), then
+       the late passes after the reader (the blur, the resolve).
+
+    The host prepares and queues 4 while the device shades, so the frame's last kernels
+    start sooner.  Without shadow passes, 1 and the rest of the plan."""
     early, late = early_groups(plan)
     cut = max((i + 1 for i, p in enumerate(early) if "vis_id" in p.writes), default=0)
-    return [g for g in (early[:cut], early[cut:], late) if g]
+    head, rest = early[:cut], early[cut:]
+    reader = next((i for i, p in enumerate(late) if p.light < 0), None)
+    if reader is None:
+        return [g for g in (head, rest, late) if g]
+    shading = late[:reader + 1]
+    # walking back: a pass stays where the passes it would move past (3, and the passes
+    # kept after it) read what it writes, or write what it reads or writes
+    reads = {r for p in shading for r in p.reads}
+    writes = {r for p in shading for r in p.writes}
+    kept, deferred = [], []
+    for p in reversed(rest):
+        if writes.intersection(p.reads) or (reads | writes).intersection(p.writes):
+            kept.append(p)
+            reads.update(p.reads)
+            writes.update(p.writes)
+        else:
+            deferred.append(p)
+    return [g for g in (head, kept[::-1], shading, deferred[::-1] + late[reader + 1:]) if g]

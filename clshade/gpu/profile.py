@@ -84,9 +84,10 @@ class DeviceProfile:
                         by one copy; without (Oclgrind, whose uninitialised-value check does
                         not follow a copy into a buffer to its sub-buffers), device-side
                         copies from it into their own buffers
-    early_head          the passes that need no shadow map (the view's rasteriser, G-buffer
-                        and velocities) are queued, with their own upload, before the rest of
-                        the frame is prepared: the device starts while the host works
+    early_head          the plan queued in groups, each with its own upload, the device
+                        starting on each while the host prepares the next: the view's
+                        rasteriser; the G-buffer; the shadow maps and the shading; then the
+                        velocities, their tiles and the blur (graph.head_groups)
     read_bands          where the image goes to a page-locked array (host_array()), the
                         frame's last passes (the blur and resolve, or direct shading) are
                         queued in up to this many bands of rows, each band's read of the
