@@ -18,6 +18,8 @@ class BufferPool:
     def __init__(self, gpu, keep_outgrown: bool = False) -> None:
         self.gpu = gpu
         self._buffers: dict = {}
+        #: each buffer's size in bytes, by name (asking a buffer its size is a driver call)
+        self._sizes: dict = {}
         #: buffers a frame outgrew, kept alive instead of freed (see DeviceProfile)
         self._outgrown: list | None = [] if keep_outgrown else None
         #: flush()'s layout of the frame's constants and the sub-buffers it made for them,
@@ -37,10 +39,10 @@ class BufferPool:
 
     def get(self, name: str, nbytes: int = 0):
         """The buffer ``name`` of at least ``nbytes`` bytes (16 at least)."""
+        if self._sizes.get(name, -1) >= nbytes:  # (a frame asks some 150 times)
+            return self._buffers[name]
         nbytes = max(int(nbytes), 16)
         buf = self._buffers.get(name)
-        if buf is not None and buf.size >= nbytes:
-            return buf
         cl = self.gpu.cl
         if nbytes > self.gpu.max_mem_alloc_size:
             limit = self.gpu.max_mem_alloc_size / 2**20
@@ -59,7 +61,7 @@ class BufferPool:
         except cl.Error as exc:
             raise DeviceError(f"cannot allocate {nbytes / 2**20:.0f} MiB for '{name}': "
                               f"{exc}") from None
-        self._buffers[name] = buf
+        self._buffers[name], self._sizes[name] = buf, buf.size
         return buf
 
     def __getitem__(self, name: str):
@@ -136,7 +138,7 @@ class BufferPool:
                         off, nbytes)
                     self._view_ids.add(id(view))  # (alive for good: the id stays its own)
                     self._owned.insert(0, view)
-                self._buffers[name] = view
+                self._buffers[name], self._sizes[name] = view, nbytes
             self._constants_key = key
         self.gpu.cl.enqueue_copy(self.gpu.queue, parent, host, dst_offset=base,
                                  is_blocking=False)

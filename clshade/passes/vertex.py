@@ -12,14 +12,18 @@ from ..gpu import structs
 from .common import shader_inserts
 
 
-def object_xforms(scene, view: np.ndarray, normals: bool = True) -> np.ndarray:
+def object_xforms(scene, view: np.ndarray, normals: bool = True,
+                  models: np.ndarray | None = None) -> np.ndarray:
     """ObjectXform per object for transform_vertices; without ``normals`` (shadow passes,
-    which use positions alone) the normal matrices are left zero."""
+    which use positions alone) the normal matrices are left zero.  ``models``: the objects'
+    model matrices stacked (model_stack()), where the caller has them."""
     xf = np.zeros(max(1, len(scene.objects)), structs.OBJECT_XFORM)
     if not scene.objects:
         return xf
+    if models is None:
+        models = np.stack([o.model_matrix() for o in scene.objects])
     # composed in float64: camera-relative, precise
-    mv = view @ np.stack([o.model_matrix() for o in scene.objects])
+    mv = view @ models
     n = len(mv)
     xf["modelview"][:n] = mv.reshape(n, 16)
     if normals:  # gl_NormalMatrix: the inverse transpose of each upper 3x3
@@ -28,6 +32,14 @@ def object_xforms(scene, view: np.ndarray, normals: bool = True) -> np.ndarray:
         nm[:, 3, 3] = 1.0
         xf["normal"][:n] = nm.reshape(n, 16)
     return xf
+
+
+def model_stack(fc) -> np.ndarray | None:
+    """The frame's model matrices, stacked once for the view's and the shadow maps' vertex
+    passes (None: no object)."""
+    objects = fc.scene.objects
+    return fc.once("model_stack", lambda: np.stack([o.model_matrix() for o in objects])
+                   if objects else None)
 
 
 def vertex_defines(settings) -> dict:
@@ -39,7 +51,7 @@ class VertexPass(Pass):
     """The camera's vertex pass: eye-space positions and normals, clip-space positions."""
 
     def prepare(self, fc) -> None:
-        fc.stage("xforms", object_xforms(fc.scene, fc.view))
+        fc.stage("xforms", object_xforms(fc.scene, fc.view, models=model_stack(fc)))
         fc.stage("projection", structs.mat4(fc.proj))
 
     def encode(self, fc) -> None:
