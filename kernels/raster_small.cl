@@ -30,12 +30,16 @@
  *                                             bits), for depth-only passes
  *   merge_small(keys, n, vis_depth, depth_base, vis_id)
  *                                             per sample, the nearer of the key and the fine
- *                                             raster's (depth from vis_depth[depth_base], id)
+ *                                             raster's (depth from vis_depth[depth_base], id);
+ *                                             the key cleared to ~0 as it is read, so keys[0..n)
+ *                                             is clear again for the next pass
  * Buffers
  *   tris       TriSetup[ntris]   setup.cl
  *   sides      uchar[ntris]      setup.cl: each record's longer box side (0: empty); a
  *                                record is small where it is 1 .. SMALL_SIDE
- *   keys       ulong[W H]        the small triangles' keys, row-major, W = width
+ *   keys       ulong[W H]        the small triangles' keys, row-major, W = width; ~0 where
+ *                                none (clear on entry to raster_small, clear again after
+ *                                merge_small)
  *   depth      int[]             in/out: raster_small_depth's view of vis_depth, the map's
  *                                W x H samples from depth[depth_base] on (a shadow map's place
  *                                in the atlas; 0 for a pass's own buffer)
@@ -96,7 +100,7 @@ __kernel void raster_small_depth(__global const TriSetup *tris, __global const u
     walk_small_depth(t, t.bbox, width, depth);
 }
 
-__kernel void merge_small(__global const ulong *keys, const uint n, __global float *vis_depth,
+__kernel void merge_small(__global ulong *keys, const uint n, __global float *vis_depth,
                           const uint depth_base, __global uint *vis_id)
 {
     vis_depth += depth_base;
@@ -106,6 +110,7 @@ __kernel void merge_small(__global const ulong *keys, const uint n, __global flo
     const ulong k = keys[i];
     if (k == NO_KEY)
         return;
+    keys[i] = NO_KEY;  /* cleared as read: the next pass's keys need no clear_keys */
     const float d = as_float(~(uint)(k >> 32));
     const float fd = vis_depth[i];
     const uint id = (uint)(k & 0xffffffffUL);

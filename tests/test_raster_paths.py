@@ -336,3 +336,22 @@ def test_a_vertex_shader_has_every_triangle_counted(tiles):
     assert "count_slots" in entries and "slot_offsets" not in entries
     assert "every triangle counted (a vertex shader" in str(r.plan(s, **kw)[1])
     assert np.array_equal(f.image, tiles.render(s, **kw))
+
+
+def test_the_small_keys_are_cleared_once_then_by_their_merge(tiles):
+    """merge_small clears each key it reads, so a renderer's later passes launch no
+    clear_keys until their samples reach past the cleared ones (a larger frame), and each
+    frame gives a fresh renderer's bytes (and the binned path's), whatever came before."""
+    r = clshade.Renderer()
+    r.profile = dataclasses.replace(r.profile, small_triangles=16, small_min_density=0.0)
+    s = clshade.load_scene(scene_dir() / "motion.toml")
+    for (w, h), clears in (((96, 64), True), ((96, 64), False), ((64, 40), False),
+                           ((160, 96), True), ((96, 64), False)):
+        f = r.render_frame(s, width=w, height=h, time=0.1 * w / 96)
+        entries = [e for _, _, e, _ in f.launches]
+        assert "raster_small" in entries
+        assert ("clear_keys" in entries) == clears, (w, h)
+        fresh = clshade.Renderer()
+        fresh.profile = r.profile
+        assert np.array_equal(f.image, fresh.render(s, width=w, height=h, time=0.1 * w / 96))
+        assert np.array_equal(f.image, tiles.render(s, width=w, height=h, time=0.1 * w / 96))

@@ -473,13 +473,22 @@ class Rasterizer:
                                  np.int32(job.height), np.int32(CULL[job.cull]), depth,
                                  np.uint32(job.depth_base), defines=job.setup_defines)
             return
-        keys = enc.pool.get(job.buffer("small_keys"), 8 * n)
-        enc.launch("raster_small.cl", "clear_keys", (n,), None, keys, np.uint32(n),
-                   defines=sdef)
+        # the keys buffer and how many of its first keys are clear: merge_small clears what
+        # it reads, so a pass after the first clears only where its samples reach further
+        name = job.buffer("small_keys")
+        keys = enc.pool.get(name, 8 * n)
+        state = enc.pool.state
+        held, clear = state.get(name, (None, 0))
+        if held is not keys or clear < n:
+            enc.launch("raster_small.cl", "clear_keys", (n,), None, keys, np.uint32(n),
+                       defines=sdef)
+            clear = n
+        state[name] = (None, 0)  # (dirty from here until the merge is queued)
         enc.launch_items("raster_small.cl", "raster_small", records, job.setup, job.sides,
                          np.uint32(records), np.int32(job.width), keys, defines=sdef)
         enc.launch("raster_small.cl", "merge_small", (n,), None, keys, np.uint32(n), depth,
                    np.uint32(job.depth_base), job.vis_id, defines=sdef)
+        state[name] = (keys, clear)
 
     def draw(self, enc, job: RasterJob):
         """All three stages, charged to the encoder's current pass."""
