@@ -440,6 +440,20 @@ def headlines(data) -> list[tuple[str, str]]:
                         f"a work-item and {sl['lanes']} scalar lanes (lighting_scalar.h), in turn",
                         f"a sample a work-item {_ms(one)} ms; lanes {_ms(lanes)} ms: "
                         f"**{one / lanes:.1f}×**{floor}"))
+    for b in data["benchmarks"]:
+        e = b.get("extra_info", {})
+        cp = floors.get("copy")
+        if "shade_parts" in e and "times" in e and cp:
+            t = {k: v["median_ms"] for k, v in e["times"].items()}
+            parts = "; ".join(f"{label} {_ms(t[k])} ms ({t[k] / cp['pass_ms']:.1f}×)"
+                              for k, label in (("unshadowed", "the lights unshadowed"),
+                                               ("hard", "both shadowed, hard"),
+                                               ("pcf 4x4", "PCF 4×4")))
+            out.append((f"the shade pass, the demo's lights, "
+                        f"{e['shade_parts']['size'].replace('x', '×')}, in turn, each against "
+                        "the copy floor: the equation, then the shadowed lights' receivers "
+                        "(hard: one tap), then PCF 4×4's taps",
+                        parts))
     plain = _med(rows, "test_texture_cost[untextured]")
     tex = _med(rows, "test_texture_cost[textured]")
     if plain and tex:

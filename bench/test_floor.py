@@ -14,6 +14,8 @@ of each and writes every texel of the map.  test_floor_shade_lanes times the sha
 the demo, with its lights unshadowed and with its two shadowed lights (PCF 4x4), a sample a
 work-item (in vectors) and in the profile's scalar lanes (DeviceProfile.shade_lanes,
 lighting_scalar.h), in turn, round by round (on devices whose profile has lanes).
+test_floor_shade_parts times the shade pass with the demo's lights unshadowed, with hard
+shadows and with PCF 4x4, in turn: what the equation, the receivers and the taps each add.
 """
 
 import dataclasses
@@ -119,6 +121,38 @@ def test_floor_shade_lanes(benchmark, gbuffer_path, tmp_path, shadowed):
     benchmark.extra_info.update(
         shade_lanes={"size": f"{SIZE[0]}x{SIZE[1]}", "lanes": lanes, "of": of},
         times={names[k]: {"median_ms": float(np.median(v))} for k, v in times.items()})
+
+
+def test_floor_shade_parts(benchmark, gbuffer_path, tmp_path):
+    """What the shade pass's time over its floor goes to: the demo at SIZE with its lights
+    unshadowed (the equation alone), with its two shadowed lights and hard shadows (a tap
+    each: the receivers' cost, their map positions, biased depths and slopes), and with PCF
+    4x4 (the taps' cost on top), in turn, round by round."""
+    r = gbuffer_path
+    text = (acc.ROOT / "scenes" / "demo.toml").read_text().replace("shadows = true",
+                                                                     "shadows = false")
+    (tmp_path / "unshadowed.toml").write_text(text)
+    shadowed = _scene()
+    cases = {"unshadowed": (clshade.load_scene(tmp_path / "unshadowed.toml"), "pcf:4"),
+             "hard": (shadowed, "hard"), "pcf 4x4": (shadowed, "pcf:4")}
+    times = {k: [] for k in cases}
+
+    def shade(k):
+        s, filt = cases[k]
+        r.render(s, width=SIZE[0], height=SIZE[1], supersample=1, shadow_filter=filt)
+        return next(p.ms for p in r.stages if p.name == "shade")
+
+    for k in cases:
+        shade(k)  # built and warm
+
+    def rounds():
+        for k in cases:
+            times[k].append(shade(k))
+
+    benchmark.pedantic(rounds, rounds=7, iterations=1)
+    benchmark.extra_info.update(
+        shade_parts={"size": f"{SIZE[0]}x{SIZE[1]}"},
+        times={k: {"median_ms": float(np.median(v))} for k, v in times.items()})
 
 
 def test_floor_copy(benchmark, renderer):
