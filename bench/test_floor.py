@@ -65,6 +65,29 @@ def _scene():
     return clshade.load_scene("demo")
 
 
+def _unshadowed(tmp_path):
+    """The demo scene with no light casting shadows."""
+    text = (acc.ROOT / "scenes" / "demo.toml").read_text().replace("shadows = true",
+                                                                     "shadows = false")
+    (tmp_path / "unshadowed.toml").write_text(text)
+    return clshade.load_scene(tmp_path / "unshadowed.toml")
+
+
+def _in_turn(benchmark, cases, shade) -> dict:
+    """``shade(case)`` (a shade pass's ms) for each of ``cases``, once to build and warm
+    them, then in turn, round by round: each case's median ms."""
+    times = {k: [] for k in cases}
+    for k in cases:
+        shade(k)
+
+    def rounds():
+        for k in cases:
+            times[k].append(shade(k))
+
+    benchmark.pedantic(rounds, rounds=7, iterations=1)
+    return {k: float(np.median(v)) for k, v in times.items()}
+
+
 def test_floor_shade(benchmark, gbuffer_path):
     r, s = gbuffer_path, _scene()
     kw = dict(width=SIZE[0], height=SIZE[1], supersample=1, shadow_filter="pcf:4")
@@ -94,14 +117,10 @@ def test_floor_shade_lanes(benchmark, gbuffer_path, tmp_path, shadowed):
     if shadowed:
         s, of = _scene(), "the demo's two shadowed lights, PCF 4x4"
     else:
-        text = (acc.ROOT / "scenes" / "demo.toml").read_text().replace("shadows = true",
-                                                                         "shadows = false")
-        (tmp_path / "unshadowed.toml").write_text(text)
-        s, of = clshade.load_scene(tmp_path / "unshadowed.toml"), "the demo's lights unshadowed"
+        s, of = _unshadowed(tmp_path), "the demo's lights unshadowed"
     kw = dict(width=SIZE[0], height=SIZE[1], supersample=1, shadow_filter="pcf:4")
     before = r.profile
     names = {0: "a sample a work-item", lanes: f"{lanes} scalar lanes"}
-    times = {k: [] for k in names}
 
     def shade(k):
         r.profile = dataclasses.replace(before, shade_lanes=k)
@@ -109,18 +128,12 @@ def test_floor_shade_lanes(benchmark, gbuffer_path, tmp_path, shadowed):
         return next(p.ms for p in r.stages if p.name == "shade")
 
     try:
-        for k in names:
-            shade(k)  # built and warm
-        def rounds():
-            for k in names:
-                times[k].append(shade(k))
-
-        benchmark.pedantic(rounds, rounds=7, iterations=1)
+        medians = _in_turn(benchmark, names, shade)
     finally:
         r.profile = before
     benchmark.extra_info.update(
         shade_lanes={"size": f"{SIZE[0]}x{SIZE[1]}", "lanes": lanes, "of": of},
-        times={names[k]: {"median_ms": float(np.median(v))} for k, v in times.items()})
+        times={names[k]: {"median_ms": v} for k, v in medians.items()})
 
 
 def test_floor_shade_parts(benchmark, gbuffer_path, tmp_path):
@@ -129,30 +142,18 @@ def test_floor_shade_parts(benchmark, gbuffer_path, tmp_path):
     each: the receivers' cost, their map positions, biased depths and slopes), and with PCF
     4x4 (the taps' cost on top), in turn, round by round."""
     r = gbuffer_path
-    text = (acc.ROOT / "scenes" / "demo.toml").read_text().replace("shadows = true",
-                                                                     "shadows = false")
-    (tmp_path / "unshadowed.toml").write_text(text)
     shadowed = _scene()
-    cases = {"unshadowed": (clshade.load_scene(tmp_path / "unshadowed.toml"), "pcf:4"),
-             "hard": (shadowed, "hard"), "pcf 4x4": (shadowed, "pcf:4")}
-    times = {k: [] for k in cases}
+    cases = {"unshadowed": (_unshadowed(tmp_path), "pcf:4"), "hard": (shadowed, "hard"),
+             "pcf 4x4": (shadowed, "pcf:4")}
 
     def shade(k):
         s, filt = cases[k]
         r.render(s, width=SIZE[0], height=SIZE[1], supersample=1, shadow_filter=filt)
         return next(p.ms for p in r.stages if p.name == "shade")
 
-    for k in cases:
-        shade(k)  # built and warm
-
-    def rounds():
-        for k in cases:
-            times[k].append(shade(k))
-
-    benchmark.pedantic(rounds, rounds=7, iterations=1)
-    benchmark.extra_info.update(
-        shade_parts={"size": f"{SIZE[0]}x{SIZE[1]}"},
-        times={k: {"median_ms": float(np.median(v))} for k, v in times.items()})
+    medians = _in_turn(benchmark, cases, shade)
+    benchmark.extra_info.update(shade_parts={"size": f"{SIZE[0]}x{SIZE[1]}"},
+                                times={k: {"median_ms": v} for k, v in medians.items()})
 
 
 def test_floor_copy(benchmark, renderer):
