@@ -185,9 +185,20 @@ class FrameContext(Encoder):
         self.staged.append((name, a))
         self.pool.get(name, a.nbytes)  # (a buffer of the size until the flush places it)
 
+    def model_matrices(self) -> np.ndarray | None:
+        """The frame's objects' model matrices, stacked once for every pass that reads them
+        (the vertex passes, the host's clip test; None: no object)."""
+        objects = self.scene.objects
+        return self.once("model_matrices", lambda: stack_models(objects) if objects else None)
+
     def once(self, key: str, make):
         """``make()``, computed once a frame (e.g. the shadow atlas's layout for every
         shadow pass and the lights that read it)."""
         if key not in self.shared:
             self.shared[key] = make()
         return self.shared[key]
+
+
+def stack_models(objects) -> np.ndarray:
+    """(n, 4, 4) model matrices of ``objects``."""
+    return np.stack([o.model_matrix() for o in objects])

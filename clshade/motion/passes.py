@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..frame.context import stack_models
 from ..frame.graph import Pass
 from ..gpu import structs
 from ..passes.common import float4
@@ -48,10 +49,8 @@ class VelocityPass(Pass):
         n = len(fc.scene.objects)
         motions = np.zeros(max(1, n), structs.OBJECT_MOTION)
         if n:
-            motions["clip_start"][:n] = (vp_a @ np.stack([o.model_matrix() for o in a.objects])
-                                         ).reshape(n, 16)
-            motions["clip_end"][:n] = (vp_e @ np.stack([o.model_matrix() for o in e.objects])
-                                       ).reshape(n, 16)
+            motions["clip_start"][:n] = (vp_a @ stack_models(a.objects)).reshape(n, 16)
+            motions["clip_end"][:n] = (vp_e @ stack_models(e.objects)).reshape(n, 16)
         fc.stage("motions", motions)
 
     def encode(self, fc) -> None:

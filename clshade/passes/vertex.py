@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..frame.context import stack_models
 from ..frame.graph import Pass
 from ..gpu import structs
 from .common import shader_inserts
@@ -16,12 +17,12 @@ def object_xforms(scene, view: np.ndarray, normals: bool = True,
                   models: np.ndarray | None = None) -> np.ndarray:
     """ObjectXform per object for transform_vertices; without ``normals`` (shadow passes,
     which use positions alone) the normal matrices are left zero.  ``models``: the objects'
-    model matrices stacked (model_stack()), where the caller has them."""
+    model matrices stacked (FrameContext.model_matrices()), where the caller has them."""
     xf = np.zeros(max(1, len(scene.objects)), structs.OBJECT_XFORM)
     if not scene.objects:
         return xf
     if models is None:
-        models = np.stack([o.model_matrix() for o in scene.objects])
+        models = stack_models(scene.objects)
     # composed in float64: camera-relative, precise
     mv = view @ models
     n = len(mv)
@@ -34,14 +35,6 @@ def object_xforms(scene, view: np.ndarray, normals: bool = True,
     return xf
 
 
-def model_stack(fc) -> np.ndarray | None:
-    """The frame's model matrices, stacked once for the view's and the shadow maps' vertex
-    passes (None: no object)."""
-    objects = fc.scene.objects
-    return fc.once("model_stack", lambda: np.stack([o.model_matrix() for o in objects])
-                   if objects else None)
-
-
 def vertex_defines(settings) -> dict:
     return {"USER_VERTEX_SHADER": 1} if settings.vertex_shader else {}
 
@@ -51,7 +44,7 @@ class VertexPass(Pass):
     """The camera's vertex pass: eye-space positions and normals, clip-space positions."""
 
     def prepare(self, fc) -> None:
-        fc.stage("xforms", object_xforms(fc.scene, fc.view, models=model_stack(fc)))
+        fc.stage("xforms", object_xforms(fc.scene, fc.view, models=fc.model_matrices()))
         fc.stage("projection", structs.mat4(fc.proj))
 
     def encode(self, fc) -> None:

@@ -87,6 +87,6 @@ def pass_clip_runs(fc, view: np.ndarray, proj: np.ndarray, ntris: int,
     if (not objects or setup_entries(fc.profile, ntris)[0] != "count_slots"
             or clip_test_off(fc.profile, ntris, fc.settings) is not None):
         return None
-    models = fc.once("model_matrices", lambda: np.stack([o.model_matrix() for o in objects]))
+    models = fc.model_matrices()
     first, count = fc.layout.caster_runs if casters else fc.layout.tri_runs
     return clipped_runs(clip_free(proj, view @ models, fc.layout.bounds), first, count)

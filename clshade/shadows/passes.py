@@ -17,7 +17,7 @@ from ..gpu import structs
 from ..passes.common import shader_inserts
 from ..passes.raster import slot_note
 from ..passes.texture import MASK_READS, has_alpha_masks, mask_buffers, stage_object_maps
-from ..passes.vertex import model_stack, object_xforms, vertex_defines
+from ..passes.vertex import object_xforms, vertex_defines
 from ..raster.clipfree import pass_clip_runs
 from ..raster.rasterizer import (
     SMALL_DEPTH_ENTRIES,
@@ -117,7 +117,7 @@ def _layout(fc) -> AtlasLayout:
         raise DeviceError(f"shadow maps need {texels * 4 / 2**20:.0f} MiB, more than this "
                           f"device's budget of {fc.memory_budget / 2**20:.0f} MiB")
     atlas = pool.get("shadow_atlas", 4 * texels)
-    models = model_stack(fc)
+    models = fc.model_matrices()
     for j, (_, f, _) in enumerate(faces):
         fc.stage(f"sm_xforms{j}", object_xforms(scene, f.view, normals=False, models=models))
         fc.stage(f"sm_projection{j}", structs.mat4(f.proj))
