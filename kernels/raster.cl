@@ -72,7 +72,7 @@
  *   tile_offsets  uint[tiles]        exclusive scan of tile_counts
  *   tile_tris     uint[sum]          TriSetup indices, grouped by tile
  *   wide          uint[2 ntris]      the wide list, then the huge list
- *   vis_depth     float[]            out: z_ndc of the visible surface, -1 where none, the
+ *   vis_depth     float[]            out (in/out: DEPTH_MERGE): z_ndc of the visible surface, -1 where none, the
  *                                    height x width samples from vis_depth[depth_base] on (a
  *                                    shadow map's place in the atlas; 0 for the view's)
  *   vis_id        uint[height*width]   out: TriSetup index, NO_TRIANGLE where none
@@ -91,6 +91,13 @@
 
 #ifndef DEPTH_ONLY
 #define DEPTH_ONLY 0
+#endif
+/* DEPTH_MERGE (with DEPTH_ONLY): the depth holds samples drawn before (setup.cl's
+ * count_walk_small, on a depth cleared to -1.0): each tile's nearest depth merges into
+ * them, as the small triangles' atomic_max would (DEPTH_MERGED), and a tile with no record
+ * is left as it is; 0: every sample written */
+#ifndef DEPTH_MERGE
+#define DEPTH_MERGE 0
 #endif
 /* SMALL_SIDE > 0: records whose covered box is under SMALL_SIDE pixels a side are not
  * binned; raster_small.cl draws them (with the same SMALL_SIDE) */
@@ -121,10 +128,21 @@
 typedef floatT floatT_unaligned __attribute__((aligned(4)));
 typedef uintT uintT_unaligned __attribute__((aligned(4)));
 #define STORE_ROW_F(v, p) (*(__global floatT_unaligned *)(p) = (v))
+#define LOAD_ROW_F(p) (*(__global const floatT_unaligned *)(p))
 #define STORE_ROW_U(v, p) (*(__global uintT_unaligned *)(p) = (v))
 #else
 #define STORE_ROW_F(v, p) vstoreT((v), 0, (p))
+#define LOAD_ROW_F(p) TVEC(vload, TILE_SIZE)(0, (p))
 #define STORE_ROW_U(v, p) vstoreT((v), 0, (p))
+#endif
+/* The nearer of a tile's depth d and the depth drawn before, p (scalars or rows), as the
+ * small triangles' atomic_max on int bits would have it after the fine raster wrote d: the
+ * larger, -1.0 (empty) below every depth; of equal depths, p: the atomics write +0.0 for
+ * -0.0, so where d is -0.0 and p +0.0, +0.0 (and p is never -0.0).  Without DEPTH_MERGE, d. */
+#if DEPTH_MERGE
+#define DEPTH_MERGED(d, p) ((d) > (p) ? (d) : (p))
+#else
+#define DEPTH_MERGED(d, p) (d)
 #endif
 #if TILE_SIZE == 4
 #define TILE_COLUMNS(T) (T)(0, 1, 2, 3)
@@ -473,8 +491,15 @@ inline void fine_tile(__global const TriSetup *tris, __global const uint *tile_o
         /* end excerpt */
     }
 
+#if DEPTH_MERGE
+    if (n == 0)
+        return;  /* only the samples drawn before */
+#endif
     if (ox + TILE_SIZE <= width && oy + TILE_SIZE <= height) {  /* a whole tile: rows */
         for (int r = row0; r < TILE_SIZE; r += split) {
+#if DEPTH_MERGE
+            best_d[r] = DEPTH_MERGED(best_d[r], LOAD_ROW_F(vis_depth + (oy + r) * width + ox));
+#endif
             STORE_ROW_F(best_d[r], vis_depth + (oy + r) * width + ox);
 #if !DEPTH_ONLY
             STORE_ROW_U(best_i[r], vis_id + (oy + r) * width + ox);
@@ -489,7 +514,7 @@ inline void fine_tile(__global const TriSetup *tris, __global const uint *tile_o
         float bd[TILE_SIZE];
         vstoreT(best_d[r], 0, bd);
         for (int c = 0; c < TILE_SIZE && ox + c < width; ++c)
-            vis_depth[y * width + ox + c] = bd[c];
+            vis_depth[y * width + ox + c] = DEPTH_MERGED(bd[c], vis_depth[y * width + ox + c]);
 #if !DEPTH_ONLY
         uint bi[TILE_SIZE];
         vstoreT(best_i[r], 0, bi);

@@ -5,7 +5,8 @@
  * triangles, snapped to 1/256 pixel, culled (zero area, back faces if asked, no pixel centre
  * inside the bounding box, wholly beyond the far plane) and written as TriSetup records.
  * Run count_triangles first; an exclusive scan of its counts gives each source triangle the
- * first slot of its outputs, so the records stay in source order with no atomics.
+ * first slot of its outputs, so the records stay in source order with no atomics (and a
+ * triangle whose next offset is its own, which counted none, is not set up again).
  *
  * Why clip x/y only outside a guard band: vertices inside it snap to fixed point without
  * overflow, and clipping only the rare huge triangles keeps shared edges identical.  Every
@@ -40,13 +41,17 @@
  *     and stats[slot] = total[0].  It also zeroes clear[0..nclear) (the bin counts of
  *     raster.cl, which bin_count adds to next: a launch fewer than clear_counts of its own).
  *     Global size: at least max(ntris, capacity).
- *   raster_small_source(clip, tris, ntris, width, height, cull, depth, depth_base)
- *     with SMALL_SIDE > 0, for depth-only passes (shadow maps): the kernels above then make
- *     no record for an unclipped triangle whose box is under SMALL_SIDE pixels a side; this
- *     one draws those from their source triangles, after the fine raster, into its depth
- *     (int bits) by a 32-bit atomic_max, as raster_small.cl's raster_small_depth draws a
- *     small record (small.h): the same depths, without writing or reading 128-byte
- *     records.  With SMALL_SIDE 0 it draws nothing.
+ *   count_walk_small(clip, tris, ntris, width, height, cull, counts, depth, depth_base)
+ *     count_triangles for a depth-only pass (a shadow map) with SMALL_SIDE > 0: the kernels
+ *     above then make no record for an unclipped triangle whose box is under SMALL_SIDE
+ *     pixels a side, and this one draws those as it counts, from their source triangles,
+ *     into its depth (int bits) by a 32-bit atomic_max (small.h), as raster_small.cl's
+ *     raster_small_depth draws a small record: the same depths, without writing or reading
+ *     128-byte records, or setting the triangles up a second time.  The depth must hold
+ *     -1.0 (empty) before, and the fine raster then merges into it (raster.cl's
+ *     DEPTH_MERGE) rather than writing every sample.  With SMALL_SIDE 0 it draws nothing.
+ *   clear_depth(depth, depth_base, n)
+ *     depth[depth_base + i] = -1.0 (empty) for i < n: count_walk_small's depth, before it
  * Buffers
  *   clip     float4[V]     clip-space vertex positions (vertex.cl)
  *   tris     uint4[T]      vertex indices i0, i1, i2 and the object index
@@ -224,8 +229,8 @@ inline void put_record(__global TriSetup *out, const uint at, const TriSetup r)
 
 /* Set up a triangle that needs no clipping: its record to out[first] (where out is not
  * null and first is under capacity); returns how many it makes (0 or 1).  With SMALL_SIDE
- * (a depth-only pass with small triangles) a small one makes none: raster_small_source
- * draws it from its source triangle.  Always inlined: PoCL kept it a call, its record
+ * (a depth-only pass with small triangles) a small one makes none: count_walk_small
+ * draws it from its source triangle as it counts.  Always inlined: PoCL kept it a call, its record
  * going through the stack (setup_slots ran slower so). */
 CLSHADE_ALWAYS_INLINE uint process_unclipped(const float4 c0, const float4 c1, const float4 c2,
                                              const uint src, const int width, const int height,
@@ -360,8 +365,12 @@ __kernel void setup_triangles(__global const float4 *clip, __global const uint4 
     const uint t = get_global_id(0);
     if (t >= ntris)
         return;
-    process_triangle(clip, tris[t], t, width, height, cull, out, sides, offsets[t],
-                     0xFFFFFFFFu);
+    /* a triangle counted no record (culled, off screen, or small and drawn as counted:
+     * count_walk_small) is not set up again: the next offset is its own */
+    const uint first = offsets[t];
+    if (t + 1 < ntris && offsets[t + 1] == first)
+        return;
+    process_triangle(clip, tris[t], t, width, height, cull, out, sides, first, 0xFFFFFFFFu);
 }
 
 __kernel void count_slots(__global const float4 *clip, __global const uint4 *tris,
@@ -428,9 +437,13 @@ __kernel void setup_triangles_capped(__global const float4 *clip, __global const
         clear[i] = 0u;  /* the bin counts, for the binning that follows */
     if (t < capacity && t >= n)
         empty_record(out, sides, t);  /* no tiles: binning returns at once */
-    if (t < ntris)
-        process_triangle(clip, tris[t], t, width, height, cull, out, sides, offsets[t],
-                         capacity);
+    if (t >= ntris)
+        return;
+    /* as setup_triangles: no second setup for a triangle that counted no record */
+    const uint first = offsets[t];
+    if ((t + 1 < ntris ? (ulong)offsets[t + 1] : n) == (ulong)first)
+        return;
+    process_triangle(clip, tris[t], t, width, height, cull, out, sides, first, capacity);
 }
 
 /* the walk's depths as raster_small.cl and the fine raster compute them (OpenCL C's
@@ -438,10 +451,17 @@ __kernel void setup_triangles_capped(__global const float4 *clip, __global const
 #pragma OPENCL FP_CONTRACT ON
 #include "small.h"
 
-__kernel void raster_small_source(__global const float4 *clip, __global const uint4 *tris,
-                                  const uint ntris, const int width, const int height,
-                                  const int cull, volatile __global int *depth,
-                                  const uint depth_base)
+__kernel void clear_depth(__global float *depth, const uint depth_base, const uint n)
+{
+    const uint i = get_global_id(0);
+    if (i < n)
+        depth[depth_base + i] = -1.0f;
+}
+
+__kernel void count_walk_small(__global const float4 *clip, __global const uint4 *tris,
+                               const uint ntris, const int width, const int height,
+                               const int cull, __global uint *counts,
+                               volatile __global int *depth, const uint depth_base)
 {
     depth += depth_base;
     const uint t = get_global_id(0);
@@ -449,13 +469,19 @@ __kernel void raster_small_source(__global const float4 *clip, __global const ui
         return;
     const uint4 tri = tris[t];
     const float4 c0 = clip[tri.x], c1 = clip[tri.y], c2 = clip[tri.z];
-    /* the triangles process_unclipped left without a record: the rest have theirs */
-    if ((c0.z < 0.0f && c1.z < 0.0f && c2.z < 0.0f)
-        || !(unclipped(c0) && unclipped(c1) && unclipped(c2)))
+    /* process_triangle's unclipped case, the small triangles drawn rather than left out */
+    if (!(c0.z < 0.0f && c1.z < 0.0f && c2.z < 0.0f)
+        && unclipped(c0) && unclipped(c1) && unclipped(c2)) {
+        TriSetup r;
+        uint n = 0;
+        if (unclipped_record(c0, c1, c2, t, width, height, cull, &r)) {
+            if (small_record_box(r.bbox.x, r.bbox.y, r.bbox.z, r.bbox.w))
+                walk_small_depth(r, r.bbox, width, depth);
+            else
+                n = 1;
+        }
+        counts[t] = n;
         return;
-    TriSetup r;
-    if (!unclipped_record(c0, c1, c2, t, width, height, cull, &r)
-        || !small_record_box(r.bbox.x, r.bbox.y, r.bbox.z, r.bbox.w))
-        return;
-    walk_small_depth(r, r.bbox, width, depth);
+    }
+    counts[t] = process_triangle(clip, tri, t, width, height, cull, 0, 0, 0, 0u);
 }

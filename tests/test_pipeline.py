@@ -254,16 +254,24 @@ def test_prefetching_ahead_changes_no_byte(renderer, supersample):
         np.testing.assert_array_equal(im, images[0])
 
 
+#: a profile's fields that put every shadow-map triangle under 16 px on the small path,
+#: drawn as counted (setup.cl's count_walk_small)
+SMALL_MAPS = dict(small_triangles=16, small_min_density=0.0, small_from_source=True)
+
+
 def test_forced_inlining_and_vector_rows_change_no_byte(renderer, tmp_path):
     """clshade.h's CLSHADE_ALWAYS_INLINE (the shading's visible_surface, shade_point,
     shadow_visibility, ...) changes how the kernels compile, not what they compute; the
     fine raster's rows in 32-bit lanes (raster.cl's FINE_ROWS_32) give the values of 64-bit
     ones, and its 64-bit rows the same floats through doubles (FINE_F64, on x86); PCF's taps
-    compared four at a time (shadow.h's PCF_ROWS_4) count as one at a time: the demo renders
-    the same bytes, its shadow maps with them, through shade_visible and through the
-    G-buffer, and triangles of every size up to 3 screens the same ids and depth bits, in a
-    process that forces nothing inline (CLSHADE_FORCED_INLINE=0, as under Oclgrind), keeps
-    every row in 64 bits converted directly and compares each tap alone."""
+    compared four at a time (shadow.h's PCF_ROWS_4) count as one at a time; the small
+    triangles' walk in 32 bits (small.h's SMALL_ROWS_32, a GPU's default) gives the values
+    of x86's 64-bit one: the demo renders the same bytes, its shadow maps with them, through
+    shade_visible and through the G-buffer, its shadow maps the same bits with every shadow
+    triangle on the small path (drawn as counted, count_walk_small), and triangles of every
+    size up to 3 screens the same ids and depth bits, in a process that forces nothing
+    inline (CLSHADE_FORCED_INLINE=0, as under Oclgrind), keeps every row in 64 bits converted
+    directly, compares each tap alone and walks small triangles in 32 bits."""
     import os
     import subprocess
     import sys
@@ -280,11 +288,16 @@ def test_forced_inlining_and_vector_rows_change_no_byte(renderer, tmp_path):
             "for ss in (1, 2)]))\n"
             "t = np.load(sys.argv[2])\n"
             f"ids, d = r.rasterize(t['clip'], t['tris'], *{EVERY_SIZE!r})\n"
-            "np.savez(sys.argv[3], ids=ids, d=d)\n")
+            "np.savez(sys.argv[3], ids=ids, d=d)\n"
+            "import dataclasses\n"
+            f"r.profile = dataclasses.replace(r.profile, **{SMALL_MAPS!r})\n"
+            f"f = r.render_frame(s, want_shadow_maps=True, **{kw!r})\n"
+            "np.save(sys.argv[4], np.stack([m.depth for m in f.shadow_maps]))\n")
     env = dict(os.environ, CLSHADE_CL_OPTIONS="-DCLSHADE_FORCED_INLINE=0 -DFINE_ROWS_32=0 "
-                                                "-DFINE_F64=0 -DPCF_ROWS_4=0")
+                                                "-DFINE_F64=0 -DPCF_ROWS_4=0 -DSMALL_ROWS_32=1")
     p = subprocess.run([sys.executable, "-c", code, str(tmp_path / "f.npy"),
-                        str(tmp_path / "tris.npz"), str(tmp_path / "r.npz")], env=env,
+                        str(tmp_path / "tris.npz"), str(tmp_path / "r.npz"),
+                        str(tmp_path / "maps.npy")], env=env,
                        capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr[-2000:]
     scene = clshade.load_scene(ROOT / "scenes" / "demo.toml")
@@ -296,6 +309,17 @@ def test_forced_inlining_and_vector_rows_change_no_byte(renderer, tmp_path):
     assert (ids >= 0).mean() > 0.3
     np.testing.assert_array_equal(there["ids"], ids)
     np.testing.assert_array_equal(there["d"].view(np.uint32), d.view(np.uint32))
+    saved = renderer.profile
+    try:
+        renderer.profile = dataclasses.replace(saved, **SMALL_MAPS)
+        f = renderer.render_frame(scene, want_shadow_maps=True, **kw)
+    finally:
+        renderer.profile = saved
+    assert "count_walk_small" in {e for _, _, e, _ in f.launches}
+    maps = np.stack([m.depth for m in f.shadow_maps])
+    assert (maps > 0).mean() > 0.1
+    np.testing.assert_array_equal(np.load(tmp_path / "maps.npy").view(np.uint32),
+                                  maps.view(np.uint32))
 
 
 def test_direct_shading_only_where_nothing_reads_the_g_buffer(renderer):

@@ -21,7 +21,7 @@ SIDES = (2, 16, 64)
 @pytest.fixture(scope="module")
 def small():
     """Renderers whose small-triangle class is each of SIDES; at 2 and 64 their shadow maps
-    draw small triangles from their sources (setup.cl's raster_small_source, a GPU's way),
+    draw small triangles from their sources (setup.cl's count_walk_small, a GPU's way),
     at 16 from their records (raster_small_depth, a CPU's)."""
     out = {}
     for side in SIDES:
@@ -114,17 +114,17 @@ def test_every_bundled_scene_renders_the_same_bytes_with_small_triangles(small, 
         got = small[side].render_frame(s, want_gbuffer=True, want_shadow_maps=True, **kw)
         assert any(e == "raster_small" for _, _, e, _ in got.launches), "not taken"
         if got.shadow_maps:  # small shadow-map triangles drawn from their sources
-            assert any(e == "raster_small_source" for _, _, e, _ in got.launches), side
+            assert any(e == "count_walk_small" for _, _, e, _ in got.launches), side
         assert np.array_equal(got.image, want.image), side
         assert np.array_equal(got.gbuffer.triangle, want.gbuffer.triangle), side
-        for a, b in zip(got.shadow_maps, want.shadow_maps, strict=True):
-            assert np.array_equal(a.depth, b.depth), side
+        for a, b in zip(got.shadow_maps, want.shadow_maps, strict=True):  # (bits: +-0.0)
+            assert np.array_equal(a.depth.view(np.uint32), b.depth.view(np.uint32)), side
     if want.shadow_maps:  # ... and at 16 from their records alone
         got = small[16].render_frame(s, want_shadow_maps=True, **kw)
         entries = {e for _, _, e, _ in got.launches}
-        assert "raster_small_source" not in entries, entries
+        assert "count_walk_small" not in entries, entries
         for a, b in zip(got.shadow_maps, want.shadow_maps, strict=True):
-            assert np.array_equal(a.depth, b.depth)
+            assert np.array_equal(a.depth.view(np.uint32), b.depth.view(np.uint32))
 
 
 @pytest.mark.parametrize("name", ["demo", "shadows"])
@@ -171,7 +171,7 @@ def test_the_cpu_takes_the_small_path_where_a_pass_is_dense(tiles):
     from clshade.raster.rasterizer import path_note
 
     src = dataclasses.replace(p, small_from_source=True)
-    assert "raster_small_source" in path_note(src, 20_000, 100_000, depth_only=True)
+    assert "count_walk_small" in path_note(src, 20_000, 100_000, depth_only=True)
     assert "(raster_small.cl)" in path_note(src, 20_000, 100_000)
     assert "(raster_small.cl)" in path_note(p, 20_000, 100_000, depth_only=True)
 
@@ -355,3 +355,65 @@ def test_the_small_keys_are_cleared_once_then_by_their_merge(tiles):
         fresh.profile = r.profile
         assert np.array_equal(f.image, fresh.render(s, width=w, height=h, time=0.1 * w / 96))
         assert np.array_equal(f.image, tiles.render(s, width=w, height=h, time=0.1 * w / 96))
+
+
+def _depth_only(r, clip, tris, w, h):
+    """A depth-only pass (a shadow map's) of clip-space triangles on renderer r: the depth
+    bits, as uint32."""
+    from clshade.frame.context import Encoder
+    from clshade.raster.rasterizer import RasterJob, small_class
+
+    pool = r.buffers
+    t4 = np.zeros((len(tris), 4), np.uint32)
+    t4[:, :3] = tris
+    r.geometry.invalidate()
+    job = RasterJob(pool.upload("clip", clip), pool.upload("tris", t4), "tris", len(tris), w, h,
+                    "none", r.profile.shadow_tile_size, depth_only=True,
+                    small=small_class(r.profile, len(tris), w * h))
+    enc = Encoder(r.gpu, pool, r.profile)
+    enc.begin("depth")
+    r.rasterizer.draw(enc, job)
+    return pool.read(job.depth(pool), np.uint32, w * h), {e for _, _, e, _ in enc.log}
+
+
+def test_a_depth_only_pass_draws_the_same_bits_on_every_path(small, tiles):
+    """Shadow-map passes: small triangles drawn as they are counted into a cleared map that
+    the fine raster merges into (count_walk_small, DEPTH_MERGE), against small records drawn
+    after the fine raster writes every sample (raster_small_depth): the same bits, -0.0 and
+    +0.0 included (the atomics keep +0.0); against every triangle binned the same depths
+    (the fine raster alone keeps the first of equal depths, so a zero may differ in sign).
+    Big triangles at -0.0, +0.0 and between, small ones over them at the same depths, small
+    ones through the near plane (clipped: records on both paths), beyond the far plane, and
+    samples nothing covers."""
+    rng = np.random.default_rng(11)
+    w, h = 96, 64
+    big = rng.integers(-40 * 256, 130 * 256, (6, 3, 2))
+    zb = np.array([-0.0, 0.0, 0.3, 0.6, -0.0, 0.45], np.float32)
+    n = 3000
+    at = rng.integers(0, (w - 6) * 256, (n, 1, 2)) * np.array([1, h / w])
+    sm = (at + rng.integers(0, 6 * 256, (n, 3, 2))).astype(np.int64)
+    zs = rng.choice(np.array([-0.0, 0.0, 0.3, 0.6, 0.2, 0.8, -0.2], np.float32), n)
+    pts = np.concatenate([big, sm])
+    z = np.repeat(np.concatenate([zb, zs]), 3).astype(np.float32)
+    clip = clip_from_subpixel(pts[..., 0].ravel(), pts[..., 1].ravel(), 0.0).copy()
+    clip[:, 2] = z
+    clip[3 * len(big):3 * len(big) + 90:3, 2] = 1.6  # through the near plane: clipped
+    clip[-400:, :2] *= 0.25  # a quarter of the screen, for more overlap
+    clip[-400:, 3] = 1.0
+    tris = np.arange(len(clip)).reshape(-1, 3)
+    want, _ = _depth_only(tiles, clip, tris, w, h)
+    records, ran = _depth_only(small[16], clip, tris, w, h)
+    assert "raster_small_depth" in ran and "count_walk_small" not in ran
+    r = clshade.Renderer()  # the same size class as small[16], from the sources
+    r.profile = dataclasses.replace(small[16].profile, small_from_source=True)
+    source, ran = _depth_only(r, clip, tris, w, h)
+    assert "count_walk_small" in ran and "raster_small_depth" in ran
+    np.testing.assert_array_equal(source, records)
+    for side in (2, 64):
+        got, ran = _depth_only(small[side], clip, tris, w, h)
+        assert "count_walk_small" in ran, side
+        np.testing.assert_array_equal(got.view(np.float32), want.view(np.float32))
+    d = records.view(np.float32)
+    assert (records == 0).any() and (want == 0x80000000).any()  # both zeros, ...
+    assert ((records == 0) & (want == 0x80000000)).any()  # ... and one over the other
+    assert (d == -1.0).any() and (d > 0).mean() > 0.3

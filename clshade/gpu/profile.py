@@ -100,10 +100,10 @@ class DeviceProfile:
                         each with 64-bit atomics (raster_small.cl); 0: every triangle binned
                         (the same bytes either way)
     small_from_source   depth-only passes with small triangles (shadow maps) draw the small
-                        unclipped ones from their source triangles (setup.cl's
-                        raster_small_source) and give them no record: a GPU, where writing
-                        and reading 128-byte records costs more than setting up twice; on
-                        a 2-core CPU the second setup cost more than the records
+                        unclipped ones from their source triangles as they count them
+                        (setup.cl's count_walk_small) and give them no record: a GPU, where
+                        writing and reading 128-byte records costs more; on a 2-core CPU
+                        the records' path measured faster
     setup_slots         rasteriser passes of up to this many triangles sized by counts read
                         back reserve a record slot for every unclipped triangle (setup.cl's
                         count_slots: the clip test alone, not a second setup), at

@@ -60,7 +60,7 @@ def small_class(profile, ntris: int, samples: int, masked: bool = False) -> int:
 
 def from_source(profile) -> bool:
     """Whether a depth-only pass's small triangles are drawn from their source triangles
-    (setup.cl's raster_small_source) rather than from records."""
+    as they are counted (setup.cl's count_walk_small) rather than from records."""
     return profile.depth_only_shadows and profile.small_from_source
 
 
@@ -72,7 +72,7 @@ def path_note(profile, ntris: int, samples: int, masked: bool = False,
     if small:
         if depth_only and from_source(profile):
             return (f"boxes under {small}x{small} px by atomics, from their source "
-                    "triangles (setup.cl's raster_small_source)")
+                    "triangles as they are counted (setup.cl's count_walk_small)")
         return f"boxes under {small}x{small} px by atomics (raster_small.cl)"
     if masked and profile.small_triangles:
         return "all binned: alpha masks are tested in the fine raster"
@@ -84,10 +84,13 @@ def path_note(profile, ntris: int, samples: int, masked: bool = False,
             f"{profile.small_min_density:g} this device's small path needs")
 
 
-def setup_entries(profile, ntris: int) -> tuple[str, str]:
+def setup_entries(profile, ntris: int, walk: bool = False) -> tuple[str, str]:
     """The setup pass's two kernels for ``ntris`` triangles: a record slot a triangle
     (count_slots, setup_slots) where the counts are read back and the profile's setup_slots
-    allows that many, else the exact count (count_triangles, setup_triangles)."""
+    allows that many, else the exact count (count_triangles, setup_triangles); ``walk``: a
+    depth-only pass whose count draws its small triangles (count_walk_small)."""
+    if walk:
+        return "count_walk_small", "setup_triangles"
     if not profile.device_counts and ntris <= profile.setup_slots:
         return "count_slots", "setup_slots"
     return "count_triangles", "setup_triangles"
@@ -115,7 +118,7 @@ def raster_path(text: str) -> dict | None:
 #: what a pass with small triangles launches beyond the binned path's kernels
 SMALL_ENTRIES = ("clear_keys", "raster_small", "merge_small")
 #: what a depth-only pass (a shadow map) with small triangles launches instead
-SMALL_DEPTH_ENTRIES = ("raster_small_depth", "raster_small_source")
+SMALL_DEPTH_ENTRIES = ("raster_small_depth", "count_walk_small", "clear_depth")
 
 
 #: a slot pass counts only its possibly clipped runs where they are at most this many and
@@ -172,7 +175,7 @@ class RasterJob:
     small: int = 0
     #: setup.cl's defines: SMALL_SIDE in a depth-only pass with small triangles drawn from
     #: their sources (DeviceProfile.small_from_source), whose small unclipped triangles get
-    #: no record (raster_small_source draws them); else None
+    #: no record (count_walk_small draws them as it counts); else None
     setup_defines: dict | None = None
     #: the triangle ranges [a, b) that may need clipping (clipfree.py: the host proved the
     #: rest need none), for a pass with a record slot a triangle; None: any may
@@ -187,6 +190,27 @@ class RasterJob:
     def buffer(self, name: str) -> str:
         return "sm_" + name if self.depth_only else name
 
+    def depth(self, pool):
+        """The buffer the pass's depth goes to: ``depth_out``, else its 'vis_depth'."""
+        if self.depth_out is not None:
+            return self.depth_out
+        return pool.get(self.buffer("vis_depth"), 4 * self.width * self.height)
+
+
+def count_launch(enc, job, entry: str, cull, counts) -> None:
+    """The setup's count (``entry``) of the job's triangles into ``counts``; with
+    count_walk_small, its depth cleared first (-1.0, empty) and the small triangles drawn
+    into it."""
+    args = (job.clip, job.tris, np.uint32(job.ntris), np.int32(job.width),
+            np.int32(job.height), cull, counts)
+    if entry == "count_walk_small":
+        depth = job.depth(enc.pool)
+        npix = np.uint32(job.width * job.height)
+        enc.launch_items("setup.cl", "clear_depth", int(npix), depth, np.uint32(job.depth_base),
+                         npix, defines=job.setup_defines)
+        args += (depth, np.uint32(job.depth_base))
+    enc.launch_items("setup.cl", entry, job.ntris, *args, defines=job.setup_defines)
+
 
 class ReadBack:
     """Sizing by counts read back: the records and bin lists sized exactly (or, where
@@ -199,7 +223,7 @@ class ReadBack:
 
     def setup(self, enc, job, cull) -> None:
         pool, nt = enc.pool, job.ntris
-        count, setup = setup_entries(enc.profile, nt)
+        count, setup = setup_entries(enc.profile, nt, from_source_small(job))
         runs = job.clip_runs if count == "count_slots" else None
         offsets = "tri_offsets"
         if nt and runs is not None and few_clipped(runs, nt, enc.profile.clip_test_min):
@@ -209,9 +233,7 @@ class ReadBack:
             self.nsetup = self._slots_by_runs(enc, job, cull, runs, offsets)
         elif nt:
             counts = pool.get("tri_counts", 4 * nt)
-            enc.launch_items("setup.cl", count, nt, job.clip, job.tris,
-                             np.uint32(nt), np.int32(job.width), np.int32(job.height), cull, counts,
-                             defines=job.setup_defines)
+            count_launch(enc, job, count, cull, counts)
             _, self.nsetup = exclusive_scan(enc, counts, nt, "tri_offsets")
         job.setup = pool.get(job.buffer("setup"), structs.TRI_SETUP.itemsize * self.nsetup)
         job.sides = pool.get(job.buffer("sides"), max(self.nsetup, 4))
@@ -302,9 +324,8 @@ class FromFrameBefore:
         pool, nt = enc.pool, job.ntris
         cap_s = self.caps[0]
         counts = pool.get("tri_counts", 4 * nt)
-        enc.launch_items("setup.cl", "count_triangles", nt, job.clip, job.tris,
-                         np.uint32(nt), np.int32(job.width), np.int32(job.height), cull, counts,
-                         defines=job.setup_defines)
+        count_launch(enc, job, setup_entries(enc.profile, nt, from_source_small(job))[0], cull,
+                     counts)
         offsets, total = device_scan(enc, counts, nt, "tri_offsets")
         job.setup = pool.get(job.buffer("setup"), structs.TRI_SETUP.itemsize * cap_s)
         job.sides = pool.get(job.buffer("sides"), max(cap_s, 4))
@@ -344,7 +365,8 @@ def bin_counts(enc, job):
 
 
 def from_source_small(job) -> bool:
-    """Whether the job's setup leaves its small triangles to raster_small_source."""
+    """Whether the job's count draws its small triangles (count_walk_small), which then
+    get no record, into a depth the fine raster merges into (raster.cl's DEPTH_MERGE)."""
     return bool(job.setup_defines and job.setup_defines.get("SMALL_SIDE"))
 
 
@@ -438,12 +460,13 @@ class Rasterizer:
         'vis_depth'), ids into its 'vis_id' (returned)."""
         pool, w, h, ts = enc.pool, job.width, job.height, job.tile
         tiles_x, _, ntiles = tile_grid(w, h, ts)
-        depth = (pool.get(job.buffer("vis_depth"), 4 * w * h) if job.depth_out is None
-                 else job.depth_out)
+        depth = job.depth(pool)
         job.vis_id = pool.get(job.buffer("vis_id"), 4 * w * h)
         rdef = raster_defines(ts, job.small)  # (the bins' program: SMALL_SIDE is theirs)
         if job.depth_only and enc.profile.depth_only_shadows:
             rdef = dict(rdef or {}, DEPTH_ONLY=1)
+            if from_source_small(job):  # (the count drew the small triangles)
+                rdef["DEPTH_MERGE"] = 1
         split = min(enc.profile.raster_split, ts)
         lsize = enc.local(ntiles)
         masks = () if job.alpha is None else (job.tris, *job.alpha)
@@ -451,27 +474,22 @@ class Rasterizer:
                    (ntiles, split), (lsize[0], 1) if lsize else None, job.setup, *job.lists,
                    np.int32(tiles_x), np.int32(w), np.int32(h), *masks, depth,
                    np.uint32(job.depth_base), job.vis_id, defines=rdef)
-        if job.small and (job.sizing.records or from_source_small(job)):
+        if job.small and job.sizing.records:
             self._small(enc, job, depth, bool(rdef and rdef.get("DEPTH_ONLY")))
         return job.vis_id
 
     def _small(self, enc, job: RasterJob, depth, depth_only: bool) -> None:
         """The records the bins left out (raster_small.cl): their keys, then the nearer of
         each sample's key and the fine raster's; in a depth-only pass, their depths straight
-        into the fine raster's, and then the small triangles setup made no record for
-        (setup.cl's raster_small_source)."""
+        into the fine raster's (with the small triangles setup made no record for drawn
+        already: setup.cl's count_walk_small)."""
         n, records = job.width * job.height, job.sizing.records
         sdef = {"SMALL_SIDE": job.small}
-        if depth_only:  # the small records (clipped triangles), then the small triangles
+        if depth_only:  # the small records (clipped triangles)
             if records:
                 enc.launch_items("raster_small.cl", "raster_small_depth", records, job.setup,
                                  job.sides, np.uint32(records), np.int32(job.width), depth,
                                  np.uint32(job.depth_base), defines=sdef)
-            if from_source_small(job):  # (DeviceProfile.small_from_source)
-                enc.launch_items("setup.cl", "raster_small_source", job.ntris, job.clip,
-                                 job.tris, np.uint32(job.ntris), np.int32(job.width),
-                                 np.int32(job.height), np.int32(CULL[job.cull]), depth,
-                                 np.uint32(job.depth_base), defines=job.setup_defines)
             return
         # the keys buffer and how many of its first keys are clear: merge_small clears what
         # it reads, so a pass after the first clears only where its samples reach further
