@@ -41,6 +41,17 @@ inline Edges edges_at(const TriSetup t, const int ox, const int oy)
     return g;
 }
 
+/* Whether every edge function of g over the samples up to `reach` subpixels from its origin
+ * in x and y fits in 32 bits (|E| + (|dx| + |dy|) reach < 2^31): then they can be evaluated
+ * in 32-bit integers, the same values as in 64 bits, and converted to the same floats. */
+inline bool edges_fit_32(const Edges g, const ulong reach)
+{
+    bool fit = true;
+    for (int k = 0; k < 3; ++k)
+        fit = fit && l_abs(g.e[k]) + (l_abs(g.dx[k]) + l_abs(g.dy[k])) * reach < 0x7fffffffUL;
+    return fit;
+}
+
 /* Where sample (x, y) lies on the visible triangle t: its z_ndc, interpolated linearly in
  * screen space (as depth is), and its perspective-correct barycentric coordinates in the
  * *source* triangle (clipping made new vertices; TriSetup.bary* say where they lie in it),

@@ -162,13 +162,7 @@ typedef uintT uintT_unaligned __attribute__((aligned(4)));
 #endif
 inline bool edges_fit_int(const Edges g)
 {
-    if (!FINE_ROWS_32)
-        return false;
-    const ulong reach = (TILE_SIZE - 1) * SUBPIXEL_ONE;
-    bool fit = true;
-    for (int k = 0; k < 3; ++k)
-        fit = fit && l_abs(g.e[k]) + (l_abs(g.dx[k]) + l_abs(g.dy[k])) * reach < 0x7fffffffUL;
-    return fit;
+    return FINE_ROWS_32 && edges_fit_32(g, (TILE_SIZE - 1) * SUBPIXEL_ONE);
 }
 
 /* A row of 64-bit edge values as floats, rounded to nearest as convert_float does.  On x86

@@ -41,19 +41,6 @@
 #define SMALL_NEEDED(cond) 1
 #endif
 
-/* Whether every edge function of g over the box's samples, up to `reach` subpixels from its
- * origin in x and y, fits in 32 bits (|E| + (|dx| + |dy|) reach < 2^31, as raster.cl's
- * edges_fit_int for a tile): then the walk runs in 32-bit integers, the same values as in
- * 64 bits and the same floats from them.  A box clamped to the screen can belong to a
- * triangle reaching far into the guard band, whose edges do not fit: walked in 64 bits. */
-inline bool small_fits_int(const Edges g, const ulong reach)
-{
-    bool fit = true;
-    for (int k = 0; k < 3; ++k)
-        fit = fit && l_abs(g.e[k]) + (l_abs(g.dx[k]) + l_abs(g.dy[k])) * reach < 0x7fffffffUL;
-    return fit;
-}
-
 /* One covered sample's depth into the minimum (walk_small's body, for either width of E):
  * the weights of the vertices are the edges opposite them, as in the fine raster. */
 #if SMALL_KEYS
@@ -92,7 +79,7 @@ inline bool small_fits_int(const Edges g, const ulong reach)
 /* Walk one small record's box: where a sample is covered, its depth takes part in the
  * minimum -- as a 64-bit key into keys[] (depth_only 0; SMALL_KEYS 1 only), or as the
  * depth's bits into depth[] by a 32-bit atomic_max (depth_only 1).  With SMALL_ROWS_32 (a
- * GPU's default) in 32-bit integers where the box's edge functions fit (small_fits_int),
+ * GPU's default) in 32-bit integers where the box's edge functions fit (edges_fit_32),
  * else in 64 bits: the same bits either way. */
 inline void walk_small(const TriSetup t, const int4 bb, const uint id, const int width,
                        volatile __global ulong *keys, volatile __global int *depth,
@@ -101,7 +88,9 @@ inline void walk_small(const TriSetup t, const int4 bb, const uint id, const int
     const int bw = bb.z - bb.x, bh = bb.w - bb.y;
     const Edges g = edges_at(t, bb.x, bb.y);
     const float inv_area = t.depth.w;
-    if (SMALL_ROWS_32 && small_fits_int(g, (ulong)i_max(bw, bh) * SUBPIXEL_ONE)) {
+    /* (a box clamped to the screen may belong to a triangle reaching far into the guard
+     * band, whose edges do not fit: walked in 64 bits) */
+    if (SMALL_ROWS_32 && edges_fit_32(g, (ulong)i_max(bw, bh) * SUBPIXEL_ONE)) {
         for (int r = 0; r <= bh; ++r)
             for (int c = 0; c <= bw; ++c)
                 SMALL_SAMPLE(int, r, c);
