@@ -12,7 +12,7 @@
  * Defines: SMALL_READ_FIRST (1, the default: read the stored key or depth and skip the atomic
  * where it is already nearer; 0 under Oclgrind, to whose checker that read is a race);
  * SMALL_KEYS (0, the default: walk_small_depth alone); SMALL_ROWS_32 (1: in 32-bit
- * integers where a box's edge functions fit; the default but on x86, 0 there).
+ * integers where a box's edge functions fit; 0, the default: in 64 bits).
  */
 #ifndef CLSHADE_SMALL_H
 #define CLSHADE_SMALL_H
@@ -24,15 +24,11 @@
 #ifndef SMALL_KEYS
 #define SMALL_KEYS 0
 #endif
-/* 1: the walk in 32-bit integers where a box's edge functions fit (a GPU, where 64-bit
- * integer arithmetic and conversions to float take several instructions each); 0: in
- * 64 bits always (x86's default: its 64-bit scalar walk measured faster) */
+/* 1: the walk in 32-bit integers where a box's edge functions fit (for devices whose 64-bit
+ * integer arithmetic and conversions to float take several instructions each); 0, the
+ * default: in 64 bits always (on x86 the 64-bit scalar walk measured faster) */
 #ifndef SMALL_ROWS_32
-#if defined(__x86_64__)
 #define SMALL_ROWS_32 0
-#else
-#define SMALL_ROWS_32 1
-#endif
 #endif
 /* whether a sample's atomic is needed: where the stored value is not already nearer */
 #if SMALL_READ_FIRST
@@ -78,8 +74,8 @@
 
 /* Walk one small record's box: where a sample is covered, its depth takes part in the
  * minimum -- as a 64-bit key into keys[] (depth_only 0; SMALL_KEYS 1 only), or as the
- * depth's bits into depth[] by a 32-bit atomic_max (depth_only 1).  With SMALL_ROWS_32 (a
- * GPU's default) in 32-bit integers where the box's edge functions fit (edges_fit_32),
+ * depth's bits into depth[] by a 32-bit atomic_max (depth_only 1).  With SMALL_ROWS_32 1
+ * in 32-bit integers where the box's edge functions fit (edges_fit_32),
  * else in 64 bits: the same bits either way. */
 inline void walk_small(const TriSetup t, const int4 bb, const uint id, const int width,
                        volatile __global ulong *keys, volatile __global int *depth,

@@ -265,8 +265,8 @@ def test_forced_inlining_and_vector_rows_change_no_byte(renderer, tmp_path):
     fine raster's rows in 32-bit lanes (raster.cl's FINE_ROWS_32) give the values of 64-bit
     ones, and its 64-bit rows the same floats through doubles (FINE_F64, on x86); PCF's taps
     compared four at a time (shadow.h's PCF_ROWS_4) count as one at a time; the small
-    triangles' walk in 32 bits (small.h's SMALL_ROWS_32, a GPU's default) gives the values
-    of x86's 64-bit one: the demo renders the same bytes, its shadow maps with them, through
+    triangles' walk in 32 bits (small.h's SMALL_ROWS_32) gives the values of the default
+    64-bit one: the demo renders the same bytes, its shadow maps with them, through
     shade_visible and through the G-buffer, its shadow maps the same bits with every shadow
     triangle on the small path (drawn as counted, count_walk_small), and triangles of every
     size up to 3 screens the same ids and depth bits, in a process that forces nothing
