@@ -72,9 +72,10 @@
  *   tile_offsets  uint[tiles]        exclusive scan of tile_counts
  *   tile_tris     uint[sum]          TriSetup indices, grouped by tile
  *   wide          uint[2 ntris]      the wide list, then the huge list
- *   vis_depth     float[]            out (in/out: DEPTH_MERGE): z_ndc of the visible surface, -1 where none, the
- *                                    height x width samples from vis_depth[depth_base] on (a
- *                                    shadow map's place in the atlas; 0 for the view's)
+ *   vis_depth     float[]            out (in/out with DEPTH_MERGE): z_ndc of the visible
+ *                                    surface, -1 where none, the height x width samples
+ *                                    from vis_depth[depth_base] on (a shadow map's place in
+ *                                    the atlas; 0 for the view's)
  *   vis_id        uint[height*width]   out: TriSetup index, NO_TRIANGLE where none
  * Tiles are numbered row-major, tiles_x = ceil(width / TILE_SIZE).
  * Defines: TILE_SIZE (4, 8 or 16; default 8, clshade.h); DEPTH_ONLY (1: fine_raster keeps the
@@ -82,9 +83,11 @@
  * tie-break is needed); FINE_ROWS_32 (1, default: the fine raster evaluates a tile's rows
  * in 32-bit lanes where every edge function of the tile fits, 0: always in 64 bits; the same
  * values either way); FINE_F64 (1 on x86 with cl_khr_fp64: 64-bit rows converted to float
- * through doubles, 0: directly; the same floats); SMALL_SIDE (> 0: the bin kernels leave out records whose box is under
- * that many pixels a side (sides[] at most SMALL_SIDE), which raster_small.cl draws;
- * default 0, every non-empty record binned).
+ * through doubles, 0: directly; the same floats); SMALL_SIDE (> 0: the bin kernels leave
+ * out records whose box is under that many pixels a side (sides[] at most SMALL_SIDE),
+ * which raster_small.cl draws; default 0, every non-empty record binned); DEPTH_MERGE (1,
+ * with DEPTH_ONLY: the depth holds what setup.cl's count_walk_small drew, and each tile's
+ * nearest merges into it; default 0).
  */
 #include "edges.h"
 #include "texture.h"

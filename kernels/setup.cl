@@ -51,7 +51,8 @@
  *     -1.0 (empty) before, and the fine raster then merges into it (raster.cl's
  *     DEPTH_MERGE) rather than writing every sample.  With SMALL_SIDE 0 it draws nothing.
  *   clear_depth(depth, depth_base, n)
- *     depth[depth_base + i] = -1.0 (empty) for i < n: count_walk_small's depth, before it
+ *     depth[depth_base + i] = -1.0 (empty) for i < n: count_walk_small's depth, cleared
+ *     before it draws
  * Buffers
  *   clip     float4[V]     clip-space vertex positions (vertex.cl)
  *   tris     uint4[T]      vertex indices i0, i1, i2 and the object index
@@ -230,8 +231,8 @@ inline void put_record(__global TriSetup *out, const uint at, const TriSetup r)
 /* Set up a triangle that needs no clipping: its record to out[first] (where out is not
  * null and first is under capacity); returns how many it makes (0 or 1).  With SMALL_SIDE
  * (a depth-only pass with small triangles) a small one makes none: count_walk_small
- * draws it from its source triangle as it counts.  Always inlined: PoCL kept it a call, its record
- * going through the stack (setup_slots ran slower so). */
+ * draws it from its source triangle as it counts.  Always inlined: PoCL kept it a call,
+ * its record going through the stack (setup_slots ran slower so). */
 CLSHADE_ALWAYS_INLINE uint process_unclipped(const float4 c0, const float4 c1, const float4 c2,
                                              const uint src, const int width, const int height,
                                              const int cull, __global TriSetup *out,
