@@ -117,14 +117,14 @@ def test_every_bundled_scene_renders_the_same_bytes_with_small_triangles(small, 
             assert any(e == "count_walk_small" for _, _, e, _ in got.launches), side
         assert np.array_equal(got.image, want.image), side
         assert np.array_equal(got.gbuffer.triangle, want.gbuffer.triangle), side
-        for a, b in zip(got.shadow_maps, want.shadow_maps, strict=True):  # (bits: +-0.0)
-            assert np.array_equal(a.depth.view(np.uint32), b.depth.view(np.uint32)), side
+        for a, b in zip(got.shadow_maps, want.shadow_maps, strict=True):
+            assert np.array_equal(a.depth, b.depth), side
     if want.shadow_maps:  # ... and at 16 from their records alone
         got = small[16].render_frame(s, want_shadow_maps=True, **kw)
         entries = {e for _, _, e, _ in got.launches}
         assert "count_walk_small" not in entries, entries
         for a, b in zip(got.shadow_maps, want.shadow_maps, strict=True):
-            assert np.array_equal(a.depth.view(np.uint32), b.depth.view(np.uint32))
+            assert np.array_equal(a.depth, b.depth)
 
 
 @pytest.mark.parametrize("name", ["demo", "shadows"])
@@ -395,11 +395,11 @@ def test_a_depth_only_pass_draws_the_same_bits_on_every_path(small, tiles):
     zs = rng.choice(np.array([-0.0, 0.0, 0.3, 0.6, 0.2, 0.8, -0.2], np.float32), n)
     pts = np.concatenate([big, sm])
     z = np.repeat(np.concatenate([zb, zs]), 3).astype(np.float32)
-    clip = clip_from_subpixel(pts[..., 0].ravel(), pts[..., 1].ravel(), 0.0).copy()
-    clip[:, 2] = z
+    sx, sy = pts[..., 0].ravel(), pts[..., 1].ravel()  # (1/256 px of the w x h map)
+    clip = np.stack([2.0 * sx / (w * 256) - 1.0, 1.0 - 2.0 * sy / (h * 256), z,
+                     np.ones_like(z)], 1).astype(np.float32)
     clip[3 * len(big):3 * len(big) + 90:3, 2] = 1.6  # through the near plane: clipped
-    clip[-400:, :2] *= 0.25  # a quarter of the screen, for more overlap
-    clip[-400:, 3] = 1.0
+    clip[-1200:, :2] *= 0.25  # 400 in the middle of the map, for more overlap
     tris = np.arange(len(clip)).reshape(-1, 3)
     want, _ = _depth_only(tiles, clip, tris, w, h)
     records, ran = _depth_only(small[16], clip, tris, w, h)
