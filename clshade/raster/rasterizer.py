@@ -324,8 +324,8 @@ class FromFrameBefore:
         pool, nt = enc.pool, job.ntris
         cap_s = self.caps[0]
         counts = pool.get("tri_counts", 4 * nt)
-        count_launch(enc, job, setup_entries(enc.profile, nt, from_source_small(job))[0], cull,
-                     counts)
+        count_launch(enc, job, "count_walk_small" if from_source_small(job)
+                     else "count_triangles", cull, counts)
         offsets, total = device_scan(enc, counts, nt, "tri_offsets")
         job.setup = pool.get(job.buffer("setup"), structs.TRI_SETUP.itemsize * cap_s)
         job.sides = pool.get(job.buffer("sides"), max(cap_s, 4))
